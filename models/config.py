@@ -1,0 +1,137 @@
+"""The one validated configuration of a barn-twin run (site, data paths, pipeline parameters).
+
+A YAML file is parsed into :class:`Settings`; unknown keys and bad values are refused with an error
+naming the file and the dotted key (``weather.max_interp_gap_h``), so a typo never silently falls
+back to a default. Relative paths resolve against the project root.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+from typing import Any, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+
+PROJECT_ROOT = Path(__file__).resolve().parents[1]
+DEFAULT_CONFIG = PROJECT_ROOT / "config" / "default.yaml"
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class Site(_Strict):
+    """Where the barn stands. Qazvin synoptic station WMO 40731: 36.2616 N, 50.0613 E, 1,279.1 m."""
+
+    name: str = "Qazvin"
+    lat_deg: float = Field(36.27, ge=-90, le=90)
+    lon_deg: float = Field(50.0, ge=-180, le=180)
+    altitude_m: float = Field(1280.0, ge=-430, le=5000)
+    timezone: str = "Asia/Tehran"
+
+    @field_validator("timezone")
+    @classmethod
+    def _known_tz(cls, v: str) -> str:
+        from zoneinfo import ZoneInfo
+
+        ZoneInfo(v)  # raises for an unknown zone
+        return v
+
+
+class WeatherSettings(_Strict):
+    """Which weather files feed the pipeline and how they are resampled."""
+
+    paths: list[Path] = Field(
+        default_factory=lambda: [Path("data/weather/qazvin_40731_synop_3h_2015-2024.csv.gz")],
+        min_length=1,
+    )
+    format: Literal["auto", "meteomanz", "meteomanz_raw", "owm_bulk", "owm_json", "epw"] = "auto"
+    start: str | None = Field(None, description="first local date kept, YYYY-MM-DD (inclusive)")
+    end: str | None = Field(None, description="last local date kept, YYYY-MM-DD (inclusive)")
+    max_interp_gap_h: float = Field(
+        3.0, ge=3.0, le=48.0, description="longest gap bridged by interpolation, h (>= 3 for 3-hourly SYNOP)"
+    )
+    min_obs_backed_frac: float = Field(
+        0.8, ge=0.0, le=1.0, description="asset check: share of 5-min slots backed by observations"
+    )
+
+
+class CcllSettings(_Strict):
+    """CCLL-SEL local climate memory: KMeans contexts on standardized daily climate."""
+
+    n_contexts: int = Field(12, ge=2, le=50)
+    features: list[str] = Field(default_factory=lambda: ["tmean_c", "rh_mean_pct", "wind_mean_ms"])
+    seed: int = 0
+
+
+class StorageSettings(_Strict):
+    """Where the run writes: the DuckDB KStore and the artefact folder (Parquet, JSON, figures)."""
+
+    kstore_path: Path = Path("var/kstore.duckdb")
+    artefact_dir: Path = Path("var/artefacts")
+
+
+class Settings(_Strict):
+    """Everything a run needs; ``config_hash`` fingerprints it for lineage."""
+
+    site: Site = Site()
+    weather: WeatherSettings = WeatherSettings()
+    ccll: CcllSettings = CcllSettings()
+    storage: StorageSettings = StorageSettings()
+
+    def resolve(self, p: Path | str) -> Path:
+        """A configured path made absolute (relative paths are relative to the project root)."""
+        p = Path(p).expanduser()
+        return p if p.is_absolute() else (PROJECT_ROOT / p)
+
+    def config_hash(self) -> str:
+        """sha256 (first 16 hex) of the canonical JSON form of the settings."""
+        blob = json.dumps(self.model_dump(mode="json"), sort_keys=True).encode()
+        return hashlib.sha256(blob).hexdigest()[:16]
+
+
+class ConfigError(ValueError):
+    """A configuration file or override is invalid; the message names the file and key."""
+
+
+def _format_errors(source: str, err: ValidationError) -> str:
+    lines = []
+    for e in err.errors():
+        key = ".".join(str(p) for p in e["loc"]) or "<root>"
+        msg = "unknown key" if e["type"] == "extra_forbidden" else e["msg"]
+        lines.append(f"{source}: {key}: {msg} (got {e.get('input')!r})")
+    return "\n".join(lines)
+
+
+def _deep_merge(base: dict, extra: dict) -> dict:
+    out = dict(base)
+    for k, v in extra.items():
+        out[k] = _deep_merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
+def settings_from_dict(data: dict[str, Any], source: str = "<config>") -> Settings:
+    """Validate a plain mapping into :class:`Settings`, raising :class:`ConfigError`."""
+    try:
+        return Settings.model_validate(data)
+    except ValidationError as err:
+        raise ConfigError(_format_errors(source, err)) from None
+
+
+def load_settings(path: Path | str | None = None, overrides: dict[str, Any] | None = None) -> Settings:
+    """Read a YAML config (default ``config/default.yaml``) and apply nested overrides."""
+    path = Path(path) if path else DEFAULT_CONFIG
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as e:
+        raise ConfigError(f"{path}: cannot read config ({e.strerror})") from None
+    try:
+        data = yaml.safe_load(text) or {}
+    except yaml.YAMLError as e:
+        raise ConfigError(f"{path}: not valid YAML: {e}") from None
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: top level must be a mapping, got {type(data).__name__}")
+    return settings_from_dict(_deep_merge(data, overrides or {}), source=str(path))

@@ -1,0 +1,110 @@
+"""SS-KStore on DuckDB: one writer at a time, readers on a published read-only snapshot.
+
+DuckDB allows one writing process per file and even a read-only holder blocks a writer, so user
+queries never open the live file. Every write window (``KStore.writer()``) runs in one
+transaction under an exclusive file lock, checkpoints, and then atomically publishes a copy of the
+file (``<name>.snapshot.duckdb``, via ``os.replace``) that readers open read-only. A failed write
+rolls back: what was stored before is neither lost nor half-changed.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import os
+import shutil
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+import duckdb
+import pandas as pd
+
+from warehouse.schema import TABLES, ensure_schema, table_columns
+
+
+class KStoreError(RuntimeError):
+    """A KStore operation failed; the message names the file and table."""
+
+
+class KStore:
+    """A KStore file plus its published snapshot."""
+
+    def __init__(self, path: Path | str):
+        self.path = Path(path)
+        self.snapshot_path = self.path.with_name(self.path.stem + ".snapshot.duckdb")
+        self._lock_path = self.path.with_name(self.path.name + ".lock")
+
+    @contextmanager
+    def writer(self) -> Iterator[duckdb.DuckDBPyConnection]:
+        """Exclusive, transactional write window; publishes the snapshot on success."""
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        with open(self._lock_path, "w") as lock:
+            fcntl.flock(lock, fcntl.LOCK_EX)
+            con = duckdb.connect(str(self.path))
+            try:
+                ensure_schema(con)
+                con.execute("BEGIN TRANSACTION")
+                try:
+                    yield con
+                    con.execute("COMMIT")
+                except BaseException:
+                    con.execute("ROLLBACK")
+                    raise
+                con.execute("CHECKPOINT")
+            finally:
+                con.close()
+            self._publish()
+
+    def _publish(self) -> None:
+        tmp = self.snapshot_path.with_name(self.snapshot_path.name + f".tmp{os.getpid()}")
+        shutil.copyfile(self.path, tmp)
+        os.replace(tmp, self.snapshot_path)
+
+    def reader(self) -> duckdb.DuckDBPyConnection:
+        """A read-only connection on the latest published snapshot (never blocks a writer)."""
+        if not self.snapshot_path.exists():
+            raise KStoreError(
+                f"{self.path}: no KStore snapshot yet ({self.snapshot_path} missing); "
+                "materialise the assets first (barntwin run)"
+            )
+        return duckdb.connect(str(self.snapshot_path), read_only=True)
+
+    def read_df(self, sql: str, params: list | None = None) -> pd.DataFrame:
+        """Run one query on the snapshot and return a DataFrame."""
+        con = self.reader()
+        try:
+            return con.execute(sql, params or []).df()
+        finally:
+            con.close()
+
+
+def replace_table(con: duckdb.DuckDBPyConnection, table: str, df: pd.DataFrame) -> int:
+    """Replace the whole content of ``table`` by ``df`` (columns matched by name). Returns rows."""
+    _check_columns(table, df)
+    con.execute(f"DELETE FROM {table}")
+    return append_rows(con, table, df)
+
+
+def append_rows(con: duckdb.DuckDBPyConnection, table: str, df: pd.DataFrame) -> int:
+    """Append ``df`` to ``table`` by column name; missing nullable columns stay NULL."""
+    _check_columns(table, df)
+    if len(df) == 0:
+        return 0
+    con.register("_barntwin_rows", df)
+    try:
+        cols = [c for c in table_columns(table) if c in df.columns]
+        col_sql = ", ".join(f'"{c}"' for c in cols)
+        con.execute(f"INSERT INTO {table} ({col_sql}) SELECT {col_sql} FROM _barntwin_rows")
+    except duckdb.Error as e:
+        raise KStoreError(f"writing table {table}: {e}") from e
+    finally:
+        con.unregister("_barntwin_rows")
+    return len(df)
+
+
+def _check_columns(table: str, df: pd.DataFrame) -> None:
+    if table not in TABLES:
+        raise KStoreError(f"unknown KStore table {table!r}")
+    unknown = set(df.columns) - set(table_columns(table))
+    if unknown:
+        raise KStoreError(f"table {table}: columns {sorted(unknown)} are not in the schema")

@@ -1,0 +1,69 @@
+"""Lineage records: which inputs, code and config made each asset, queryable in SQL.
+
+``code_version`` hashes the source of the product packages, so two runs with the same code and
+config carry the same fingerprints; ``fingerprint_file`` hashes input files (sha256).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from datetime import UTC, datetime
+from functools import lru_cache
+from pathlib import Path
+
+import duckdb
+import pandas as pd
+
+from warehouse.kstore import append_rows
+
+_PACKAGES = ("models", "warehouse", "assets", "pipelines")
+_ROOT = Path(__file__).resolve().parents[1]
+
+
+@lru_cache(maxsize=1)
+def code_version() -> str:
+    """sha256 (first 12 hex) over the product's .py sources, in path order."""
+    h = hashlib.sha256()
+    for pkg in _PACKAGES:
+        for f in sorted((_ROOT / pkg).rglob("*.py")):
+            h.update(str(f.relative_to(_ROOT)).encode())
+            h.update(f.read_bytes())
+    return h.hexdigest()[:12]
+
+
+def fingerprint_file(path: Path | str) -> dict:
+    """{path, bytes, sha256} of one input file."""
+    p = Path(path)
+    h = hashlib.sha256()
+    with open(p, "rb") as fh:
+        for chunk in iter(lambda: fh.read(1 << 20), b""):
+            h.update(chunk)
+    return {"path": str(p), "bytes": p.stat().st_size, "sha256": h.hexdigest()}
+
+
+def record_lineage(
+    con: duckdb.DuckDBPyConnection,
+    asset: str,
+    run_id: str,
+    config_hash: str,
+    inputs: dict | list,
+    row_count: int,
+    details: dict | None = None,
+) -> None:
+    """Append one lineage row (inside the caller's write window)."""
+    row = pd.DataFrame(
+        [
+            {
+                "asset": asset,
+                "run_id": run_id,
+                "materialized_at": datetime.now(UTC),
+                "code_version": code_version(),
+                "config_hash": config_hash,
+                "inputs_json": json.dumps(inputs, sort_keys=True, default=str),
+                "row_count": int(row_count),
+                "details_json": json.dumps(details or {}, sort_keys=True, default=str),
+            }
+        ]
+    )
+    append_rows(con, "lineage", row)

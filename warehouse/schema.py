@@ -1,0 +1,91 @@
+"""The KStore's versioned DuckDB schema: every table the twin stores, in one place.
+
+``SCHEMA_VERSION`` rises with every change of a table; ``ensure_schema`` creates what is missing
+and refuses a file written by a newer schema (never half-reads it).
+"""
+
+from __future__ import annotations
+
+import duckdb
+
+SCHEMA_VERSION = 1
+
+TABLES: dict[str, str] = {
+    "kstore_meta": """
+        key VARCHAR PRIMARY KEY,
+        value VARCHAR
+    """,
+    "weather_daily": """
+        date DATE PRIMARY KEY,
+        tmin_c DOUBLE, tmax_c DOUBLE, tmean_c DOUBLE,
+        rh_mean_pct DOUBLE, rh_min_pct DOUBLE, rh_max_pct DOUBLE,
+        wind_mean_ms DOUBLE, wind_max_ms DOUBLE,
+        ghi_sum_kwh_m2 DOUBLE, rain_sum_mm DOUBLE, vpd_mean_kpa DOUBLE,
+        thi_mean DOUBLE, thi_max DOUBLE, hours_thi_ge_72 DOUBLE, hours_thi_ge_79 DOUBLE,
+        season VARCHAR, frac_interp DOUBLE, frac_clim DOUBLE, n_slots INTEGER
+    """,
+    "ccll_contexts": """
+        context_id VARCHAR PRIMARY KEY,
+        label VARCHAR,
+        centroid_tmean_c DOUBLE, centroid_rh_mean_pct DOUBLE, centroid_wind_mean_ms DOUBLE,
+        centroid_json VARCHAR,
+        n_days INTEGER
+    """,
+    "ccll_daily": """
+        date DATE PRIMARY KEY,
+        context_id VARCHAR,
+        confidence DOUBLE,
+        distance DOUBLE,
+        vent_bias DOUBLE, heat_bias DOUBLE, comfort_weight_adj DOUBLE,
+        vector_json VARCHAR
+    """,
+    "quarantine": """
+        run_id VARCHAR,
+        source VARCHAR,
+        source_row BIGINT,
+        time_utc TIMESTAMPTZ,
+        field VARCHAR,
+        value VARCHAR,
+        reason VARCHAR
+    """,
+    "lineage": """
+        asset VARCHAR,
+        run_id VARCHAR,
+        materialized_at TIMESTAMPTZ,
+        code_version VARCHAR,
+        config_hash VARCHAR,
+        inputs_json VARCHAR,
+        row_count BIGINT,
+        details_json VARCHAR
+    """,
+}
+
+
+class SchemaVersionError(RuntimeError):
+    """The KStore file was written by a newer barn-twin schema than this code knows."""
+
+
+def ensure_schema(con: duckdb.DuckDBPyConnection) -> int:
+    """Create missing tables, record the schema version, refuse newer files. Returns the version."""
+    con.execute(f"CREATE TABLE IF NOT EXISTS kstore_meta ({TABLES['kstore_meta']})")
+    row = con.execute("SELECT value FROM kstore_meta WHERE key = 'schema_version'").fetchone()
+    if row is not None and int(row[0]) > SCHEMA_VERSION:
+        raise SchemaVersionError(
+            f"KStore schema version {row[0]} is newer than this code's {SCHEMA_VERSION}; upgrade barn-twin"
+        )
+    for name, cols in TABLES.items():
+        con.execute(f"CREATE TABLE IF NOT EXISTS {name} ({cols})")
+    con.execute(
+        "INSERT OR REPLACE INTO kstore_meta VALUES ('schema_version', ?)", [str(SCHEMA_VERSION)]
+    )
+    return SCHEMA_VERSION
+
+
+def table_columns(name: str) -> list[str]:
+    """Column names of a KStore table, in schema order."""
+    cols = []
+    for part in TABLES[name].split(","):
+        tok = part.strip().split()
+        if tok and tok[0].upper() not in {"PRIMARY", "UNIQUE"}:
+            cols.append(tok[0])
+    return cols
