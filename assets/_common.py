@@ -1,0 +1,34 @@
+"""Small helpers the thin assets share: lineage-recording KStore writes and metadata tables."""
+
+from __future__ import annotations
+
+import dagster as dg
+import pandas as pd
+
+from warehouse.kstore import replace_table
+from warehouse.lineage import record_lineage
+
+GROUP_WEATHER = "weather"
+GROUP_CCLL = "ccll"
+KSTORE_POOL = "kstore_writer"  # dagster.yaml limits every pool to 1: one KStore writer at a time
+
+
+def store_table(context, twin, table: str, df: pd.DataFrame, inputs, details=None) -> None:
+    """Replace a KStore table by ``df`` and append its lineage row, in one write window."""
+    settings = twin.settings()
+    with twin.kstore().writer() as con:
+        replace_table(con, table, df)
+        record_lineage(
+            con,
+            asset=context.asset_key.to_user_string(),
+            run_id=context.run_id,
+            config_hash=settings.config_hash(),
+            inputs=inputs,
+            row_count=len(df),
+            details=details,
+        )
+
+
+def md_table(df: pd.DataFrame, max_rows: int = 20) -> dg.MetadataValue:
+    """A DataFrame preview as Markdown metadata for the Dagster UI."""
+    return dg.MetadataValue.md(df.head(max_rows).to_markdown(index=False))

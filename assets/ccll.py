@@ -1,0 +1,66 @@
+"""CCLL-SEL assets: the 12 local climate contexts and each day's context, confidence and MPC prior."""
+
+from __future__ import annotations
+
+import json
+
+import dagster as dg
+import pandas as pd
+
+from assets._common import GROUP_CCLL, KSTORE_POOL, md_table, store_table
+from models.guidance.ccll import CcllModel, assign_contexts, fit_contexts
+
+
+def contexts_table(model: CcllModel) -> pd.DataFrame:
+    """One row per context for the KStore (centroid in physical units)."""
+    rows = []
+    for i, cid in enumerate(model.context_ids):
+        centroid = dict(zip(model.features, map(float, model.centroids_phys[i]), strict=True))
+        rows.append(
+            {
+                "context_id": cid,
+                "label": model.labels[i],
+                "centroid_tmean_c": centroid.get("tmean_c"),
+                "centroid_rh_mean_pct": centroid.get("rh_mean_pct"),
+                "centroid_wind_mean_ms": centroid.get("wind_mean_ms"),
+                "centroid_json": json.dumps(centroid),
+                "n_days": int(model.n_days[i]),
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+@dg.asset(group_name=GROUP_CCLL, required_resource_keys={"twin"}, pool=KSTORE_POOL, kinds={"scikitlearn", "duckdb"})
+def ccll_contexts(context: dg.AssetExecutionContext, weather_daily: pd.DataFrame) -> dg.Output[dict]:
+    """KMeans climate contexts C00..C11 on standardized daily climate (seeded), with labels."""
+    s = context.resources.twin.settings()
+    model = fit_contexts(weather_daily, n_contexts=s.ccll.n_contexts, features=tuple(s.ccll.features), seed=s.ccll.seed)
+    table = contexts_table(model)
+    store_table(context, context.resources.twin, "ccll_contexts", table,
+                inputs={"weather_daily_days": len(weather_daily)}, details={"seed": s.ccll.seed})
+    return dg.Output(
+        model.to_dict(),
+        metadata={
+            "n_contexts": len(table),
+            "min_days_per_context": int(table["n_days"].min()),
+            "contexts": md_table(table[["context_id", "label", "centroid_tmean_c", "centroid_rh_mean_pct",
+                                        "centroid_wind_mean_ms", "n_days"]], max_rows=50),
+        },
+    )
+
+
+@dg.asset(group_name=GROUP_CCLL, required_resource_keys={"twin"}, pool=KSTORE_POOL, kinds={"pandas", "duckdb"})
+def ccll_daily(context: dg.AssetExecutionContext, weather_daily: pd.DataFrame, ccll_contexts: dict) -> dg.Output[pd.DataFrame]:
+    """For each day (c_d, k_d, q_d, p_d): daily vector, nearest context, confidence and soft MPC prior."""
+    model = CcllModel.from_dict(ccll_contexts)
+    daily = assign_contexts(model, weather_daily)
+    store_table(context, context.resources.twin, "ccll_daily", daily,
+                inputs={"weather_daily_days": len(weather_daily), "contexts": len(model.context_ids)})
+    return dg.Output(
+        daily,
+        metadata={
+            "days": len(daily),
+            "mean_confidence": float(daily["confidence"].mean()),
+            "days_per_context": dg.MetadataValue.json(daily["context_id"].value_counts().sort_index().to_dict()),
+        },
+    )

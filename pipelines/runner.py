@@ -1,0 +1,70 @@
+"""Materialise the asset graph through Dagster from the command line (runs land in DAGSTER_HOME)."""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import dagster as dg
+
+from models.config import PROJECT_ROOT
+
+DAGSTER_HOME = PROJECT_ROOT / ".dagster_home"
+
+
+def ensure_dagster_home() -> Path:
+    """Use the project's fixed DAGSTER_HOME unless the user set one."""
+    home = Path(os.environ.setdefault("DAGSTER_HOME", str(DAGSTER_HOME)))
+    home.mkdir(parents=True, exist_ok=True)
+    return home
+
+
+@dataclass(frozen=True)
+class RunSummary:
+    run_id: str
+    success: bool
+    materialized: dict[str, dict]  # asset key -> numeric/text metadata
+    checks: list[tuple[str, str, bool]]  # (asset, check, passed)
+
+
+def _plain(v) -> object:
+    val = getattr(v, "value", v)
+    if isinstance(val, (int, float, str, bool)):
+        return val
+    return None
+
+
+def materialize_graph(
+    config_path: str = "",
+    overrides: dict | None = None,
+    selection: str | None = None,
+    instance: dg.DagsterInstance | None = None,
+    tags: dict[str, str] | None = None,
+) -> RunSummary:
+    """Materialise ``selection`` (Dagster selection syntax; default all) with the given settings."""
+    from assets import ALL_ASSETS, ALL_CHECKS
+    from pipelines.definitions import build_resources
+
+    if instance is None:
+        ensure_dagster_home()
+        instance = dg.DagsterInstance.get()
+    result = dg.materialize(
+        [*ALL_ASSETS, *ALL_CHECKS],
+        selection=selection,
+        instance=instance,
+        resources=build_resources(config_path, json.dumps(overrides or {})),
+        raise_on_error=False,
+        tags=tags or {"barntwin/source": "cli"},
+    )
+    materialized: dict[str, dict] = {}
+    for ev in result.get_asset_materialization_events():
+        mat = ev.event_specific_data.materialization
+        md = {k: _plain(v) for k, v in mat.metadata.items()}
+        materialized[mat.asset_key.to_user_string()] = {k: v for k, v in md.items() if v is not None}
+    checks = [
+        (e.asset_key.to_user_string(), e.check_name, bool(e.passed))
+        for e in result.get_asset_check_evaluations()
+    ]
+    return RunSummary(result.run_id, result.success, materialized, checks)
