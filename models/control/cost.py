@@ -1,0 +1,213 @@
+"""MPC cost terms as pure functions of predicted trajectories (batched over candidates).
+
+J = a_c C_comfort + a_e C_energy + a_s C_safety + a_f C_conflict + a_sw C_switching - b B_bio
+(source-paper.tex, inner-loop cost; C_switching added for the paper's smoothness weakness).
+Every function takes arrays with candidates on axis 0 and horizon steps on axis 1 and returns
+one value per candidate, shape (N,). Units are stated per term; time integrals are in hours
+so that a 1 h horizon gives values of order one.
+
+Limits: CO2 3000 ppm (CIGR; DIN 18910 4.6 g/kg), RH <= 85 %, THI danger 79 / emergency 84
+(LWSI; barn-physics-and-metrics.md sections 2.2, 4.5, 5.3 item 7).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from models.control.candidates import CHANGE_EPS
+from models.control.command import I_COOL, I_HEAT, I_VENT, Guidance
+
+#: energy kinds on the last axis of an energy array
+ENERGY_KINDS: tuple[str, ...] = ("fan", "heat", "cool", "light")
+
+
+@dataclass(frozen=True)
+class SafetyLimits:
+    """Hard and soft safety limits (barn-physics-and-metrics.md 4.5 and 5.3 item 7)."""
+
+    co2_hard_ppm: float = 3000.0
+    co2_soft_ppm: float = 2500.0
+    rh_hard_pct: float = 85.0
+    thi_danger: float = 79.0
+    thi_alert: float = 75.0
+    t_min_safe_c: float = 0.0  # too cold: below LCT margin for housed bulls (section 2.4)
+    t_cold_soft_c: float = 3.0
+    t_max_safe_c: float = 35.0
+
+
+@dataclass(frozen=True)
+class Tariff:
+    """Price per kWh of final energy by kind (fan electricity, heater fuel, cooler pump, lights).
+
+    Default in relative units: electricity 1.0, natural gas 0.25 per kWh (Iranian gas is
+    cheaper per kWh than electricity; set real tariffs in config). night_factor multiplies the
+    electricity price between night_start_h and night_end_h (a day/night tariff).
+    """
+
+    electricity_per_kwh: float = 1.0
+    fuel_per_kwh: float = 0.25
+    night_factor: float = 1.0
+    night_start_h: float = 23.0
+    night_end_h: float = 7.0
+
+    def prices(self, hour_local: np.ndarray | float) -> np.ndarray:
+        """Price per kind (..., 4) at the given local hour(s)."""
+        h = np.asarray(hour_local, float) % 24.0
+        if self.night_start_h > self.night_end_h:
+            night = (h >= self.night_start_h) | (h < self.night_end_h)
+        else:
+            night = (h >= self.night_start_h) & (h < self.night_end_h)
+        el = self.electricity_per_kwh * np.where(night, self.night_factor, 1.0)
+        fuel = np.broadcast_to(self.fuel_per_kwh, el.shape)
+        return np.stack([el, fuel, el, el], axis=-1)
+
+
+def comfort_cost(t_in_c, thi, rh_pct, g: Guidance, dt_s: float = 300.0) -> np.ndarray:
+    """Time and severity outside the day's band, (N,).
+
+    Sum over steps of dt_h * [1(outside band or THI > thi_max or RH outside limits)
+    + K below t_low + K above t_high + 0.5 * THI above thi_max + 0.1 * % RH outside limits].
+    Units: h + K h (+ THI h, % h with the stated scaling). The indicator is the comfort %
+    definition of barn-physics-and-metrics.md 5.3 item 1; the severity is tdis / thidis (5.2).
+    """
+    dt_h = dt_s / 3600.0
+    below = np.maximum(0.0, g.t_low_c - t_in_c)
+    above = np.maximum(0.0, t_in_c - g.t_high_c)
+    thi_x = np.maximum(0.0, thi - g.thi_max)
+    rh_x = np.maximum(0.0, rh_pct - g.rh_max_pct) + np.maximum(0.0, g.rh_min_pct - rh_pct)
+    out = (below > 0) | (above > 0) | (thi_x > 0) | (rh_x > 0)
+    return dt_h * np.sum(out + below + above + 0.5 * thi_x + 0.1 * rh_x, axis=1)
+
+
+def energy_cost(energy_kwh, tariff: Tariff, hour_local) -> tuple[np.ndarray, np.ndarray]:
+    """Energy cost and total kWh per candidate.
+
+    energy_kwh: (N, H, 4) final energy per step by ENERGY_KINDS; hour_local: (H,) local hour of
+    each step. Returns (cost (N,) in tariff units, kwh (N,)).
+    """
+    p = tariff.prices(hour_local)  # (H, 4)
+    return np.einsum("nhk,hk->n", energy_kwh, p), energy_kwh.sum(axis=(1, 2))
+
+
+def safety_cost(t_in_c, co2_ppm, rh_pct, thi, lim: SafetyLimits) -> tuple[np.ndarray, np.ndarray]:
+    """Soft barrier (N,) and hard-limit violation (N,) over the horizon.
+
+    Soft: mean over steps of squared, scaled approach to each limit (zero well inside the safe
+    region): CO2 above co2_soft (per 500 ppm), RH above rh_hard - 5 (per 5 %), THI above
+    thi_alert (per 4 THI), T below t_cold_soft (per 3 K). Hard: summed exceedance beyond CO2
+    3000 ppm, RH 85 %, THI 79, T < t_min_safe, T > t_max_safe (scaled the same way); > 0
+    removes a candidate when any candidate has 0.
+    """
+    co2 = np.maximum(0.0, (co2_ppm - lim.co2_soft_ppm) / 500.0)
+    rh = np.maximum(0.0, (rh_pct - (lim.rh_hard_pct - 5.0)) / 5.0)
+    th = np.maximum(0.0, (thi - lim.thi_alert) / 4.0)
+    cold = np.maximum(0.0, (lim.t_cold_soft_c - t_in_c) / 3.0)
+    soft = np.mean(co2**2 + rh**2 + th**2 + cold**2, axis=1)
+    hard = (
+        np.maximum(0.0, co2_ppm - lim.co2_hard_ppm) / 500.0
+        + np.maximum(0.0, rh_pct - lim.rh_hard_pct) / 5.0
+        + np.maximum(0.0, thi - lim.thi_danger) / 4.0
+        + np.maximum(0.0, lim.t_min_safe_c - t_in_c) / 3.0
+        + np.maximum(0.0, t_in_c - lim.t_max_safe_c) / 3.0
+    ).sum(axis=1)
+    return soft, hard
+
+
+def conflict_cost(U, vent_required_frac, dt_s: float = 300.0, delta: float = 0.1) -> np.ndarray:
+    """Heating while ventilating beyond air-quality need, and cooling while heating, (N,).
+
+    U: (N, H, 5) or (N, 5) commands; vent_required_frac: the ventilation fraction air quality
+    needs (scalar or broadcastable to U[..., 0]). Per step: u_heat * max(0, u_vent - (1+delta)
+    * u_req) + u_heat * u_cool, summed in hours (fraction h). The (1+delta) tolerance is the
+    conflict definition of barn-physics-and-metrics.md 5.3 item 8 (delta = 0.1).
+    """
+    U = np.asarray(U, float)
+    if U.ndim == 2:
+        U = U[:, None, :]
+    excess = np.maximum(0.0, U[..., I_VENT] - (1.0 + delta) * np.asarray(vent_required_frac))
+    per = U[..., I_HEAT] * excess + U[..., I_HEAT] * U[..., I_COOL]
+    return (dt_s / 3600.0) * per.sum(axis=1)
+
+
+@dataclass(frozen=True)
+class SwitchingWeights:
+    """Per-actuator penalties for a change (|du| > eps), a sudden change (|du| >= delta), a
+    reversal (sign of du opposite to the last change) and total variation |du| (per unit)."""
+
+    change: float = 0.05
+    sudden: float = 0.3
+    reversal: float = 0.3
+    tv: float = 0.2
+    eps: float = CHANGE_EPS
+    sudden_delta: float = 0.25
+
+
+def switching_cost(U_first, u_prev, last_dir, w: SwitchingWeights, actuators=(0, 1, 2)) -> np.ndarray:
+    """Penalty of the first move u_prev -> U_first[n] (N,) (the metric definitions of
+    barn-physics-and-metrics.md 5.3 item 6: changes, sudden changes, reversals, TV).
+
+    U_first: (N, 5) candidate commands; u_prev: (5,); last_dir: (5,) sign of each actuator's
+    last change (0 if none). Only the listed actuators are scored (vent, heat, cool by default;
+    the damper follows ventilation).
+    """
+    a = list(actuators)
+    du = np.asarray(U_first, float)[:, a] - np.asarray(u_prev, float)[a]
+    mag = np.abs(du)
+    chg = mag > w.eps
+    sud = mag >= w.sudden_delta
+    ld = np.asarray(last_dir, float)[a]
+    rev = chg & (np.sign(du) * ld < 0)
+    return (w.change * chg + w.sudden * sud + w.reversal * rev + w.tv * mag).sum(axis=1)
+
+
+def bio_benefit(t_in_c, thi, g: Guidance, dt_s: float = 300.0, thi_bio: float = 72.0) -> np.ndarray:
+    """Biological benefit (N,): minus the heat/cold-stress dose relative to the thermoneutral
+    zone the growth layer supplies (g.tnz_low_c..g.tnz_high_c) and a THI threshold (72, the
+    soft comfort target of section 2.2), in K h (THI h). Larger is better (less stress), so it
+    enters J with a minus sign. Cold below LCT raises maintenance, heat above UCT and THI cuts
+    intake (sections 2.3, 2.4).
+    """
+    dt_h = dt_s / 3600.0
+    cold = np.maximum(0.0, g.tnz_low_c - t_in_c)
+    heat = np.maximum(0.0, t_in_c - g.tnz_high_c)
+    thi_x = np.maximum(0.0, thi - thi_bio)
+    return -dt_h * np.sum(cold + heat + thi_x, axis=1)
+
+
+@dataclass(frozen=True)
+class CostWeights:
+    """Base weights of J (before guidance multipliers). Units: per (h + K h), per tariff unit,
+    per squared barrier, per fraction-hour of conflict, per switching point, per K h of stress."""
+
+    a_c: float = 1.0
+    a_e: float = 0.02
+    a_s: float = 2.0
+    a_f: float = 2.0
+    a_sw: float = 1.0
+    b_bio: float = 0.5
+
+    def __post_init__(self) -> None:
+        for k, v in self.__dict__.items():
+            if not np.isfinite(v) or v < 0:
+                raise ValueError(f"CostWeights.{k} must be finite and >= 0, got {v}")
+
+    def scaled(self, **mult: float) -> "CostWeights":
+        """A copy with some weights multiplied, e.g. scaled(a_c=1.2, a_e=0.8)."""
+        d = dict(self.__dict__)
+        for k, m in mult.items():
+            d[k] = d[k] * float(m)
+        return CostWeights(**d)
+
+
+def total_cost(terms: dict[str, np.ndarray], w: CostWeights) -> np.ndarray:
+    """J (N,) from the term arrays {'comfort','energy','safety','conflict','switching','bio'}."""
+    return (
+        w.a_c * terms["comfort"]
+        + w.a_e * terms["energy"]
+        + w.a_s * terms["safety"]
+        + w.a_f * terms["conflict"]
+        + w.a_sw * terms["switching"]
+        - w.b_bio * terms["bio"]
+    )

@@ -1,0 +1,150 @@
+"""Safety filter applied after every decision: interlocks, minimum and failsafe ventilation.
+
+Rules (issue 5; barn-physics-and-metrics.md 4.5, 5.3 items 7-8), in this order:
+1. invalid inputs (NaN / out of physical range in state, measurements or outdoor) -> failsafe
+   ventilation, heater and cooler off;
+2. invalid command values (NaN, outside 0..1) -> replaced / clipped;
+3. never heat and cool together (keep the one the indoor temperature calls for);
+4. no heating above the ventilation air quality needs (cap ventilation at (1+delta) * need
+   when the barn is below its band, otherwise switch the heater off);
+5. CO2 above the hard limit -> ventilation at least the emergency level, no heating cap;
+6. minimum ventilation always.
+Every change is logged as a short text in Command.interventions.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from models.control.command import (
+    ACTUATORS, I_COOL, I_DAMPER, I_HEAT, I_VENT, N_U, Command, Guidance, Observation,
+)
+
+#: plausible ranges of inputs; outside -> sensor/input fault
+STATE_RANGE = {"t_in_c": (-40.0, 60.0), "t_struct_c": (-40.0, 60.0),
+               "w_in_kgkg": (0.0, 0.06), "co2_ppm": (200.0, 30000.0)}
+OUTDOOR_RANGE = ((-50.0, 55.0), (0.0, 100.0), (0.0, 60.0), (0.0, 1500.0), (500.0, 1100.0))
+
+
+@dataclass(frozen=True)
+class SafetyParams:
+    """u_vent_min: minimum ventilation (fraction of fan capacity; 60-100 m3/h/head of a 600-1000
+    m3/h/head maximum is ~0.1, section 2.6). failsafe_vent: ventilation when inputs are
+    invalid. co2_hard_ppm: hard CO2 limit; co2_emergency_vent: ventilation forced above it.
+    conflict_delta: tolerance on the ventilation need (section 5.3 item 8, 0.1)."""
+
+    u_vent_min: float = 0.1
+    failsafe_vent: float = 0.4
+    failsafe_damper: float = 0.6
+    co2_hard_ppm: float = 3000.0
+    co2_emergency_vent: float = 0.5
+    conflict_delta: float = 0.1
+
+
+def _finite_in(v: float, lo: float, hi: float) -> bool:
+    return math.isfinite(v) and lo <= v <= hi
+
+
+def input_faults(obs: Observation) -> list[str]:
+    """Names of invalid inputs in an observation (empty if all valid)."""
+    faults: list[str] = []
+    x = np.asarray(obs.x, float).reshape(-1)
+    for i, (name, (lo, hi)) in enumerate(STATE_RANGE.items()):
+        if i < x.shape[0] and not _finite_in(float(x[i]), lo, hi):
+            faults.append(f"state {name}={x[i]!r}")
+    w = np.asarray(obs.w, float).reshape(-1)
+    names = ("t_out_c", "rh_out_pct", "wind_ms", "ghi_wm2", "pressure_hpa")
+    for i, (lo, hi) in enumerate(OUTDOOR_RANGE):
+        if i < w.shape[0] and not _finite_in(float(w[i]), lo, hi):
+            faults.append(f"outdoor {names[i]}={w[i]!r}")
+    for name, (lo, hi) in (("t_in_c", (-40, 60)), ("rh_in_pct", (0, 100)), ("co2_ppm", (200, 30000))):
+        v = getattr(obs, name)
+        if v is not None and not (isinstance(v, float) and math.isnan(v)) and not _finite_in(float(v), lo, hi):
+            faults.append(f"measured {name}={v!r}")
+    return faults
+
+
+class SafetyFilter:
+    """Enforces interlocks on a decided command and logs every intervention.
+
+    vent_need: callable(observation) -> ventilation fraction that air quality needs (CO2, RH,
+    design minimum); default: params.u_vent_min.
+    """
+
+    def __init__(self, params: SafetyParams | None = None,
+                 vent_need: Callable[[Observation], float] | None = None) -> None:
+        self.params = params or SafetyParams()
+        self.vent_need = vent_need
+
+    def required_vent(self, obs: Observation) -> float:
+        p = self.params
+        if self.vent_need is None:
+            return p.u_vent_min
+        v = float(self.vent_need(obs))
+        return min(1.0, max(p.u_vent_min, v)) if math.isfinite(v) else p.failsafe_vent
+
+    def apply(self, cmd: Command, obs: Observation, g: Guidance) -> Command:
+        p = self.params
+        log: list[str] = list(cmd.interventions)
+        u = cmd.as_array()
+        faults = input_faults(obs)
+        if faults:
+            u_fs = u.copy()
+            u_fs[I_VENT] = max(p.failsafe_vent, u[I_VENT] if math.isfinite(u[I_VENT]) else 0.0)
+            u_fs[I_VENT] = min(u_fs[I_VENT], 1.0)
+            u_fs[I_HEAT] = 0.0
+            u_fs[I_COOL] = 0.0
+            u_fs[I_DAMPER] = max(p.failsafe_damper, min(1.0, u[I_DAMPER]) if math.isfinite(u[I_DAMPER]) else 0.0)
+            u_fs = np.where(np.isfinite(u_fs), np.clip(u_fs, 0.0, 1.0), 0.0)
+            log.append("failsafe: invalid input " + ", ".join(faults))
+            return Command.from_array(u_fs, reason=cmd.reason + " | failsafe", interventions=tuple(log))
+
+        bad = ~np.isfinite(u) | (u < 0.0) | (u > 1.0)
+        if bad.any():
+            for i in np.flatnonzero(bad):
+                log.append(f"invalid {ACTUATORS[i]}={u[i]!r} -> clipped")
+            u = np.where(np.isfinite(u), np.clip(u, 0.0, 1.0), 0.0)
+            if not math.isfinite(cmd.u_vent):
+                u[I_VENT] = p.failsafe_vent
+
+        t_in = obs.t_in_c if math.isfinite(obs.t_in_c) else float(np.asarray(obs.x)[0])
+        co2 = obs.co2_ppm if math.isfinite(obs.co2_ppm) else float(np.asarray(obs.x)[3])
+        t_mid = 0.5 * (g.t_low_c + g.t_high_c)
+
+        if u[I_HEAT] > 0.0 and u[I_COOL] > 0.0:
+            if t_in >= t_mid:
+                log.append(f"heat+cool: heater {u[I_HEAT]:.2f}->0 (t_in {t_in:.1f} >= {t_mid:.1f})")
+                u[I_HEAT] = 0.0
+            else:
+                log.append(f"heat+cool: cooler {u[I_COOL]:.2f}->0 (t_in {t_in:.1f} < {t_mid:.1f})")
+                u[I_COOL] = 0.0
+
+        need = self.required_vent(obs)
+        co2_alarm = co2 > p.co2_hard_ppm
+        if co2_alarm and u[I_VENT] < max(need, p.co2_emergency_vent):
+            new = max(need, p.co2_emergency_vent)
+            log.append(f"co2 {co2:.0f} > {p.co2_hard_ppm:.0f}: vent {u[I_VENT]:.2f}->{new:.2f}")
+            u[I_VENT] = new
+        cap = min(1.0, (1.0 + p.conflict_delta) * need)
+        if u[I_HEAT] > 0.0 and u[I_VENT] > cap + 1e-9:
+            if t_in < g.t_low_c and not co2_alarm:
+                log.append(f"heat-vent conflict: vent {u[I_VENT]:.2f}->{cap:.2f} (need {need:.2f})")
+                u[I_VENT] = cap
+            else:
+                log.append(f"heat-vent conflict: heater {u[I_HEAT]:.2f}->0 (vent {u[I_VENT]:.2f} > need {need:.2f})")
+                u[I_HEAT] = 0.0
+
+        if u[I_VENT] < p.u_vent_min:
+            log.append(f"min vent: {u[I_VENT]:.2f}->{p.u_vent_min:.2f}")
+            u[I_VENT] = p.u_vent_min
+
+        if len(log) == len(cmd.interventions) and np.array_equal(u, cmd.as_array()):
+            return cmd
+        return Command.from_array(u, reason=cmd.reason, interventions=tuple(log))
+
+
+assert N_U == 5
