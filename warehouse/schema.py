@@ -89,3 +89,27 @@ def table_columns(name: str) -> list[str]:
         if tok and tok[0].upper() not in {"PRIMARY", "UNIQUE"}:
             cols.append(tok[0])
     return cols
+
+
+# --- SS-KStore episode tables (issue 6). Step and day records live in Parquet segments that the
+# views ss_step / ss_day expose (see warehouse/stream.py); these tables hold the run registry and
+# the daily checkpoints that make a killed episode resume exactly.
+TABLES["episode_run"] = """
+    run_id VARCHAR PRIMARY KEY,
+    scenario VARCHAR,
+    config_hash VARCHAR,
+    seed BIGINT,
+    status VARCHAR,
+    days_done INTEGER,
+    n_days INTEGER,
+    started_at TIMESTAMPTZ,
+    finished_at TIMESTAMPTZ,
+    meta_json VARCHAR
+"""
+TABLES["episode_checkpoint"] = """
+    run_id VARCHAR,
+    day INTEGER,
+    state_json VARCHAR,
+    written_at TIMESTAMPTZ,
+    PRIMARY KEY (run_id, day)
+"""

@@ -1,0 +1,80 @@
+"""SS-KStore stream: a real process killed with SIGKILL resumes to a store identical to an
+uninterrupted run (no duplicate, no missing rows, same numbers)."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import duckdb
+import pandas as pd
+import pytest
+
+from warehouse.kstore import KStore
+from warehouse.query import run_readonly_sql
+
+HERE = Path(__file__).resolve().parent
+REPO = HERE.parents[1]
+N_DAYS = 20
+
+
+def _run(kstore: Path, sleep_s: float = 0.0) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, str(HERE / "toy_episode.py"), str(kstore), str(N_DAYS), str(sleep_s)],
+                            cwd=REPO, env={**os.environ, "PYTHONPATH": str(REPO)})
+
+
+def _final(kstore: Path) -> tuple[pd.DataFrame, pd.DataFrame]:
+    ks = KStore(kstore)
+    steps = run_readonly_sql(ks, "SELECT run_id, day, step, t_in_c FROM ss_step ORDER BY day, step")
+    days = run_readonly_sql(ks, "SELECT run_id, day, x_end, t_mean FROM ss_day ORDER BY day")
+    return steps, days
+
+
+@pytest.mark.slow
+def test_sigkill_then_resume_equals_uninterrupted_run(tmp_path):
+    ref = tmp_path / "ref.duckdb"
+    assert _run(ref).wait(120) == 0
+    ref_steps, ref_days = _final(ref)
+    assert len(ref_steps) == 288 * N_DAYS and len(ref_days) == N_DAYS
+
+    ks = tmp_path / "killed.duckdb"
+    kills = 0
+    for delay in (1.5, 1.2):
+        proc = _run(ks, sleep_s=0.15)
+        time.sleep(delay)
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGKILL)
+            kills += 1
+        proc.wait(30)
+    assert kills >= 1
+    # mid-way state is consistent: only whole committed days are visible
+    mid = run_readonly_sql(KStore(ks), "SELECT count(*) AS n, count(DISTINCT day) AS d FROM ss_step")
+    assert mid["n"].item() == 288 * mid["d"].item() and mid["d"].item() < N_DAYS
+    assert _run(ks).wait(120) == 0
+    steps, days = _final(ks)
+    pd.testing.assert_frame_equal(steps, ref_steps)
+    pd.testing.assert_frame_equal(days, ref_days)
+    status = run_readonly_sql(KStore(ks), "SELECT status, days_done FROM episode_run")
+    assert status.iloc[0].tolist() == ["finished", N_DAYS]
+
+
+def test_out_of_order_day_refused(tmp_path):
+    from warehouse.stream import EpisodeStream
+
+    s = EpisodeStream(KStore(tmp_path / "k.duckdb"), "r", "toy", "h", 0, n_days=5)
+    s.open()
+    with pytest.raises(ValueError, match="day 2 out of order"):
+        s.add_day(2, pd.DataFrame({"step": [0]}), {}, checkpoint=dict)
+
+
+def test_other_config_cannot_resume_same_run(tmp_path):
+    from warehouse.stream import EpisodeStream
+
+    k = KStore(tmp_path / "k.duckdb")
+    EpisodeStream(k, "r", "toy", "aaa", 0, n_days=5).open()
+    with pytest.raises(RuntimeError, match="exists .* with config aaa"):
+        EpisodeStream(k, "r", "toy", "bbb", 0, n_days=5).open()
+    con = duckdb.connect(str(k.snapshot_path), read_only=True)
+    assert con.execute("SELECT count(*) FROM episode_run").fetchone()[0] == 1
