@@ -1,0 +1,55 @@
+"""Sync stage (paper: Y2 = Sync(Y1, dt)): one UTC axis plus local civil and apparent solar time.
+
+* ``time_local``: civil time in the site's IANA zone via ``zoneinfo`` (Asia/Tehran is UTC+03:30;
+  Iran observed DST, UTC+04:30, until 2022 and abolished it from 2023; the tz database encodes it).
+* ``solar_time``: local apparent solar time (naive datetime), t_UTC + lon/15 h + EoT, with the
+  equation of time of Spencer (1971) as given in Duffie & Beckman, *Solar Engineering of Thermal
+  Processes*, eq. 1.5.3 (``pvlib.solarposition.equation_of_time_spencer71``).
+* ``solar_hour``: the same as a float hour 0..24 (12 = solar noon), handy for day/night logic.
+"""
+
+from __future__ import annotations
+
+from zoneinfo import ZoneInfo
+
+import numpy as np
+import pandas as pd
+from pvlib.solarposition import equation_of_time_spencer71
+
+
+def equation_of_time_min(time_utc: pd.Series | pd.DatetimeIndex) -> np.ndarray:
+    """Equation of time in minutes (apparent minus mean solar time), Spencer (1971).
+
+    The fractional day of year (UTC) is passed so the value varies smoothly within a day.
+    """
+    t = pd.DatetimeIndex(time_utc)
+    doy = t.day_of_year.to_numpy() + (t.hour.to_numpy() + t.minute.to_numpy() / 60.0) / 24.0
+    return np.asarray(equation_of_time_spencer71(doy), dtype=float)
+
+
+def sync_time(df: pd.DataFrame, tz: str = "Asia/Tehran", lon_deg: float = 50.0) -> pd.DataFrame:
+    """Sorted, unique UTC axis with ``time_local``, ``solar_time`` and ``solar_hour`` added.
+
+    ``df`` must have a tz-aware ``time_utc`` column. Duplicate or missing times are an error here
+    (the clean stage quarantines them; dropping them silently would lose data). ``lon_deg`` is the
+    site longitude, degrees east.
+    """
+    if "time_utc" not in df.columns:
+        raise ValueError("sync_time: frame has no 'time_utc' column")
+    t = pd.to_datetime(df["time_utc"], utc=True)
+    if t.isna().any():
+        i = int(np.flatnonzero(t.isna().to_numpy())[0])
+        raise ValueError(f"sync_time: time_utc is missing at row {i}; run clean_weather first")
+    out = df.assign(time_utc=t).sort_values("time_utc", kind="stable").reset_index(drop=True)
+    dup = out["time_utc"].duplicated()
+    if dup.any():
+        raise ValueError(f"sync_time: {int(dup.sum())} duplicate time_utc values, first "
+                         f"{out.loc[dup, 'time_utc'].iloc[0]}; run clean_weather first")
+    zone = ZoneInfo(tz)
+    out["time_local"] = out["time_utc"].dt.tz_convert(zone)
+    eot = equation_of_time_min(out["time_utc"])
+    shift = pd.to_timedelta(lon_deg / 15.0 * 3600.0 + eot * 60.0, unit="s")
+    solar = out["time_utc"].dt.tz_localize(None) + shift
+    out["solar_time"] = solar
+    out["solar_hour"] = ((solar - solar.dt.normalize()) / pd.Timedelta(hours=1)).astype(float)
+    return out
