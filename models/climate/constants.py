@@ -1,0 +1,46 @@
+"""Physical constants of the climate domain, each with its source (SI units)."""
+
+from __future__ import annotations
+
+#: Universal gas constant, J/(mol K) (CODATA 2018).
+R_UNIVERSAL_J_MOLK = 8.314462618
+#: Molar mass of dry air, kg/mol (ASHRAE Fundamentals 2017, ch. 1, eq. 1 context: 28.966 g/mol).
+M_DRY_AIR_KG_MOL = 0.028966
+#: Molar mass of water, kg/mol (ASHRAE 2017 ch. 1: 18.015268 g/mol).
+M_WATER_KG_MOL = 0.018015268
+#: Ratio M_w / M_da used in W = 0.621945 pw/(p - pw) (ASHRAE 2017 ch. 1, eq. 20).
+EPSILON_W = 0.621945
+#: Specific gas constant of dry air, J/(kg K) (ASHRAE 2017 ch. 1: 287.042).
+R_DA_J_KGK = 287.042
+#: Specific heat of dry air, J/(kg K) (ASHRAE 2017 ch. 1, eq. 32: 1.006 kJ/kg K).
+CP_DA_J_KGK = 1006.0
+#: Specific heat of water vapour, J/(kg K) (ASHRAE 2017 ch. 1, eq. 32: 1.86 kJ/kg K).
+CP_V_J_KGK = 1860.0
+#: Specific heat of liquid water, J/(kg K) (ASHRAE 2017 ch. 1, eq. 35: 4.186 kJ/kg K).
+CP_W_J_KGK = 4186.0
+#: Latent heat of vaporisation at 0 degC, J/kg (ASHRAE 2017 ch. 1, eq. 32: 2501 kJ/kg).
+H_FG0_J_KG = 2.501e6
+#: Slope of h_fg with temperature, J/(kg K) (h_fg ~ 2501 - 2.36 t kJ/kg; physics sheet 3.4).
+H_FG_SLOPE_J_KGK = 2360.0
+#: Standard atmosphere, sea-level pressure, kPa (ASHRAE 2017 ch. 1, eq. 3).
+P_SEA_LEVEL_KPA = 101.325
+#: Zero degC in kelvin.
+T0_K = 273.15
+#: Density of liquid water used to turn kg into litres, kg/L.
+RHO_WATER_KG_L = 1.0
+
+#: CO2 from animals: 0.185 m3/h per hpu (CIGR 2002; Pedersen et al. 2008, physics sheet 1.3)
+#: at the reference 20 degC and 101.325 kPa -> n = pV/(RT) mol/h per hpu.
+CO2_M3H_PER_HPU = 0.185
+CO2_MOL_H_PER_HPU = 101325.0 * CO2_M3H_PER_HPU / (R_UNIVERSAL_J_MOLK * (20.0 + T0_K))
+#: 1 heat-producing unit = 1000 W of total animal heat at 20 degC (CIGR 2002; VERA 2018 Annex H).
+HPU_W = 1000.0
+#: Natural-gas combustion products per kWh of fuel (LHV), physics sheet 3.5 [C] (CH4 stoichiometry,
+#: LHV 50 MJ/kg): 0.198 kg CO2 and 0.162 kg H2O per kWh.
+GAS_CO2_KG_PER_KWH = 0.198
+GAS_H2O_KG_PER_KWH = 0.162
+M_CO2_KG_MOL = 0.04401
+#: Natural gas lower heating value per standard m3 (about 34.5 MJ/m3 for CH4-rich gas), kWh/m3.
+GAS_LHV_KWH_PER_M3 = 9.6
+#: Seconds per hour / per day.
+S_PER_H = 3600.0

@@ -1,0 +1,96 @@
+"""Herd heat, moisture and CO2 production for fattening cattle (CIGR 2002), vectorised.
+
+Sources (physics sheet section 1): Pedersen & Saellvik (eds., 2002), CIGR 4th Report of Working
+Group II "Climatization of animal houses - heat and moisture production at animal and house levels".
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from models.climate.constants import CO2_MOL_H_PER_HPU, HPU_W, S_PER_H
+
+
+@dataclass(frozen=True)
+class HerdLoad:
+    """What the herd puts into the barn air.
+
+    n_head: animals; mass_kg: mean live mass; gain_kg_d: mean daily gain.
+    hp_total_w_per_head: total heat production per head at the current conditions (e.g. ME intake
+    minus retained energy from the growth model); None -> CIGR 2002 from mass and gain, corrected
+    for indoor temperature. activity: diurnal activity factor A(h) (see :func:`activity_factor`),
+    multiplies heat, moisture and CO2. Fields are floats (or arrays broadcasting over batch axes).
+    """
+
+    n_head: float
+    mass_kg: float
+    gain_kg_d: float
+    hp_total_w_per_head: float | None = None
+    activity: float = 1.0
+
+
+def cigr_total_heat_w(mass_kg, gain_kg_d) -> np.ndarray:
+    """Total heat production at 20 degC per head, W, veal calves and beef cattle.
+
+    CIGR 2002 section 2.2.2: Phi_tot = 6.44 m^0.70 + 13.3 Y2 (6.28 + 0.0188 m) / (1 - 0.3 Y2).
+    Physics sheet 1.2 tags the coefficients [R]; they agree with the heifer equation (2.2.3) within
+    +-5 % over 150-700 kg, and e.g. 450 kg at 1.3 kg/d gives about 870 W.
+    """
+    m = np.asarray(mass_kg, dtype=float)
+    y2 = np.asarray(gain_kg_d, dtype=float)
+    if np.any(y2 >= 1.0 / 0.3):
+        raise ValueError("gain_kg_d must be below 3.33 kg/d for the CIGR beef equation")
+    return 6.44 * m**0.70 + 13.3 * y2 * (6.28 + 0.0188 * m) / (1.0 - 0.3 * y2)
+
+
+def temperature_factor(t_in_c) -> np.ndarray:
+    """Total-heat temperature correction, cubic form: 1 + 4e-5 (20 - t)^3 (CIGR 2002; Janke 2020).
+
+    Clamped to 5..30 degC as the physics sheet recommends (1.3): outside that range it is unvalidated.
+    """
+    t = np.clip(np.asarray(t_in_c, dtype=float), 5.0, 30.0)
+    return 1.0 + 4e-5 * (20.0 - t) ** 3
+
+
+def sensible_heat_fraction(t_in_c) -> np.ndarray:
+    """House-level sensible fraction for cattle: Phi_s/Phi_tot = 0.8 - 0.38e-3 t^2 (CIGR 2002 eq. 29).
+
+    t is clamped to >= 0 degC (the parabola would otherwise fall again in the cold, which has no
+    physical basis) and the fraction to [0, 0.8].
+    """
+    t = np.maximum(np.asarray(t_in_c, dtype=float), 0.0)
+    return np.clip(0.8 - 0.38e-3 * t * t, 0.0, 0.8)
+
+
+def activity_factor(hour_local) -> np.ndarray:
+    """Diurnal activity A(h) = 1 - 0.22 sin(2 pi/24 (h + 6 - 2.9)) (CIGR 2002 via Janke et al. 2020)."""
+    h = np.asarray(hour_local, dtype=float)
+    return 1.0 - 0.22 * np.sin(2.0 * np.pi / 24.0 * (h + 6.0 - 2.9))
+
+
+def herd_total_heat_w(load: HerdLoad, t_in_c) -> np.ndarray:
+    """Total herd heat at indoor temperature t, W (times activity)."""
+    if load.hp_total_w_per_head is None:
+        per_head = cigr_total_heat_w(load.mass_kg, load.gain_kg_d) * temperature_factor(t_in_c)
+    else:
+        per_head = np.asarray(load.hp_total_w_per_head, dtype=float) * np.ones_like(np.asarray(t_in_c, dtype=float))
+    return np.asarray(load.n_head, dtype=float) * per_head * np.asarray(load.activity, dtype=float)
+
+
+def herd_co2_mol_s(total_heat_w) -> np.ndarray:
+    """CO2 production, mol/s: 0.185 m3/h per hpu at 20 degC, 101.325 kPa (CIGR 2002; Pedersen 2008).
+
+    Counted in moles so that the balance is right at the site pressure (physics sheet 1.3).
+    """
+    return np.asarray(total_heat_w, dtype=float) / HPU_W * CO2_MOL_H_PER_HPU / S_PER_H
+
+
+def herd_prefactor_w(load: HerdLoad) -> np.ndarray:
+    """Per-herd constant so that total heat = prefactor x temperature_factor(t) (hot-loop helper)."""
+    if load.hp_total_w_per_head is None:
+        base = cigr_total_heat_w(load.mass_kg, load.gain_kg_d)
+    else:
+        base = np.asarray(load.hp_total_w_per_head, dtype=float)
+    return np.asarray(load.n_head, dtype=float) * base * np.asarray(load.activity, dtype=float)

@@ -1,0 +1,174 @@
+"""Moist-air psychrometrics at any pressure (vectorised numpy), after ASHRAE Fundamentals 2017 ch. 1.
+
+Every function takes the actual air pressure: at Qazvin (about 1,280 m) it is about 86.9 kPa, and a
+sea-level default would put humidity ratios off by 15-17 % (physics sheet 3.4). Temperatures in
+degC, pressures in Pa unless the name says otherwise, humidity ratio W in kg water per kg dry air.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from models.climate.constants import (
+    CP_DA_J_KGK,
+    CP_V_J_KGK,
+    EPSILON_W,
+    H_FG0_J_KG,
+    H_FG_SLOPE_J_KGK,
+    P_SEA_LEVEL_KPA,
+    R_DA_J_KGK,
+    T0_K,
+)
+
+# ASHRAE Fundamentals 2017, ch. 1, eq. 6 (Hyland & Wexler 1983), saturation over liquid water, Pa.
+_C8, _C9, _C10, _C11, _C12, _C13 = (
+    -5.8002206e3,
+    1.3914993,
+    -4.8640239e-2,
+    4.1764768e-5,
+    -1.4452093e-8,
+    6.5459673,
+)
+# ASHRAE Fundamentals 2017, ch. 1, eq. 5, saturation over ice (-100..0 degC), Pa.
+_C1, _C2, _C3, _C4, _C5, _C6, _C7 = (
+    -5.6745359e3,
+    6.3925247,
+    -9.6778430e-3,
+    6.2215701e-7,
+    2.0747825e-9,
+    -9.4840240e-13,
+    4.1635019,
+)
+
+
+def site_pressure_pa(altitude_m: float | np.ndarray) -> np.ndarray:
+    """Standard-atmosphere pressure at altitude z, Pa: p = 101.325 (1 - 2.25577e-5 z)^5.2559 kPa.
+
+    ASHRAE Fundamentals 2017, ch. 1, eq. 3. 1,280 m -> 86.86 kPa.
+    """
+    z = np.asarray(altitude_m, dtype=float)
+    return 1000.0 * P_SEA_LEVEL_KPA * (1.0 - 2.25577e-5 * z) ** 5.2559
+
+
+def p_ws_pa(t_c: float | np.ndarray, over_ice: bool = False) -> np.ndarray:
+    """Saturation vapour pressure, Pa (ASHRAE 2017 ch. 1, eq. 6 over water; eq. 5 over ice).
+
+    Over water is used for every temperature by default (supercooled water below 0 degC), which is
+    the WMO convention for relative humidity, so station RH and model RH mean the same thing.
+    """
+    tk = np.asarray(t_c, dtype=float) + T0_K
+    ln_w = _C8 / tk + _C9 + tk * (_C10 + tk * (_C11 + tk * _C12)) + _C13 * np.log(tk)
+    if not over_ice:
+        return np.exp(ln_w)
+    ln_i = (
+        _C1 / tk + _C2 + tk * (_C3 + tk * (_C4 + tk * (_C5 + tk * _C6))) + _C7 * np.log(tk)
+    )
+    return np.exp(np.where(tk < T0_K, ln_i, ln_w))
+
+
+def dln_p_ws_dt(t_c: float | np.ndarray) -> np.ndarray:
+    """d ln(p_ws)/dT over water, 1/K (derivative of ASHRAE 2017 ch. 1 eq. 6)."""
+    tk = np.asarray(t_c, dtype=float) + T0_K
+    return -_C8 / tk**2 + _C10 + tk * (2.0 * _C11 + 3.0 * _C12 * tk) + _C13 / tk
+
+
+def humidity_ratio_from_pv(p_v_pa, p_pa) -> np.ndarray:
+    """W = 0.621945 p_v / (p - p_v), kg/kg (ASHRAE 2017 ch. 1, eq. 20)."""
+    p_v = np.asarray(p_v_pa, dtype=float)
+    return EPSILON_W * p_v / (np.asarray(p_pa, dtype=float) - p_v)
+
+
+def pv_from_humidity_ratio(w_kgkg, p_pa) -> np.ndarray:
+    """Vapour partial pressure p_v = p W / (0.621945 + W), Pa (inverse of ASHRAE eq. 20)."""
+    w = np.asarray(w_kgkg, dtype=float)
+    return np.asarray(p_pa, dtype=float) * w / (EPSILON_W + w)
+
+
+def w_sat(t_c, p_pa) -> np.ndarray:
+    """Saturation humidity ratio W_s(t, p), kg/kg (ASHRAE 2017 ch. 1, eq. 23)."""
+    return humidity_ratio_from_pv(p_ws_pa(t_c), p_pa)
+
+
+def dw_sat_dt(t_c, p_pa) -> np.ndarray:
+    """dW_s/dT at pressure p, kg/(kg K): 0.621945 p dp_ws/dT / (p - p_ws)^2."""
+    pws = p_ws_pa(t_c)
+    p = np.asarray(p_pa, dtype=float)
+    return EPSILON_W * p * pws * dln_p_ws_dt(t_c) / (p - pws) ** 2
+
+
+def humidity_ratio(t_c, rh_pct, p_pa) -> np.ndarray:
+    """W from dry bulb and relative humidity (RH = p_v / p_ws, ASHRAE 2017 ch. 1, eq. 24), kg/kg."""
+    p_v = np.clip(np.asarray(rh_pct, dtype=float), 0.0, 100.0) / 100.0 * p_ws_pa(t_c)
+    return humidity_ratio_from_pv(p_v, p_pa)
+
+
+def relative_humidity(t_c, w_kgkg, p_pa) -> np.ndarray:
+    """RH in % from dry bulb and humidity ratio at pressure p (ASHRAE 2017 ch. 1, eqs. 20, 24)."""
+    return 100.0 * pv_from_humidity_ratio(w_kgkg, p_pa) / p_ws_pa(t_c)
+
+
+def enthalpy_j_kg(t_c, w_kgkg) -> np.ndarray:
+    """Moist-air enthalpy per kg dry air, J/kg: h = 1006 t + W (2.501e6 + 1860 t) (ASHRAE eq. 32)."""
+    t = np.asarray(t_c, dtype=float)
+    w = np.asarray(w_kgkg, dtype=float)
+    return CP_DA_J_KGK * t + w * (H_FG0_J_KG + CP_V_J_KGK * t)
+
+
+def latent_heat_j_kg(t_c) -> np.ndarray:
+    """Latent heat of vaporisation, J/kg: h_fg = 2501 - 2.36 t kJ/kg (physics sheet 3.4)."""
+    return H_FG0_J_KG - H_FG_SLOPE_J_KGK * np.asarray(t_c, dtype=float)
+
+
+def dry_air_density(t_c, w_kgkg, p_pa) -> np.ndarray:
+    """Dry-air mass per m3 of moist air, kg/m3: 1/v with v = R_da T (1 + 1.607858 W)/p (ASHRAE eq. 28)."""
+    tk = np.asarray(t_c, dtype=float) + T0_K
+    return np.asarray(p_pa, dtype=float) / (R_DA_J_KGK * tk * (1.0 + 1.607858 * np.asarray(w_kgkg)))
+
+
+def dew_point(w_kgkg, p_pa, iterations: int = 6) -> np.ndarray:
+    """Dew point (over water), degC: solves p_ws(t_d) = p_v by Newton on ln p_ws (ASHRAE eq. 6)."""
+    p_v = np.maximum(pv_from_humidity_ratio(w_kgkg, p_pa), 1e-3)
+    target = np.log(p_v)
+    # Magnus start (Alduchov & Eskridge 1996), then Newton on the Hyland-Wexler expression.
+    a = np.log(p_v / 610.94)
+    t = 243.04 * a / (17.625 - a)
+    for _ in range(iterations):
+        f = np.log(p_ws_pa(t)) - target
+        t = t - f / dln_p_ws_dt(t)
+    return t
+
+
+def wet_bulb(t_c, w_kgkg, p_pa, iterations: int = 40) -> np.ndarray:
+    """Thermodynamic wet-bulb temperature, degC, at pressure p (bisection, vectorised).
+
+    Solves ASHRAE 2017 ch. 1, eq. 33: W = ((2501 - 2.326 t*) W_s* - 1.006 (t - t*)) /
+    (2501 + 1.86 t - 4.186 t*), with W_s* = W_s(t*, p). The root lies between the dew point and the
+    dry bulb; 40 halvings of that interval give better than 1e-9 K. Eq. 33 is used also below 0 degC
+    (over-water branch), consistent with :func:`p_ws_pa`.
+    """
+    t = np.asarray(t_c, dtype=float)
+    w = np.asarray(w_kgkg, dtype=float)
+    lo = np.minimum(dew_point(w, p_pa), t) - 1.0
+    hi = t + 0.0
+    lo, hi = np.broadcast_arrays(lo, hi)
+    lo = lo.copy()
+    hi = hi.copy()
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        ws = w_sat(mid, p_pa)
+        w_mid = ((2501.0 - 2.326 * mid) * ws - 1.006 * (t - mid)) / (2501.0 + 1.86 * t - 4.186 * mid)
+        # w_mid increases with t*: if it exceeds the actual W the wet bulb is lower.
+        above = w_mid > w
+        hi = np.where(above, mid, hi)
+        lo = np.where(above, lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def thi_nrc(t_c, rh_pct) -> np.ndarray:
+    """Temperature-humidity index, NRC (1971): THI = (1.8T + 32) - (0.55 - 0.0055 RH)(1.8T - 26).
+
+    Physics sheet 2.1 [V]; T in degC, RH in %.
+    """
+    t = np.asarray(t_c, dtype=float)
+    rh = np.asarray(rh_pct, dtype=float)
+    return (1.8 * t + 32.0) - (0.55 - 0.0055 * rh) * (1.8 * t - 26.0)

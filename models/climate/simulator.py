@@ -1,0 +1,549 @@
+"""Single-zone mechanistic barn climate model: one function advances one state or a batch.
+
+The same physics serves the plant (one state, one step) and the MPC prediction (N candidate
+command sequences x H steps), as in do-mpc's "one model, two roles". Public API (stable; see
+models/climate/API.md):
+
+    STATE_NAMES, U_NAMES, W_NAMES, HerdLoad, StepFlows,
+    step(x, u, w, load, spec, dt_s=300.0) -> (x_next, StepFlows)
+    rollout(x0, U, W, load, spec, dt_s=300.0) -> (X, StepFlows)   # X: (N, H+1, n_x)
+    derived(x, w, spec, u=None) -> dict of arrays
+    initial_state(w0, spec, load=None, u=None) -> x0
+    steady_state(u, w, load, spec) -> x_ss
+
+Integration scheme (docs/barn-model.md section 4): over each step the ventilation flow, supply-air
+state, herd production and heater/lights/solar inputs are frozen at their start-of-step values;
+with those frozen the air/structure temperatures form a linear 2x2 system, and humidity ratio and
+CO2 are scalar linear ODEs, which are all integrated EXACTLY (matrix exponential, closed form for
+2x2). Exact exponential integration is unconditionally stable and exact for the fast ventilation
+modes (time constants down to ~3 min, below the 5-min step) where explicit Euler would blow up.
+The flows are integrated exactly too (integral of the state over the step), so the heat and
+moisture balances close to round-off. Supersaturation after the step is condensed (isenthalpic
+Newton solve, latent heat released into the air node) and reported as condensation_kg.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from typing import NamedTuple
+
+import numpy as np
+
+from models.climate.constants import (
+    CP_DA_J_KGK,
+    CP_V_J_KGK,
+    EPSILON_W,
+    GAS_CO2_KG_PER_KWH,
+    GAS_H2O_KG_PER_KWH,
+    GAS_LHV_KWH_PER_M3,
+    M_CO2_KG_MOL,
+    M_DRY_AIR_KG_MOL,
+    R_UNIVERSAL_J_MOLK,
+    T0_K,
+)
+from models.climate.herd_load import (
+    HerdLoad,
+    herd_co2_mol_s,
+    herd_prefactor_w,
+    sensible_heat_fraction,
+    temperature_factor,
+)
+from models.climate.psychrometrics import (
+    dew_point,
+    dry_air_density,
+    dw_sat_dt,
+    humidity_ratio,
+    latent_heat_j_kg,
+    relative_humidity,
+    thi_nrc,
+    w_sat,
+    wet_bulb,
+)
+from models.climate.spec import BarnSpec
+
+STATE_NAMES = ("t_in_c", "t_struct_c", "w_in_kgkg", "co2_ppm")
+U_NAMES = ("u_vent", "u_heat", "u_cool", "u_damper", "u_light")
+W_NAMES = ("t_out_c", "rh_out_pct", "wind_ms", "ghi_wm2", "pressure_hpa")
+N_X, N_U, N_W = len(STATE_NAMES), len(U_NAMES), len(W_NAMES)
+IX = {n: i for i, n in enumerate(STATE_NAMES)}
+IU = {n: i for i, n in enumerate(U_NAMES)}
+IW = {n: i for i, n in enumerate(W_NAMES)}
+
+_J_PER_KWH = 3.6e6
+_AIR_SPEED_MIN_MS = 0.1  # natural-convection floor of air speed at animal level
+
+
+@dataclass
+class StepFlows:
+    """Per-step energy, water and heat flows (arrays over the batch axes; rollout: (N, H)).
+
+    Energies in kWh over the step, water in litres, mass in kg, q_* mean heat flows into the air
+    (or, for q_struct_w, from air to structure and q_ground_w, ground into structure) in W.
+    """
+
+    e_fan_kwh: np.ndarray
+    e_heat_kwh: np.ndarray  # heat delivered to the barn air
+    fuel_kwh: np.ndarray  # fuel (LHV) or electricity drawn by the heater = e_heat / efficiency
+    gas_m3: np.ndarray  # natural gas volume (standard m3) for gas heaters, else 0
+    e_cool_kwh: np.ndarray  # cooler pump electricity
+    e_light_kwh: np.ndarray
+    water_l: np.ndarray  # cooler water (evaporated x (1 + bleed))
+    condensation_kg: np.ndarray
+    q_herd_w: np.ndarray
+    q_heat_w: np.ndarray
+    q_light_w: np.ndarray
+    q_fan_w: np.ndarray
+    q_solar_w: np.ndarray
+    q_env_w: np.ndarray
+    q_vent_w: np.ndarray
+    q_struct_w: np.ndarray
+    q_ground_w: np.ndarray
+    q_cond_w: np.ndarray
+    m_vapour_prod_kg: np.ndarray  # herd + heater vapour into the air over the step
+    m_vapour_vent_kg: np.ndarray  # net vapour brought in by ventilation (negative = removed)
+    vent_m3h: np.ndarray  # supply air flow (fans + infiltration)
+    dp_pa: np.ndarray  # static pressure difference across the inlet
+    t_supply_c: np.ndarray  # mixed supply-air temperature (after the pad)
+    w_supply_kgkg: np.ndarray
+
+    def as_dict(self) -> dict[str, np.ndarray]:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+
+FLOW_NAMES = tuple(f.name for f in fields(StepFlows))
+
+
+class _Prep(NamedTuple):
+    """State-independent per-step quantities (any batch shape)."""
+
+    p_pa: np.ndarray
+    t_out: np.ndarray
+    w_out: np.ndarray
+    t_sup: np.ndarray
+    w_sup: np.ndarray
+    m_v: np.ndarray  # dry-air mass flow, kg/s
+    q_sup_m3s: np.ndarray
+    dp: np.ndarray
+    g_vent: np.ndarray  # W/K
+    q_heat: np.ndarray
+    q_light: np.ndarray
+    light_w: np.ndarray
+    q_fan: np.ndarray
+    q_sol: np.ndarray
+    p_fan_w: np.ndarray
+    fuel_w: np.ndarray
+    m_h2o_heater: np.ndarray  # kg/s
+    co2_heater: np.ndarray  # mol/s
+    pump_w: np.ndarray
+    water_kg_s: np.ndarray
+    # exponential-integration coefficients
+    a11: np.ndarray
+    det: np.ndarray
+    p11: np.ndarray
+    p12: np.ndarray
+    p21: np.ndarray
+    p22: np.ndarray
+    xs1: np.ndarray  # T_a* without herd
+    xs2: np.ndarray
+    g1: np.ndarray  # dT_a*/dq_herd
+    g2: np.ndarray
+    e_w: np.ndarray  # exp(-m_v dt / M_da)
+    nv: np.ndarray  # molar ventilation flow, mol/s
+
+
+def _arr(a) -> np.ndarray:
+    return np.asarray(a, dtype=float)
+
+
+def fan_flow(u_vent, u_damper, rho_kg_m3, spec: BarnSpec):
+    """Fan flow (m3/s) and static pressure (Pa) where the fan curve meets the inlet characteristic.
+
+    Fan curve (linear, affinity laws: free flow ~ n, shut-off pressure ~ n^2):
+    Q = n Q_free (1 - dp / (n^2 p_0)); inlet: Q = C_d A sqrt(2 dp / rho) (physics sheet 3.2).
+    Eliminating dp gives Q = n Q_free * 2 / (1 + sqrt(1 + 4k)), k = rho Q_free^2 / (2 p_0 (C_d A)^2),
+    independent of n: flow is proportional to speed, and the damper sets the factor.
+    """
+    n = np.clip(_arr(u_vent), 0.0, 1.0)
+    inl = spec.inlet
+    open_frac = inl.min_open_frac + (1.0 - inl.min_open_frac) * np.clip(_arr(u_damper), 0.0, 1.0)
+    cda = inl.cd * inl.area_max_m2 * open_frac
+    qf = spec.fan_free_m3s
+    k = rho_kg_m3 * qf * qf / (2.0 * spec.fans.shutoff_pa * cda * cda)
+    q_full = qf * 2.0 / (1.0 + np.sqrt(1.0 + 4.0 * k))
+    q = n * q_full
+    dp = 0.5 * rho_kg_m3 * (q / cda) ** 2
+    return q, dp, q_full, cda
+
+
+def fan_power_w(u_vent, q_m3s, dp_pa, q_full_m3s, cda_m2, rho_kg_m3, spec: BarnSpec):
+    """Electrical fan power, W: Q (dp_static + rho/2 (Q/A_out)^2) / eta + linear motor losses.
+
+    eta is fixed by the specific fan power at the design point (BarnSpec.fan_eta); the linear term
+    (fraction linear_loss_frac of design power, ~ speed) makes 50 % flow cost ~20 % power
+    (physics sheet 3.5: 15-25 %). 'staged' fans run at full speed for a fraction u_vent of the time.
+    """
+    f = spec.fans
+    n = np.clip(_arr(u_vent), 0.0, 1.0)
+    a_out = f.outlet_area_m2
+    if f.mode == "staged":
+        dp_full = 0.5 * rho_kg_m3 * (q_full_m3s / cda_m2) ** 2
+        p_full = q_full_m3s * (dp_full + 0.5 * rho_kg_m3 * (q_full_m3s / a_out) ** 2) / spec.fan_eta
+        return n * (p_full + f.linear_loss_frac * spec.fan_design_w)
+    p_aero = q_m3s * (dp_pa + 0.5 * rho_kg_m3 * (q_m3s / a_out) ** 2) / spec.fan_eta
+    return p_aero + f.linear_loss_frac * spec.fan_design_w * n
+
+
+def _pressure(w: np.ndarray, spec: BarnSpec) -> np.ndarray:
+    p = w[..., IW["pressure_hpa"]] * 100.0
+    return np.where(np.isfinite(p) & (p > 0), p, spec.p_site_pa)
+
+
+def _prepare(u: np.ndarray, w: np.ndarray, spec: BarnSpec, dt_s: float) -> _Prep:
+    """Everything that does not depend on the state, vectorised over any broadcast batch shape."""
+    p = _pressure(w, spec)
+    t_o = w[..., IW["t_out_c"]]
+    w_o = humidity_ratio(t_o, w[..., IW["rh_out_pct"]], p)
+    wind = np.maximum(w[..., IW["wind_ms"]], 0.0)
+    ghi = np.maximum(w[..., IW["ghi_wm2"]], 0.0)
+    rho = dry_air_density(t_o, w_o, p)
+
+    u_vent = u[..., IU["u_vent"]]
+    q_fan_m3s, dp, q_full, cda = fan_flow(u_vent, u[..., IU["u_damper"]], rho, spec)
+    p_fan = fan_power_w(u_vent, q_fan_m3s, dp, q_full, cda, rho, spec)
+    q_inf = spec.geometry.volume_m3 * (spec.infiltration.ach_base + spec.infiltration.ach_per_ms * wind) / 3600.0
+
+    # Evaporative pad on the fan air: t_pad = t_o - eps c (t_o - t_wb) (saturation efficiency);
+    # W moves along the (straight) adiabatic-saturation line towards W_s(t_wb).
+    cool = np.clip(u[..., IU["u_cool"]], 0.0, 1.0)
+    eff = spec.cooler.saturation_efficiency * cool
+    if np.any(eff > 0):
+        t_wb = wet_bulb(t_o, w_o, p)
+        t_pad = t_o - eff * (t_o - t_wb)
+        w_pad = w_o + eff * (w_sat(t_wb, p) - w_o)
+    else:
+        t_pad = t_o + 0.0 * eff
+        w_pad = w_o + 0.0 * eff
+    m_fan = rho * q_fan_m3s
+    m_inf = rho * q_inf
+    m_v = m_fan + m_inf
+    t_sup = (m_fan * t_pad + m_inf * t_o) / m_v
+    w_sup = (m_fan * w_pad + m_inf * w_o) / m_v
+    g_vent = m_v * (CP_DA_J_KGK + CP_V_J_KGK * w_sup)
+    water_kg_s = m_fan * (w_pad - w_o) * (1.0 + spec.cooler.bleed_frac)
+
+    h = spec.heater
+    q_heat = np.clip(u[..., IU["u_heat"]], 0.0, 1.0) * h.capacity_kw * 1000.0
+    fuel_w = q_heat / h.efficiency
+    if h.kind == "direct_gas":
+        m_h2o_heater = fuel_w / _J_PER_KWH * GAS_H2O_KG_PER_KWH
+        co2_heater = fuel_w / _J_PER_KWH * GAS_CO2_KG_PER_KWH / M_CO2_KG_MOL
+    else:
+        m_h2o_heater = 0.0 * fuel_w
+        co2_heater = 0.0 * fuel_w
+    light_w = np.clip(u[..., IU["u_light"]], 0.0, 1.0) * spec.lights.power_w
+    q_light = light_w * spec.lights.heat_to_air_frac
+    q_fan = spec.fans.motor_heat_to_air_frac * p_fan
+    s = spec.solar
+    q_sol = spec.ua_solair_w_k * s.r_se_m2k_w * (s.roof_absorptance * ghi - s.roof_emissivity * s.delta_r_lw_wm2)
+    q_sol = q_sol + s.aperture_m2 * ghi
+    pump_w = cool * spec.cooler.pump_kw * 1000.0
+
+    # 2x2 air/structure system dx/dt = M x + b (herd heat enters b, added in the loop).
+    ca, cs = spec.c_air_j_k, spec.thermal_mass.structure_capacity_j_k
+    ha, gg = spec.thermal_mass.h_s_a_s_w_k, spec.g_ground_w_k
+    ua = spec.ua_env_w_k
+    a11 = -(ua + g_vent + ha) / ca
+    a12 = ha / ca
+    a21 = ha / cs
+    a22 = -(ha + gg) / cs
+    b1 = (q_heat + q_light + q_fan + q_sol + ua * t_o + g_vent * t_sup) / ca
+    b2 = gg * spec.thermal_mass.ground_temp_c / cs
+    det = a11 * a22 - a12 * a21
+    xs1 = -(a22 * b1 - a12 * b2) / det
+    xs2 = -(-a21 * b1 + a11 * b2) / det
+    g1 = -a22 / (ca * det)
+    g2 = a21 / (ca * det)
+    # exp(M dt) for a 2x2 with real distinct eigenvalues (a12 a21 > 0 => discriminant > 0).
+    tr = a11 + a22
+    sq = np.sqrt((a11 - a22) ** 2 + 4.0 * a12 * a21)
+    l1 = 0.5 * (tr + sq)
+    l2 = 0.5 * (tr - sq)
+    e1 = np.exp(l1 * dt_s)
+    e2 = np.exp(l2 * dt_s)
+    c0 = (l1 * e2 - l2 * e1) / sq
+    c1 = (e1 - e2) / sq
+    p11 = c0 + c1 * a11
+    p12 = c1 * a12
+    p21 = c1 * a21
+    p22 = c0 + c1 * a22
+
+    e_w = np.exp(-m_v * dt_s / spec.m_da_kg)
+    nv = m_v * (1.0 + w_sup / EPSILON_W) / M_DRY_AIR_KG_MOL
+    return _Prep(
+        p, t_o, w_o, t_sup, w_sup, m_v, q_fan_m3s + q_inf, dp, g_vent, q_heat, q_light, light_w, q_fan, q_sol,
+        p_fan, fuel_w, m_h2o_heater, co2_heater, pump_w, water_kg_s,
+        a11, det, p11, p12, p21, p22, xs1, xs2, g1, g2, e_w, nv,
+    )
+
+
+def _herd(t_a0: np.ndarray, pref: np.ndarray, cigr: bool, wet: float):
+    """Total, sensible (after wet-surface evaporation) herd heat at indoor temperature t_a0, W."""
+    q_tot = pref * temperature_factor(t_a0) if cigr else pref * np.ones_like(t_a0)
+    q_sens = q_tot * sensible_heat_fraction(t_a0) * (1.0 - wet)
+    return q_tot, q_sens
+
+
+def _advance(x: np.ndarray, pr: _Prep, load: HerdLoad, spec: BarnSpec, dt_s: float):
+    """Advance states x (..., n_x) one step using prepared coefficients pr. Returns (x1, aux)."""
+    ta0 = x[..., 0]
+    ts0 = x[..., 1]
+    w0 = x[..., 2]
+    c0 = x[..., 3]
+    pref = herd_prefactor_w(load)
+    q_tot, q_sens = _herd(ta0, pref, load.hp_total_w_per_head is None, spec.air.wet_surface_frac)
+    # temperatures: exact solution of the 2x2 linear system with frozen herd heat
+    xs1 = pr.xs1 + pr.g1 * q_sens
+    xs2 = pr.xs2 + pr.g2 * q_sens
+    d1 = ta0 - xs1
+    d2 = ts0 - xs2
+    f1 = pr.p11 * d1 + pr.p12 * d2 - d1  # x1 - x0
+    f2 = pr.p21 * d1 + pr.p22 * d2 - d2
+    ta1 = ta0 + f1
+    ts1 = ts0 + f2
+    a12 = spec.thermal_mass.h_s_a_s_w_k / spec.c_air_j_k
+    a21 = spec.thermal_mass.h_s_a_s_w_k / spec.thermal_mass.structure_capacity_j_k
+    a22 = -(spec.thermal_mass.h_s_a_s_w_k + spec.g_ground_w_k) / spec.thermal_mass.structure_capacity_j_k
+    i1 = xs1 * dt_s + (a22 * f1 - a12 * f2) / pr.det  # integral of T_a over the step, K s
+    i2 = xs2 * dt_s + (-a21 * f1 + pr.a11 * f2) / pr.det
+    # moisture: M dW/dt = m_prod + m_v (W_sup - W)
+    h_fg = latent_heat_j_kg(ta0)
+    m_prod = (q_tot - q_sens) / h_fg + pr.m_h2o_heater
+    w_star = pr.w_sup + m_prod / pr.m_v
+    w1 = w_star + (w0 - w_star) * pr.e_w
+    iw = w_star * dt_s + (w0 - w1) * spec.m_da_kg / pr.m_v
+    # CO2 (ppm mole fraction): n_air dx/dt = G + n_v (x_o - x), n_air = p V / (R T_a)
+    n_air = pr.p_pa * spec.geometry.volume_m3 / (R_UNIVERSAL_J_MOLK * (ta0 + T0_K))
+    g_mol = herd_co2_mol_s(q_tot) + pr.co2_heater
+    c_star = spec.air.co2_outdoor_ppm + 1e6 * g_mol / pr.nv
+    c1 = c_star + (c0 - c_star) * np.exp(-pr.nv / n_air * dt_s)
+    # condensation of any supersaturation (latent heat into the fast air node)
+    m_cond = np.zeros_like(w1)
+    wsat1 = w_sat(ta1, pr.p_pa)
+    over = w1 > wsat1
+    if np.any(over):
+        ta1, w1, m_cond = _condense(ta1, w1, over, pr.p_pa, spec)
+    x1 = np.stack([ta1, ts1, w1, c1], axis=-1)
+    return x1, (q_sens, i1, i2, m_prod, iw, m_cond, ta1)
+
+
+def _condense(ta1, w1, over, p_pa, spec: BarnSpec, iterations: int = 6):
+    """Isenthalpic removal of supersaturation: find T with W_sat(T) = W1 - C_a (T - T1)/(h_fg M_da)."""
+    ta1, w1, over = np.broadcast_arrays(ta1, w1, over)
+    p = np.broadcast_to(p_pa, ta1.shape)
+    t = ta1[over]
+    w = w1[over]
+    pp = p[over]
+    ca, mda = spec.c_air_j_k, spec.m_da_kg
+    t_new = t.copy()
+    for _ in range(iterations):
+        hfg = latent_heat_j_kg(t_new)
+        fval = ca * (t_new - t) - hfg * mda * (w - w_sat(t_new, pp))
+        fder = ca + hfg * mda * dw_sat_dt(t_new, pp)
+        t_new = t_new - fval / fder
+    hfg = latent_heat_j_kg(t_new)
+    dm = ca * (t_new - t) / (hfg * mda)  # kg water per kg dry air condensed (energy-consistent)
+    ta_out = ta1.copy()
+    w_out = w1.copy()
+    mc = np.zeros(ta1.shape)
+    ta_out[over] = t_new
+    w_out[over] = w - dm
+    mc[over] = dm * mda
+    return ta_out, w_out, mc
+
+
+def _flows(pr: _Prep, aux, spec: BarnSpec, dt_s: float) -> StepFlows:
+    """Step flows from the prepared coefficients and the exact state integrals."""
+    q_sens, i1, i2, m_prod, iw, m_cond, ta1 = aux
+    ua, ha, gg = spec.ua_env_w_k, spec.thermal_mass.h_s_a_s_w_k, spec.g_ground_w_k
+    tg = spec.thermal_mass.ground_temp_c
+    h = spec.heater
+    e_heat = pr.q_heat * dt_s / _J_PER_KWH
+    fuel = pr.fuel_w * dt_s / _J_PER_KWH
+    gas = fuel / GAS_LHV_KWH_PER_M3 if h.kind in ("direct_gas", "indirect_gas") else 0.0 * fuel
+    q_cond = m_cond * latent_heat_j_kg(ta1) / dt_s
+    shape = np.broadcast_shapes(np.shape(i1), np.shape(pr.q_heat))
+
+    def b(a):
+        return np.broadcast_to(a, shape)
+
+    return StepFlows(
+        e_fan_kwh=b(pr.p_fan_w * dt_s / _J_PER_KWH),
+        e_heat_kwh=b(e_heat),
+        fuel_kwh=b(fuel),
+        gas_m3=b(gas),
+        e_cool_kwh=b(pr.pump_w * dt_s / _J_PER_KWH),
+        e_light_kwh=b(pr.light_w * dt_s / _J_PER_KWH),
+        water_l=b(pr.water_kg_s * dt_s),
+        condensation_kg=b(m_cond),
+        q_herd_w=b(q_sens),
+        q_heat_w=b(pr.q_heat),
+        q_light_w=b(pr.q_light),
+        q_fan_w=b(pr.q_fan),
+        q_solar_w=b(pr.q_sol),
+        q_env_w=b(ua * (pr.t_out * dt_s - i1) / dt_s),
+        q_vent_w=b(pr.g_vent * (pr.t_sup * dt_s - i1) / dt_s),
+        q_struct_w=b(ha * (i1 - i2) / dt_s),
+        q_ground_w=b(gg * (tg * dt_s - i2) / dt_s),
+        q_cond_w=b(q_cond),
+        m_vapour_prod_kg=b(m_prod * dt_s),
+        m_vapour_vent_kg=b(pr.m_v * (pr.w_sup * dt_s - iw)),
+        vent_m3h=b(pr.q_sup_m3s * 3600.0),
+        dp_pa=b(pr.dp),
+        t_supply_c=b(pr.t_sup),
+        w_supply_kgkg=b(pr.w_sup),
+    )
+
+
+def _check(name: str, a, last: int) -> np.ndarray:
+    a = np.asarray(a, dtype=float)
+    if a.ndim == 0 or a.shape[-1] != last:
+        raise ValueError(f"{name}: last axis must have length {last}, got shape {a.shape}")
+    return a
+
+
+def step(x, u, w, load: HerdLoad, spec: BarnSpec, dt_s: float = 300.0):
+    """Advance the barn one step of dt_s seconds.
+
+    x (..., 4) STATE_NAMES; u (..., 5) U_NAMES in 0..1; w (..., 5) W_NAMES; leading axes broadcast.
+    Returns (x_next (..., 4), StepFlows with arrays of the broadcast batch shape).
+    """
+    x = _check("x", x, N_X)
+    u = _check("u", u, N_U)
+    w = _check("w", w, N_W)
+    pr = _prepare(u, w, spec, dt_s)
+    batch = np.broadcast_shapes(x.shape[:-1], u.shape[:-1], w.shape[:-1])
+    x = np.broadcast_to(x, batch + (N_X,))
+    x1, aux = _advance(x, pr, load, spec, dt_s)
+    return x1, _flows(pr, aux, spec, dt_s)
+
+
+def rollout(x0, U, W, load: HerdLoad, spec: BarnSpec, dt_s: float = 300.0):
+    """Roll N candidate command sequences over H steps in one batched call.
+
+    x0 (N, 4) or (4,); U (N, H, 5); W (H, 5) or (N, H, 5). Returns X (N, H+1, 4) with X[:, 0] = x0
+    and StepFlows with arrays (N, H). Everything state-independent is computed once for all N x H;
+    the Python loop runs over H only.
+    """
+    U = _check("U", U, N_U)
+    W = _check("W", W, N_W)
+    if U.ndim != 3:
+        raise ValueError(f"U must have shape (N, H, {N_U}), got {U.shape}")
+    n, horizon = U.shape[0], U.shape[1]
+    if W.ndim == 2:
+        W = W[None, :, :]
+    if W.shape[-2] != horizon:
+        raise ValueError(f"W has {W.shape[-2]} steps, U has {horizon}")
+    x0 = np.broadcast_to(_check("x0", x0, N_X), (n, N_X))
+    pr = _prepare(U, W, spec, dt_s)
+    X = np.empty((n, horizon + 1, N_X))
+    X[:, 0] = x0
+    keep = []
+    x = x0
+    for k in range(horizon):
+        prk = _Prep(*(np.broadcast_to(a, (np.shape(a)[0], horizon))[:, k] if np.ndim(a) == 2 else a for a in pr))
+        x, aux = _advance(x, prk, load, spec, dt_s)
+        X[:, k + 1] = x
+        keep.append(aux)
+    aux_all = tuple(np.stack([np.broadcast_to(a[j], (n,)) for a in keep], axis=1) for j in range(len(keep[0])))
+    return X, _flows(pr, aux_all, spec, dt_s)
+
+
+def derived(x, w, spec: BarnSpec, u=None) -> dict[str, np.ndarray]:
+    """Derived indoor quantities: rh_in_pct, thi_in (NRC 1971), dewpoint_c, air_speed_ms.
+
+    Air speed at animal level is the mean longitudinal speed V_dot / cross-section plus a 0.1 m/s
+    natural-convection floor; it needs the command u (without it, the floor is returned).
+    """
+    x = _check("x", x, N_X)
+    w = _check("w", w, N_W)
+    p = _pressure(w, spec)
+    ta, wi = x[..., 0], x[..., 2]
+    rh = relative_humidity(ta, wi, p)
+    out = {
+        "rh_in_pct": rh,
+        "thi_in": thi_nrc(ta, rh),
+        "dewpoint_c": dew_point(wi, p),
+    }
+    if u is None:
+        out["air_speed_ms"] = np.full(np.broadcast_shapes(ta.shape, p.shape), _AIR_SPEED_MIN_MS)
+    else:
+        u = _check("u", u, N_U)
+        t_o = w[..., IW["t_out_c"]]
+        rho = dry_air_density(t_o, humidity_ratio(t_o, w[..., IW["rh_out_pct"]], p), p)
+        q, _, _, _ = fan_flow(u[..., IU["u_vent"]], u[..., IU["u_damper"]], rho, spec)
+        q_inf = spec.geometry.volume_m3 * (
+            spec.infiltration.ach_base + spec.infiltration.ach_per_ms * np.maximum(w[..., IW["wind_ms"]], 0.0)
+        ) / 3600.0
+        out["air_speed_ms"] = _AIR_SPEED_MIN_MS + (q + q_inf) / spec.geometry.cross_section_m2
+    return out
+
+
+def steady_state(u, w, load: HerdLoad, spec: BarnSpec) -> np.ndarray:
+    """Steady state for constant u, w and herd (bisection on the air heat balance; condensing aware).
+
+    With the structure node eliminated (T_s = (hA T_a + G_g T_g)/(hA + G_g)) the air balance is
+    monotone decreasing in T_a, so bisection on [-60, 90] degC is robust. Returns x (..., 4).
+    """
+    u = _check("u", u, N_U)
+    w = _check("w", w, N_W)
+    pr = _prepare(u, w, spec, 300.0)
+    ha, gg, tg = spec.thermal_mass.h_s_a_s_w_k, spec.g_ground_w_k, spec.thermal_mass.ground_temp_c
+    g_sg = ha * gg / (ha + gg)
+    ua = spec.ua_env_w_k
+    pref = herd_prefactor_w(load)
+    cigr = load.hp_total_w_per_head is None
+    shape = np.broadcast_shapes(np.shape(pr.t_out), np.shape(pr.g_vent))
+
+    def parts(t):
+        q_tot, q_sens = _herd(t, pref, cigr, spec.air.wet_surface_frac)
+        m_prod = (q_tot - q_sens) / latent_heat_j_kg(t) + pr.m_h2o_heater
+        m_cond = np.maximum(m_prod + pr.m_v * (pr.w_sup - w_sat(t, pr.p_pa)), 0.0)
+        bal = (q_sens + pr.q_heat + pr.q_light + pr.q_fan + pr.q_sol + ua * (pr.t_out - t)
+               + pr.g_vent * (pr.t_sup - t) + g_sg * (tg - t) + m_cond * latent_heat_j_kg(t))
+        return bal, q_tot, m_prod, m_cond
+
+    lo = np.full(shape, -60.0)
+    hi = np.full(shape, 90.0)
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        bal = parts(mid)[0]
+        lo = np.where(bal > 0, mid, lo)
+        hi = np.where(bal > 0, hi, mid)
+    ta = 0.5 * (lo + hi)
+    _, q_tot, m_prod, m_cond = parts(ta)
+    ts = (ha * ta + gg * tg) / (ha + gg)
+    wi = pr.w_sup + (m_prod - m_cond) / pr.m_v
+    g_mol = herd_co2_mol_s(q_tot) + pr.co2_heater
+    co2 = spec.air.co2_outdoor_ppm + 1e6 * g_mol / pr.nv
+    return np.stack(np.broadcast_arrays(ta, ts, wi, co2), axis=-1)
+
+
+def initial_state(w0, spec: BarnSpec, load: HerdLoad | None = None, u=None) -> np.ndarray:
+    """A starting state: the steady state under (u, load) if both are given, else outdoor air.
+
+    w0 (..., 5). Without load/u: T_in = T_struct = t_out, W = W_out, CO2 = outdoor CO2.
+    """
+    w0 = _check("w0", w0, N_W)
+    if load is not None and u is not None:
+        return steady_state(u, w0, load, spec)
+    p = _pressure(w0, spec)
+    t_o = w0[..., IW["t_out_c"]]
+    w_o = humidity_ratio(t_o, w0[..., IW["rh_out_pct"]], p)
+    return np.stack([t_o, t_o, w_o, np.full(t_o.shape, spec.air.co2_outdoor_ppm)], axis=-1)
+
+
+__all__ = [
+    "STATE_NAMES", "U_NAMES", "W_NAMES", "N_X", "N_U", "N_W", "IX", "IU", "IW", "FLOW_NAMES",
+    "HerdLoad", "StepFlows", "step", "rollout", "derived", "initial_state", "steady_state",
+    "fan_flow", "fan_power_w",
+]
