@@ -116,7 +116,7 @@ def read_epw(path, nominal_year: int | None = 2021) -> pd.DataFrame:
     time_utc = (local_std - pd.Timedelta(hours=loc["tz_h"])).dt.tz_localize("UTC")
     time_utc = time_utc.astype("datetime64[ns, UTC]")
     if not time_utc.is_monotonic_increasing or not time_utc.is_unique:
-        d = np.diff(time_utc.to_numpy().astype("int64"))
+        d = np.diff(time_utc.dt.tz_localize(None).to_numpy().astype("datetime64[ns]").astype("int64"))
         i = int(np.argmax(d <= 0)) + 2
         raise WeatherFormatError(str(path), "time axis not monotonic/unique after mapping to "
                                  f"nominal_year {nominal_year}", row=i, field="hour")
