@@ -28,7 +28,7 @@ ui: $(STAMP)
 	$(BIN)/barntwin ui
 
 bench: $(STAMP)
-	$(BIN)/python bench/bench_weather_pipeline.py
+	@for f in bench/bench_*.py; do echo "== $$f"; $(BIN)/python $$f || exit 1; done
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
