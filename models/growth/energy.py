@@ -1,0 +1,91 @@
+"""Energy and protein utilisation: maintenance, activity, panting, milk, allocation, growth heat,
+protein requirement and balance (spec sections 5 (actual side), 6, 9.2 e-n, 10.2).
+
+Written against ``ops`` (scalars or numpy arrays over animals). Energies in MJ d-1 unless the name
+says kJ; protein in g d-1. NRC 2000 / CSIRO 2007 relations as coded in the original.
+"""
+from __future__ import annotations
+
+from .constants import physics as C
+
+PROT_PER_NE = C.PROTNE * C.NTOCP    # g CP per MJ NE
+
+
+def maintenance(bw, housing, maint_factor, ops):
+    """(EBW75, NEMAINT kJ, NEPHYSACT kJ, PROTDERML, PROTMAINT, PROTPHACT g) of the day (spec 6.1)."""
+    ebw75 = ops.pow(0.9 * bw, 0.75)
+    nemaint = ebw75 * C.NEM_KJ * maint_factor
+    nephysact = ops.where(housing >= 1, ebw75 * C.NEPHA_KJ, 0.0)
+    protderml = C.DERMPL * ebw75
+    protmaint = nemaint / 1000.0 * PROT_PER_NE
+    protphact = nephysact / 1000.0 * PROT_PER_NE
+    return ebw75, nemaint, nephysact, protderml, protmaint, protphact
+
+
+def calf_milk(t, am, bm, cm, ops):
+    """(MILKNE MJ d-1, MILKPROT g d-1) for the calf up to weaning (210 d); 0 afterwards (6.3, Q13)."""
+    milk_l = am * ops.pow(t, bm) * ops.exp(-cm * t)
+    ne = milk_l * (C.MILK_GE_SLOPE * t + C.MILK_GE_CALF) / 1000.0 * C.MILKDIG
+    prot = milk_l * C.MILKPROT_G_L * C.MILKDIG
+    suck = t <= C.WEANINGTIME
+    return ops.where(suck, ne, 0.0), ops.where(suck, prot, 0.0)
+
+
+def actual_fractions(b_bf, nc_bf, cf, wad, ops):
+    """(lipB_BF, lipNC_BF, protNC_BF): composition of actual gain (spec 5, actual side)."""
+    lip_b = ops.maximum(C.LIPBONE1, (C.LIPBONE2 * ops.log(b_bf) + C.LIPBONE3) / 100.0)
+    n = nc_bf
+    x = (1.0 - cf - 0.1) * wad
+    a1, a2, a3, a4, a5 = C.LIPNONC_P4
+    p4 = a1 * x ** 4 - a2 * x ** 3 + a3 * x ** 2 - a4 * x + a5
+    l1, l2, l3, l4 = C.LIPNONC
+    lip_nc = (l1 * n ** 3 - l2 * n ** 2 + l3 * n - l4) / 100.0 * p4
+    p1, p2, p3, pp4, p5 = C.PROTNONC
+    prot_nc = (p1 * n ** 4 - p2 * n ** 3 + p3 * n ** 2 - pp4 * n + p5) / 100.0
+    return lip_b, lip_nc, prot_nc
+
+
+def tissue_catchup(pot, act, bw, ops):
+    """(c_NC, c_B, c_M, c_IMF, c_MF, COMPGROWTH): tissue catch-up multipliers (spec 5, 1.2 cap)."""
+    c = [ops.minimum(C.COMPFACTTIS, ops.maximum(1.0, ops.div(pot[i], act[i]))) for i in range(5)]
+    comp = 0.0
+    for i in range(5):
+        comp = comp + c[i] * act[i] / (0.9 * bw)
+    return c + [comp]
+
+
+def fat_refill(mf_bf, mf_pot, bw, ops):
+    """FATCOMP = max(0, 0.8 - MF_BF/MF) (0.9 BW)^0.75 * 0.065 MJ d-1 (spec 5)."""
+    return ops.maximum(0.0, C.FATTISCOMP - mf_bf / mf_pot) * ops.pow(0.9 * bw, 0.75) * C.FATFACTOR
+
+
+def allocate(enfg, fatcomp, ratio_lt1, c, engr, engrorig, bw, wad, ops):
+    """NE for growth per tissue (EN_NC, EN_B, EN_M, EN_IMF, EN_MF), MJ d-1 (spec 9.2 h).
+
+    ratio_lt1: for NC, B, M, IMF whether X_BF[t]/X[t] < 1; engr: ENGR_B, ENGR_M, ENGR_IMF.
+    Fat (MF) takes the balance. NaN/inf follow IEEE semantics as in the original.
+    """
+    frv = ops.maximum(0.0, ops.div(enfg - fatcomp, enfg))
+    fr = [ops.where(r, frv, 0.0) for r in ratio_lt1]
+    en_nc = ops.maximum(0.0, fr[0] * enfg * c[0] * (C.ENNONC1 - (C.ENNONC1 - C.ENNONC2) * bw / wad))
+    en_b = ops.maximum(0.0, fr[1] * ops.div(engr[0], engrorig) * enfg * c[1])
+    en_m = ops.maximum(0.0, fr[2] * ops.div(engr[1], engrorig) * enfg * c[2])
+    en_imf = ops.maximum(0.0, fr[3] * ops.div(engr[2], engrorig) * enfg * c[3])
+    en_mf = ops.maximum(0.0, enfg - en_nc - en_b - en_m - en_imf)
+    return en_nc, en_b, en_m, en_imf, en_mf
+
+
+def growth_heat_energy_protein(gains, lips, prots):
+    """(HG heat of synthesis MJ, EG energy of growth MJ, PG protein for growth g) over tissues (9.2 i)."""
+    hg = eg = pg = 0.0
+    for g, lp, pr in zip(gains, lips, prots):
+        hg = hg + g * (lp * C.HEAT_LIP + pr * C.HEAT_PROT)
+        eg = eg + g * (lp * C.EN_LIP + pr * C.EN_PROT)
+        pg = pg + g * pr / C.PROTEFF * 1000.0
+    return hg, eg, pg
+
+
+def urea_recycling_pct(cpavg, t, ops):
+    """NREC (% of digestible protein recycled): 0 until day 14 (spec 9.2 j)."""
+    x = cpavg / 10.0
+    return ops.where(t <= 14, 0.0, C.NRECYCL1 - C.NRECYCL2 * x + C.NRECYCL3 * x ** 2)

@@ -1,0 +1,275 @@
+"""Thermoregulation sub-model: maximum and minimum heat release of one day (W m-2 body surface).
+
+Spec sections 4.1-4.5 (LiGAPS-Beef part 1; McGovern & Bruce 2000, Turnpenny et al. 2000 as coded
+in the original). The equations are written once against an ``ops`` back-end (scalars or numpy
+arrays over animals). ``ThermoOptions`` switches the barn-mode corrections; the defaults are the
+original's behaviour, quirks included (Q3, Q4, Q5, Q8, Q9, Q27).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._ops import ARRAY, SCALAR
+from .constants import physics as C
+
+
+@dataclass(frozen=True)
+class ThermoOptions:
+    """Switches of the thermoregulation sub-model (defaults = the original program).
+
+    pressure_pa: air pressure; the original fixes 101325 Pa [Q4].
+    humidity_ratio_quotient: use rho_v/rho (a true humidity ratio) instead of rho_v*rho [Q5].
+    clip_rh: clip RH at 100 % before the exhaled-air temperature [Q3].
+    solver: 'damped' = the original damped fixed-point iteration (exact reproduction);
+            'newton' = a safeguarded Newton solve of the same balance to |BAL| < newton_tol.
+    """
+
+    pressure_pa: float = C.P_SEA_PA
+    humidity_ratio_quotient: bool = False
+    clip_rh: bool = False
+    solver: str = "damped"
+    newton_tol: float = 1e-6
+
+
+ORIGINAL = ThermoOptions()
+
+
+def vpsat_pa(t_c, ops=SCALAR):
+    """Saturation vapour pressure (Pa), Magnus/Tetens form (spec 2.1)."""
+    return 610.78 * ops.pow(10.0, 7.5 * t_c / (t_c + 237.3))
+
+
+def air_properties(tair_c, vpr_kpa, opt: ThermoOptions = ORIGINAL, ops=SCALAR):
+    """(TK, VPair Pa, RH %, rho kg m-3, chi) of the air (spec 2.1; Q3, Q4, Q5 per options)."""
+    tk = tair_c + C.CTOK
+    vpair = 1000.0 * vpr_kpa
+    rh = 100.0 * vpair / vpsat_pa(tair_c, ops)
+    if opt.clip_rh:
+        rh = ops.minimum(rh, 100.0)
+    rho_v = vpair / (C.R_WATER * tk)
+    rho_d = (opt.pressure_pa - vpair) / (C.R_DAIR * tk)
+    rho = rho_v + rho_d
+    chi = rho_v / rho if opt.humidity_ratio_quotient else rho_v * rho
+    return tk, vpair, rh, rho, chi
+
+
+@dataclass
+class _Day:
+    """Everything of the balance that does not depend on the trial heat production."""
+
+    tair: object
+    vpair: object
+    vpr: object
+    condbs_max: object
+    condbs_min: object
+    csc: object
+    lc_eff: object
+    diffc: object
+    d: object
+    rho: object
+    rainf: object
+    lwr_in: object          # eps*(LWRsky+LWRenv)/2
+    swr_net: object         # SWR - RAINEVAP
+    mu: object
+    re: object
+    ka: object
+    ea: object
+    tn_max: object
+    tn_min: object
+    sa: object
+    sb: object
+    sc: object
+    p_hpa: float
+
+
+def _prepare(bw, tair, vpr, wind, rad, rain, okta, aha, housing, lib, opt, ops):
+    """Geometry, breathing, insulation and radiation terms of the day (spec 4.1-4.4)."""
+    reflc, lc, af, cbsmax = lib["reflc"], lib["lc"], lib["af"], lib["cbsmax"]
+    tk, vpair, rh, rho, chi_air = air_properties(tair, vpr, opt, ops)
+    p = opt.pressure_pa
+    k = C.K_WM2_TO_MJ
+    # 4.1 geometry and breathing
+    area = C.BODYAREA1 * ops.pow(bw, C.BODYAREA2) * af
+    d = C.DIAMETER1 * ops.pow(bw, C.DIAMETER2)
+    length = (area - 0.5 * math.pi * d * d) / (math.pi * d)
+    brr = C.BASALRR1 * ops.pow(bw, C.BASALRR2)
+    btv = C.BASALTV * bw
+    brv = brr * btv
+    texh = C.TEXH1 + C.TEXH2 * tair + ops.exp(C.TEXH3 * rh + C.TEXH4 * tair)
+    vpx = vpsat_pa(texh, ops)
+    tkx = texh + C.CTOK
+    rho_vx = vpx / (C.R_WATER * tkx)
+    rho_x = rho_vx + (p - vpx) / (C.R_DAIR * tkx)
+    chi_x = rho_vx / rho_x if opt.humidity_ratio_quotient else rho_vx * rho_x
+
+    def resp(pant):
+        irv = brv * (1.0 + pant * (C.RESPINCR - 1.0))
+        airexch = irv * 1440.0 / 1000.0 * rho / area
+        lh = airexch * C.L_VAP * (chi_x - chi_air) * k
+        ch = airexch * C.CP_AIR * (texh - tair) * k
+        tg = lh + ch
+        ne_wm2 = 1.1 * ops.pow(C.RESPINCR * brr, 2.78) * 1e-5 * pant
+        return tg, ne_wm2, lh, ch
+
+    tg_max, ne_max, lh_max, ch_max = resp(C.RESPDUR)
+    tg_min, _, lh_min, ch_min = resp(0.0)
+    # 4.2 tissue and coat
+    cbsmin = lib["rbcsf"] / (C.MINCCS1 * ops.pow(bw, C.MINCCS2))
+    cc_w = C.COAT_CONST * wind
+    dlc = cc_w / (cc_w / lc + 1.0 / (C.ZC * lc))
+    rainf = ops.minimum(C.RAINFRAC, rain * C.RAINFRAC / 24.0)
+    lc_eff = lc - dlc
+    csc = 1.0 / (C.RUC * C.ZC * lc_eff) / (1.0 - rainf)
+    # 4.3 diffusivity
+    diffc = 0.187e-9 * ops.pow(tk, 2.072)
+    # 4.4 radiation, rain, convection
+    sig_t4 = C.SIGMA * tk ** 4
+    sky = ((1.0 - okta / 8.0) * sig_t4 * (1.0 - 0.261 * ops.exp(-7.77e-4 * (273.0 - tk) ** 2))
+           + (okta / 8.0) * (sig_t4 - 9.0))
+    lwr_sky = ops.where(housing == 0, sig_t4, sky)
+    lwr_in = C.EMISS * (lwr_sky + sig_t4) / 2.0
+    radw = rad * k
+    refle = ops.where(housing == 0, 0.0, ops.where(housing == 1, C.REFLE_GRASS, C.REFLE_CONCRETE))
+    swr = radw * aha * (1.0 - reflc) + C.FRACVEG * refle * radw
+    rainevap = C.RAINEVAP1 * (length * d / area) * ops.minimum(24.0, rain) * C.L_VAP * k
+    tr = 1.8 * tk
+    mu = (C.MU_ST * ((0.555 * C.TR0 + C.ST_R) / (0.555 * tr + C.ST_R))
+          * ops.pow(tr / C.TR0, 1.5))
+    re = wind * d * rho / mu
+    ka = 1.5207e-11 * tk ** 3 - 4.8574e-8 * tk ** 2 + 1.0184e-4 * tk - 3.9333e-4
+    day = _Day(tair=tair, vpair=vpair, vpr=vpr, condbs_max=cbsmin + 1.0 * (cbsmax - cbsmin),
+               condbs_min=cbsmin, csc=csc, lc_eff=lc_eff, diffc=diffc, d=d, rho=rho, rainf=rainf,
+               lwr_in=lwr_in, swr_net=swr - rainevap, mu=mu, re=re, ka=ka, ea=10.0 * vpr,
+               tn_max=tg_max - ne_max, tn_min=tg_min, sa=lib["sa"], sb=lib["sb"], sc=lib["sc"],
+               p_hpa=p / 100.0)
+    extras = dict(area_m2=area, diameter_m=d, neresp_kjd=ne_max / k, rh_pct=rh,
+                  resp_latent_max_wm2=lh_max, resp_sensible_max_wm2=ch_max,
+                  resp_latent_min_wm2=lh_min, resp_sensible_min_wm2=ch_min, swr_wm2=swr,
+                  rainevap_wm2=rainevap)
+    return day, extras
+
+
+def _balance(hp, dd: _Day, maxcase: bool, ops, parts=False):
+    """BAL(HP) of spec 4.5 for the maximum (vasodilated, sweating, panting) or minimum case."""
+    if maxcase:
+        qskin = hp - dd.tn_max
+        tskin = C.TBODY_C - qskin / dd.condbs_max
+        dt = ops.maximum(tskin - ops.minimum(dd.tair, tskin), 0.0)
+        rv = dd.lc_eff / (dd.diffc * (1.0 + 1.54 * (dd.lc_eff / dd.d) * ops.pow(dt, 0.7)))
+        vps = vpsat_pa(tskin, ops)
+        las_phys = C.LASMIN + dd.sa * ops.exp(dd.sb * (tskin - dd.sc)) * C.L_VAP / 3600.0
+        las_env = dd.rho * C.CP_AIR * 1000.0 / C.GAMMA * (vps - dd.vpair) / rv
+        actsw = C.LASMIN + 1.0 * (ops.minimum(las_phys, las_env) - C.LASMIN)
+        qcoat = qskin - actsw
+        tcoat = tskin - qcoat / dd.csc
+        ec = (vps / 100.0 + dd.ea) / 2.0
+    else:
+        qskin = hp - dd.tn_min
+        tskin = C.TBODY_C - qskin / dd.condbs_min
+        actsw = C.LASMIN
+        qcoat = qskin - actsw
+        tcoat = tskin - qcoat / dd.csc
+        ec = (vpsat_pa(tcoat, ops) / 100.0 + dd.ea) / 2.0          # [Q9]
+    lwr = (dd.lwr_in - C.EMISS * C.SIGMA * (tcoat + C.CTOK) ** 4) * (1.0 - dd.rainf)   # [Q8]
+    gr = ((C.GRAV * dd.d ** 3 * dd.p_hpa * (tcoat - dd.tair)
+           + C.SCHMIDT * (ec * tcoat - dd.ea * dd.tair))
+          / (273.0 * dd.p_hpa * dd.mu ** 2))                       # [Q27] mu, not nu
+    reh = 16.0 * dd.re ** 2
+    rel = 0.1 * dd.re ** 2
+    nu_free = 0.48 * ops.pow(gr, 0.25)
+    nu_forced = 0.0112 * ops.pow(dd.re, 0.875)
+    nu = ops.where(gr > reh, nu_free, ops.where(gr < rel, nu_forced,
+                                                ops.maximum(nu_free, nu_forced)))
+    conv = dd.ka * nu / dd.d * (tcoat - dd.tair) / (1.0 - dd.rainf)
+    bal = qcoat + dd.swr_net + lwr - conv
+    if parts:
+        return bal, dict(tskin=tskin, tcoat=tcoat, actsw=actsw, conv=conv, lwr=lwr)
+    return bal
+
+
+_MAX_ITER = 200000
+
+
+def _solve_scalar(dd, maxcase):
+    hp = C.HRMAX_START if maxcase else C.HRMIN_START
+    step = C.HRMAX_STEP if maxcase else C.HRMIN_STEP
+    for _ in range(_MAX_ITER):
+        bal = _balance(hp, dd, maxcase, SCALAR)
+        if abs(bal) < C.BAL_TOL:
+            return hp
+        if bal != bal:
+            raise FloatingPointError("heat balance became NaN (original would stop)")
+        hp = hp - step * bal
+    raise RuntimeError("heat-balance iteration did not converge")
+
+
+def _solve_array_damped(dd, maxcase, n):
+    hp = np.full(n, C.HRMAX_START if maxcase else C.HRMIN_START)
+    step = C.HRMAX_STEP if maxcase else C.HRMIN_STEP
+    active = np.ones(n, dtype=bool)
+    for _ in range(_MAX_ITER):
+        bal = _balance(hp, dd, maxcase, ARRAY)
+        done = np.abs(bal) < C.BAL_TOL
+        active &= ~done
+        if not active.any():
+            return hp
+        hp = np.where(active, hp - step * bal, hp)
+    raise RuntimeError("heat-balance iteration did not converge")
+
+
+def _solve_array_newton(dd, maxcase, n, tol):
+    """Safeguarded secant/Newton on BAL(HP) (decreasing in HP); bracket kept for robustness."""
+    hp = np.full(n, C.HRMAX_START if maxcase else C.HRMIN_START)
+    lo = np.full(n, -2000.0)
+    hi = np.full(n, 3000.0)
+    h = 1e-3
+    for _ in range(60):
+        bal = _balance(hp, dd, maxcase, ARRAY)
+        lo = np.where(bal > 0, lo, lo)  # BAL decreases with HP: bal>0 -> root above? no: below
+        # BAL > 0 means HP too small? BAL = Qcoat + ... grows with HP, so BAL > 0 -> HP too large
+        hi = np.where(bal > 0, np.minimum(hi, hp), hi)
+        lo = np.where(bal < 0, np.maximum(lo, hp), lo)
+        if np.all(np.abs(bal) < tol):
+            return hp
+        dbal = (_balance(hp + h, dd, maxcase, ARRAY) - bal) / h
+        new = hp - bal / dbal
+        bad = ~np.isfinite(new) | (new <= lo) | (new >= hi)
+        hp = np.where(bad, 0.5 * (lo + hi), new)
+    return hp
+
+
+def heat_release_limits(bw, tair, vpr, wind, rad, rain, okta, aha, housing, lib: dict,
+                        opt: ThermoOptions = ORIGINAL, ops=SCALAR):
+    """(HRmax, HRmin, extras) in W m-2 for start-of-day weight ``bw`` (kg) and the day's weather.
+
+    ``lib``: dict of reflc, lc, af, cbsmax, rbcsf, sa, sb, sc (floats or arrays over animals).
+    Wind must already be capped (WINDMAX) and the housing transform applied. With ``ops=ARRAY``
+    all inputs broadcast over animals. Spec 4.1-4.5; HP0/steps 170/0.1 (max), 80/0.05 (min).
+    """
+    with np.errstate(all="ignore"):
+        dd, extras = _prepare(bw, tair, vpr, wind, rad, rain, okta, aha, housing, lib, opt, ops)
+        if ops is SCALAR:
+            hrmax = _solve_scalar(dd, True)
+            hrmin = _solve_scalar(dd, False)
+        else:
+            n = np.broadcast(np.asarray(bw), np.asarray(tair)).size
+            dd = _Day(**{f: (np.broadcast_to(np.asarray(v, float), (n,)) if not isinstance(v, float)
+                             else v) for f, v in dd.__dict__.items()})
+            if opt.solver == "damped":
+                hrmax = _solve_array_damped(dd, True, n)
+                hrmin = _solve_array_damped(dd, False, n)
+            elif opt.solver == "newton":
+                hrmax = _solve_array_newton(dd, True, n, opt.newton_tol)
+                hrmin = _solve_array_newton(dd, False, n, opt.newton_tol)
+            else:
+                raise ValueError(f"unknown solver {opt.solver!r}")
+    return hrmax, hrmin, extras
+
+
+def lib_thermo_params(lib) -> dict:
+    """The thermoregulation elements of a breed library (spec 4: LIB[1-4], [23-26])."""
+    return dict(reflc=lib[1], lc=lib[2], af=lib[3], cbsmax=lib[4], rbcsf=lib[23], sa=lib[24],
+                sb=lib[25], sc=lib[26])
