@@ -107,6 +107,8 @@ def build_candidates(
     u_prev + prior_shift, clipped to the ramp window [u_prev - ramp_down, u_prev + ramp_up] and
     to 0..1, with actuators still inside their minimum dwell frozen at u_prev.
 
+    The light level is a schedule, not a searched actuator: every row (hold included) gets
+    ``light`` when given.
     u_prev: previous command (5,); prior_shift: context prior (5,) (fraction of range; only vent,
     heat and cool are used); light: the scheduled light level (else u_prev's).
     """
@@ -138,5 +140,5 @@ def build_candidates(
     if frozen[I_DAMPER]:
         damper = np.full_like(damper, u_prev[I_DAMPER])
     U[1:, I_DAMPER] = np.clip(damper, lo[I_DAMPER], hi[I_DAMPER])
-    U[1:, I_LIGHT] = u_prev[I_LIGHT] if light is None else float(light)
+    U[:, I_LIGHT] = u_prev[I_LIGHT] if light is None else float(light)
     return U

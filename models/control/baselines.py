@@ -1,0 +1,128 @@
+"""Baselines on the same interface and plant: B0 thermostat, B1 climate MPC.
+
+B0 (source-paper.tex, "simple HVAC control uses only temperature or ventilation thresholds and
+has no future prediction, growth feedback, or knowledge prior"): staged fans above a set point,
+a heater below a lower set point, an evaporative pad at high temperature, each with hysteresis
+(industry practice as in barn-physics-and-metrics.md 5.4: set point 15 degC, band 5 K, heater
+at set point - 2 K with 1 K hysteresis; here the heater sits just above the comfort band's
+lower edge so B0 is a fair comparison).
+B1: the candidate-set MPC without B_bio, a fixed band and fixed weights (b1_params()).
+B2/B3 are episode configurations: MPCParams(growth_feedback=...) plus the guidance source.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from models.control.command import Command, Guidance, Observation
+from models.control.mpc_candidate import LightSchedule, MPCParams
+from models.control.safety import SafetyFilter, SafetyParams
+
+
+@dataclass(frozen=True)
+class ThermostatParams:
+    """Set points in degC; stages of ventilation above t_fan_c, each band_k / n_stages wide."""
+
+    t_fan_c: float = 16.0
+    band_k: float = 6.0
+    vent_levels: tuple[float, ...] = (0.15, 0.4, 0.7, 1.0)  # stage 0 = minimum ventilation
+    hysteresis_k: float = 1.0
+    t_heat_on_c: float = 11.0
+    t_heat_off_c: float = 12.0
+    heat_level: float = 1.0
+    t_cool_on_c: float = 27.0
+    t_cool_off_c: float = 25.0
+    cool_level: float = 1.0
+    damper_min: float = 0.1
+    lights: LightSchedule = LightSchedule()
+
+    def __post_init__(self) -> None:
+        if self.t_heat_off_c <= self.t_heat_on_c:
+            raise ValueError("ThermostatParams: t_heat_off_c must be above t_heat_on_c")
+        if self.t_cool_off_c >= self.t_cool_on_c:
+            raise ValueError("ThermostatParams: t_cool_off_c must be below t_cool_on_c")
+        if self.hysteresis_k < 0 or self.band_k <= 0 or len(self.vent_levels) < 1:
+            raise ValueError("ThermostatParams: need hysteresis_k >= 0, band_k > 0, vent levels")
+
+
+class Thermostat:
+    """B0: staged-fan thermostat with heater and pad, hysteresis, no prediction, no biology."""
+
+    name = "b0"
+
+    def __init__(self, params: ThermostatParams | None = None, safety: SafetyFilter | None = None) -> None:
+        self.params = params or ThermostatParams()
+        self.safety = safety if safety is not None else SafetyFilter(SafetyParams())
+        self.reset()
+
+    def reset(self) -> None:
+        self.stage = 0
+        self.heat_on = False
+        self.cool_on = False
+        self.decide_s: list[float] = []
+
+    def _stage(self, t: float) -> int:
+        p = self.params
+        n = len(p.vent_levels) - 1
+        if n == 0:
+            return 0
+        width = p.band_k / n
+        # thresholds to enter stage k: t_fan + (k-1) * width; leave below that minus hysteresis
+        s = self.stage
+        while s < n and t >= p.t_fan_c + s * width:
+            s += 1
+        while s > 0 and t < p.t_fan_c + (s - 1) * width - p.hysteresis_k:
+            s -= 1
+        return s
+
+    def decide(self, observation: Observation, guidance: Guidance | None = None) -> Command:
+        p = self.params
+        t = observation.t_in_c if np.isfinite(observation.t_in_c) else float(np.asarray(observation.x)[0])
+        if np.isfinite(t):
+            self.stage = self._stage(t)
+            if t < p.t_heat_on_c:
+                self.heat_on = True
+            elif t > p.t_heat_off_c:
+                self.heat_on = False
+            if t > p.t_cool_on_c:
+                self.cool_on = True
+            elif t < p.t_cool_off_c:
+                self.cool_on = False
+        vent = p.vent_levels[self.stage]
+        heat = p.heat_level if self.heat_on else 0.0
+        cool = p.cool_level if self.cool_on else 0.0
+        damper = p.damper_min + (1.0 - p.damper_min) * vent
+        cmd = Command(vent, heat, cool, damper, p.lights.at(observation.hour_local),
+                      reason=f"b0: stage {self.stage} heat {int(self.heat_on)} cool {int(self.cool_on)}")
+        return self.safety.apply(cmd, observation, guidance or Guidance())
+
+
+#: the fixed band and weights of B1 (the Guidance defaults: 10-20 degC, THI 74, RH 40-80 %)
+B1_GUIDANCE = Guidance()
+
+
+def b1_params(base: MPCParams | None = None) -> MPCParams:
+    """B1 climate MPC: candidate-set MPC without B_bio, fixed band, fixed weights, no growth
+    feedback (the guidance handed to decide() is ignored)."""
+    base = base or MPCParams()
+    return replace(base, use_bio=False, fixed_guidance=B1_GUIDANCE, growth_feedback=False)
+
+
+class ConstantController:
+    """A fixed command (do-nothing reference), still through the safety filter if given."""
+
+    name = "constant"
+
+    def __init__(self, command: Command, safety: SafetyFilter | None = None) -> None:
+        self.command = command
+        self.safety = safety
+
+    def reset(self) -> None:
+        pass
+
+    def decide(self, observation: Observation, guidance: Guidance | None = None) -> Command:
+        if self.safety is None:
+            return self.command
+        return self.safety.apply(self.command, observation, guidance or Guidance())

@@ -1,0 +1,173 @@
+"""Candidate-set bio-aware MPC: the system's own method (source-paper.tex, inner loop).
+
+Each step: build U_t (candidates.py, ramp limits and dwell built in), roll every candidate held
+over the horizon through the predictor in ONE batched call, score
+J = a_c C_comfort + a_e C_energy + a_s C_safety + a_f C_conflict + a_sw C_switching - b B_bio
+(cost.py), drop candidates that break a hard limit (if any candidate keeps them all), take the
+argmin (ties -> the 'hold' row), then the safety filter. Guidance only moves weights, band,
+thermoneutral zone and priors; the MPC issues the command.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from models.control.candidates import ActuatorMemory, CandidateConfig, build_candidates
+from models.control.command import I_HEAT, I_LIGHT, I_VENT, N_U, Command, Guidance, Observation
+from models.control.cost import (
+    CostWeights, SafetyLimits, SwitchingWeights, Tariff, bio_benefit, comfort_cost,
+    conflict_cost, energy_cost, safety_cost, switching_cost, total_cost,
+)
+from models.control.safety import SafetyFilter, SafetyParams
+
+
+@dataclass(frozen=True)
+class LightSchedule:
+    """Lights on from on_h to off_h local time (16L:8D photoperiod is common for growing bulls)."""
+
+    on_h: float = 6.0
+    off_h: float = 22.0
+    level: float = 1.0
+
+    def at(self, hour_local: float) -> float:
+        h = hour_local % 24.0
+        on = self.on_h <= h < self.off_h if self.on_h <= self.off_h else (h >= self.on_h or h < self.off_h)
+        return self.level if on else 0.0
+
+
+@dataclass(frozen=True)
+class MPCParams:
+    """Configuration of the candidate-set MPC.
+
+    use_bio: include B_bio (False for B1). fixed_guidance: if set, the guidance passed to
+    decide() is ignored and this one used (B1: fixed band, fixed weights). growth_feedback:
+    flag the episode reads to decide whether the growth layer's guidance is fed (B2/B3).
+    prior_gain: fraction of range the context priors vent_bias/heat_bias move the lattice
+    centre; prior_weight: tilt of J toward the prior direction (per unit of move).
+    vent_heat_gain: how strongly lambda_vent_heat rescales heating price vs conflict weight.
+    """
+
+    horizon_steps: int = 12
+    dt_s: float = 300.0
+    weights: CostWeights = field(default_factory=CostWeights)
+    candidates: CandidateConfig = field(default_factory=CandidateConfig)
+    switching: SwitchingWeights = field(default_factory=SwitchingWeights)
+    limits: SafetyLimits = field(default_factory=SafetyLimits)
+    tariff: Tariff = field(default_factory=Tariff)
+    lights: LightSchedule = field(default_factory=LightSchedule)
+    use_bio: bool = True
+    fixed_guidance: Guidance | None = None
+    growth_feedback: bool = True
+    prior_gain: float = 0.1
+    prior_weight: float = 0.2
+    vent_heat_gain: float = 0.5
+    hard_penalty: float = 1e3
+
+    def __post_init__(self) -> None:
+        if self.horizon_steps < 1:
+            raise ValueError("MPCParams.horizon_steps must be >= 1")
+        if self.dt_s <= 0:
+            raise ValueError("MPCParams.dt_s must be > 0")
+
+
+def effective_weights(w: CostWeights, g: Guidance, use_bio: bool) -> CostWeights:
+    """Base weights times the guidance multipliers (the only way guidance reaches J's weights)."""
+    return w.scaled(a_c=g.lambda_comfort * g.comfort_weight_adj, a_e=g.lambda_energy,
+                    b_bio=(g.beta_bio if use_bio else 0.0))
+
+
+class CandidateMPC:
+    """decide(observation, guidance) -> Command, with a predictor that answers
+    ``rollout(x0, U (N,H,5), W (H,5), load) -> Prediction`` (models/control/predictor.py)."""
+
+    name = "mpc"
+
+    def __init__(self, predictor, params: MPCParams | None = None,
+                 safety: SafetyFilter | None = None, name: str | None = None) -> None:
+        self.predictor = predictor
+        self.params = params or MPCParams()
+        self.safety = safety if safety is not None else SafetyFilter(
+            SafetyParams(), vent_need=getattr(predictor, "vent_need", None))
+        if name:
+            self.name = name
+        self.memory = ActuatorMemory()
+        self.last: dict = {}
+        self.decide_s: list[float] = []
+
+    def reset(self) -> None:
+        self.memory.reset()
+        self.last = {}
+        self.decide_s = []
+
+    def _guidance(self, g: Guidance | None) -> Guidance:
+        if self.params.fixed_guidance is not None:
+            return self.params.fixed_guidance
+        return g if g is not None else Guidance()
+
+    def score(self, obs: Observation, g: Guidance, U: np.ndarray) -> tuple[np.ndarray, dict]:
+        """J (N,) and the term arrays for candidate commands U (N, 5) held over the horizon."""
+        p = self.params
+        H = p.horizon_steps
+        W = np.asarray(obs.W, float)
+        if W.shape[0] < H:
+            W = np.vstack([W, np.repeat(W[-1:], H - W.shape[0], axis=0)])
+        W = W[:H]
+        Ufull = np.broadcast_to(U[:, None, :], (U.shape[0], H, N_U))
+        pred = self.predictor.rollout(np.asarray(obs.x, float), Ufull, W, obs.load)
+        hours = (obs.hour_local + p.dt_s / 3600.0 * np.arange(H)) % 24.0
+        e = pred.energy_kwh
+        if g.lambda_vent_heat != 0.0:
+            e = e.copy()
+            e[..., 1] *= 1.0 + p.vent_heat_gain * g.lambda_vent_heat
+        c_energy, kwh = energy_cost(e, p.tariff, hours)
+        soft, hard = safety_cost(pred.t_in_c, pred.co2_ppm, pred.rh_pct, pred.thi, p.limits)
+        need = self.safety.required_vent(obs)
+        u_prev = obs.u_prev.as_array()
+        terms = {
+            "comfort": comfort_cost(pred.t_in_c, pred.thi, pred.rh_pct, g, p.dt_s),
+            "energy": c_energy,
+            "safety": soft,
+            "conflict": conflict_cost(Ufull, need, p.dt_s)
+            * (1.0 - p.vent_heat_gain * g.lambda_vent_heat),
+            "switching": switching_cost(U, u_prev, self.memory.last_dir, p.switching),
+            "bio": bio_benefit(pred.t_in_c, pred.thi, g, p.dt_s),
+        }
+        w = effective_weights(p.weights, g, p.use_bio)
+        J = total_cost(terms, w)
+        if g.vent_bias or g.heat_bias:
+            J = J - p.prior_weight * (g.vent_bias * (U[:, I_VENT] - u_prev[I_VENT])
+                                      + g.heat_bias * (U[:, I_HEAT] - u_prev[I_HEAT]))
+        feasible = hard <= 0.0
+        if feasible.any():
+            J = np.where(feasible, J, np.inf)
+        else:
+            J = J + p.hard_penalty * hard
+        terms.update(kwh=kwh, hard=hard, J=J, need=need)
+        return J, terms
+
+    def decide(self, observation: Observation, guidance: Guidance | None = None) -> Command:
+        t0 = time.perf_counter()
+        p = self.params
+        g = self._guidance(guidance)
+        u_prev = observation.u_prev.as_array()
+        shift = np.zeros(N_U)
+        shift[I_VENT] = p.prior_gain * g.vent_bias
+        shift[I_HEAT] = p.prior_gain * g.heat_bias
+        U = build_candidates(u_prev, p.candidates, self.memory.steps_since_change, shift,
+                             light=p.lights.at(observation.hour_local))
+        J, terms = self.score(observation, g, U)
+        j = int(np.argmin(J))
+        reason = f"{self.name}: J={J[j]:.4g} cand {j}/{U.shape[0]}"
+        cmd = Command.from_array(U[j], reason=reason)
+        cmd = self.safety.apply(cmd, observation, g)
+        self.memory.update(u_prev, cmd.as_array())
+        self.last = {k: (v[j] if isinstance(v, np.ndarray) and v.ndim == 1 else v) for k, v in terms.items()}
+        self.last.update(n_candidates=U.shape[0], n_feasible=int(np.isfinite(J).sum()), index=j)
+        self.decide_s.append(time.perf_counter() - t0)
+        return cmd
+
+
+assert I_LIGHT == 4

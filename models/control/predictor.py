@@ -1,0 +1,91 @@
+"""Adapter from the climate model's batched rollout to the arrays the MPC cost terms take.
+
+One barn model, two roles (conventions.md): the plant and the MPC prediction both call
+models.climate (mechanistic simulator or its QLPV surrogate, same rollout signature,
+models/climate/API.md). Only this module knows that API; the controllers see a Prediction.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from models.control.vent_need import required_vent_frac
+
+
+class Prediction(NamedTuple):
+    """Predicted trajectories over steps 1..H for N candidates.
+
+    t_in_c, rh_pct, thi, co2_ppm: (N, H); energy_kwh: (N, H, 4) final energy per step by kind
+    (fan electricity, heater fuel/electricity, cooler pump, lights) - cost.ENERGY_KINDS.
+    X: the raw state trajectory (N, H+1, nx).
+    """
+
+    t_in_c: np.ndarray
+    rh_pct: np.ndarray
+    thi: np.ndarray
+    co2_ppm: np.ndarray
+    energy_kwh: np.ndarray
+    X: np.ndarray
+
+
+def flows_energy_kwh(flows) -> np.ndarray:
+    """(…, 4) final energy per step from StepFlows: fan, heater fuel (LHV), cooler pump, lights."""
+    return np.stack([flows.e_fan_kwh, flows.fuel_kwh, flows.e_cool_kwh, flows.e_light_kwh], axis=-1)
+
+
+class ClimatePredictor:
+    """rollout(x0, U (N,H,5), W (H,5), load) -> Prediction, through models.climate.
+
+    kind: 'mechanistic' (models.climate.simulator.rollout) or 'qlpv'
+    (models.climate.qlpv.rollout, same signature). Also answers vent_need(observation): the
+    ventilation fraction air quality needs (vent_need.py), used by the safety filter and the
+    conflict term.
+    """
+
+    def __init__(self, spec, kind: str = "mechanistic", dt_s: float = 300.0,
+                 co2_target_ppm: float = 2500.0, rh_target_pct: float = 80.0, u_vent_min: float = 0.1,
+                 qlpv_model=None) -> None:
+        from models.climate import simulator
+
+        self.spec, self.kind, self.dt_s = spec, kind, float(dt_s)
+        self.co2_target_ppm, self.rh_target_pct, self.u_vent_min = co2_target_ppm, rh_target_pct, u_vent_min
+        self._derived = simulator.derived
+        if kind == "mechanistic":
+            self._rollout = lambda x0, U, W, load: simulator.rollout(x0, U, W, load, spec, self.dt_s)
+        elif kind == "qlpv":
+            from models.climate import qlpv
+
+            self._rollout = _qlpv_rollout(qlpv, spec, self.dt_s, qlpv_model)
+        else:
+            raise ValueError(f"ClimatePredictor: unknown kind {kind!r} (mechanistic | qlpv)")
+
+    def rollout(self, x0, U, W, load) -> Prediction:
+        X, flows = self._rollout(np.asarray(x0, float), U, np.asarray(W, float), load)
+        Xs = X[:, 1:, :]
+        d = self._derived(Xs, np.asarray(W, float), self.spec)
+        return Prediction(Xs[..., 0], d["rh_in_pct"], d["thi_in"], Xs[..., 3],
+                          flows_energy_kwh(flows), X)
+
+    def vent_need(self, obs) -> float:
+        x = np.asarray(obs.x, float)
+        t_in = obs.t_in_c if np.isfinite(obs.t_in_c) else float(x[0])
+        w = np.asarray(obs.w, float)
+        return required_vent_frac(self.spec, obs.load, t_in, float(w[0]), float(w[1]),
+                                  self.co2_target_ppm, self.rh_target_pct, self.u_vent_min,
+                                  p_pa=float(w[4]) * 100.0)
+
+
+def _qlpv_rollout(qlpv, spec, dt_s, model):
+    """Bind the QLPV rollout whatever its exact signature (with or without a model object)."""
+    import inspect
+
+    fn = qlpv.rollout
+    params = list(inspect.signature(fn).parameters)
+    if model is None and hasattr(qlpv, "default_model"):
+        model = qlpv.default_model(spec)
+    if model is not None and ("model" in params or "qlpv" in params or "surrogate" in params):
+        key = next(p for p in ("model", "qlpv", "surrogate") if p in params)
+        return lambda x0, U, W, load: fn(x0, U, W, load, spec, dt_s, **{key: model})
+    return lambda x0, U, W, load: fn(x0, U, W, load, spec, dt_s)
