@@ -1,0 +1,284 @@
+"""ResampleFill stage (paper: Y3 = ResampleFill(Y2)): a regular 5-minute UTC grid, every slot flagged.
+
+Rules (docs/weather-pipeline.md):
+
+* Grid: 5-min UTC stamps covering whole days, from midnight of the first to the end of the last
+  day. Days are LOCAL days when the frame has a tz-aware ``time_local`` column (output of
+  ``sync_time``), otherwise UTC days. A continuous value at stamp g is the state at g.
+* Continuous fields (temperature, RH, wind speed, pressure, cloud, GHI) are interpolated linearly
+  between two valid observations at most ``max_interp_gap_h`` apart (>= the source's own spacing,
+  3 h for SYNOP). Wind direction is interpolated through the wind vector (u, v) and recovered
+  with atan2, so 350 deg -> 10 deg passes through north.
+* Longer gaps (and the edges before the first / after the last observation) are filled from a
+  day-of-year x hour-of-day climatology of the same record (:func:`climatology_doy_hour`), plus
+  the anomaly of the bracketing observations relaxed towards 0 with e-folding time
+  ``anomaly_tau_h`` so the fill joins the observations without a jump.
+* Rain: each report ``rain_mm`` over (t - rain_period_h, t] is spread evenly over the slots in
+  that interval (slot g holds the rain of [g, g + 5 min)), so totals are conserved. Slots not
+  covered by any known interval get the climatological rain rate.
+* Flags: ``fill`` in {'obs', 'interp', 'clim'} is the worst status among the core fields
+  (temp_c, rh_pct, wind_ms); ``clim_fields`` is a bitmask (bit i = ``FIELDS[i]`` from
+  climatology); ``obs_backed`` = not filled from climatology (the slot lies between real
+  observations at most ``max_interp_gap_h`` apart).
+
+Vectorised numpy throughout: 9.4 years (~990k slots) take a few seconds.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+STEP_S = 300
+#: continuous fields interpolated (in this order; bit i of ``clim_fields``), then rain, wind_dir
+FIELDS = ("temp_c", "rh_pct", "wind_ms", "pressure_hpa", "cloud_frac", "ghi_wm2", "rain_mm",
+          "wind_dir_deg")
+CONTINUOUS = ("temp_c", "rh_pct", "wind_ms", "pressure_hpa", "cloud_frac", "ghi_wm2")
+CORE = ("temp_c", "rh_pct", "wind_ms")
+CLIM_COLUMNS = CONTINUOUS + ("u_ms", "v_ms", "rain_rate_mm_h")
+FILL_CODES = np.array(["obs", "interp", "clim"], dtype=object)
+
+
+def _t_s(t) -> np.ndarray:
+    return pd.DatetimeIndex(t).as_unit("ns").asi8.astype(np.int64) // 10**9
+
+
+def _wind_uv(df: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
+    """Wind vector (m/s) towards which the air moves: u east, v north (meteorological dir = from).
+    Calm (speed 0) gives (0, 0) even without a direction."""
+    ws = df["wind_ms"].to_numpy(float, na_value=np.nan) if "wind_ms" in df else None
+    wd = df["wind_dir_deg"].to_numpy(float, na_value=np.nan) if "wind_dir_deg" in df else None
+    if ws is None or wd is None:
+        n = len(df)
+        return np.full(n, np.nan), np.full(n, np.nan)
+    rad = np.deg2rad(wd)
+    u = np.where(ws == 0, 0.0, -ws * np.sin(rad))
+    v = np.where(ws == 0, 0.0, -ws * np.cos(rad))
+    return u, v
+
+
+def _dir_from_uv(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    d = (np.rad2deg(np.arctan2(-u, -v)) + 360.0) % 360.0
+    return np.where(np.hypot(u, v) < 1e-6, np.nan, d)
+
+
+def _doy_hour(t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(day of year 1..366, hour 0..23, minute fraction of the hour) of UTC seconds."""
+    t = pd.DatetimeIndex(pd.to_datetime(t_s, unit="s", utc=True))
+    return (t.day_of_year.to_numpy(), t.hour.to_numpy(),
+            (t.minute.to_numpy() + t.second.to_numpy() / 60.0) / 60.0)
+
+
+def _smooth_circular(a: np.ndarray, sigma: float) -> np.ndarray:
+    """Gaussian smoothing along axis 0 with wrap-around (FFT convolution)."""
+    n = a.shape[0]
+    k = np.arange(n)
+    k = np.minimum(k, n - k)
+    w = np.exp(-0.5 * (k / sigma) ** 2)
+    w /= w.sum()
+    return np.real(np.fft.ifft(np.fft.fft(a, axis=0) * np.fft.fft(w)[:, None], axis=0))
+
+
+def climatology_doy_hour(df: pd.DataFrame, sigma_doy: float = 10.0) -> pd.DataFrame:
+    """Smoothed day-of-year x UTC-hour means of the record (8,784 rows: doy 1..366 x hour 0..23).
+
+    Bin means are smoothed over day of year with a circular Gaussian (sigma ``sigma_doy`` days;
+    sums and counts smoothed separately so sparse bins weigh less), then hours without data (a
+    3-hourly source fills only 8 of 24) are interpolated periodically over the hour of day.
+    Columns: ``doy, hour`` + ``CLIM_COLUMNS`` (u/v wind vector in m/s; rain rate in mm/h).
+    """
+    t = _t_s(df["time_utc"])
+    doy, hour, _ = _doy_hour(t)
+    u, v = _wind_uv(df)
+    series = {c: df[c].to_numpy(float, na_value=np.nan) if c in df else np.full(len(df), np.nan)
+              for c in CONTINUOUS}
+    series["u_ms"], series["v_ms"] = u, v
+    # rain rate over each report's interval, binned at the interval midpoint
+    rain = df["rain_mm"].to_numpy(float, na_value=np.nan) if "rain_mm" in df else np.full(len(df), np.nan)
+    per = df["rain_period_h"].to_numpy(float, na_value=np.nan) if "rain_period_h" in df else np.full(len(df), np.nan)
+    ok_r = np.isfinite(rain) & np.isfinite(per) & (per > 0)
+    mid = t - (np.where(ok_r, per, 0) * 1800).astype(np.int64)
+    rdoy, rhour, _ = _doy_hour(mid)
+    out = {"doy": np.repeat(np.arange(1, 367), 24), "hour": np.tile(np.arange(24), 366)}
+    hours = np.arange(24)
+    for c in CLIM_COLUMNS:
+        if c == "rain_rate_mm_h":
+            x, dd, hh = np.where(ok_r, rain / np.where(ok_r, per, 1), np.nan), rdoy, rhour
+        else:
+            x, dd, hh = series[c], doy, hour
+        ok = np.isfinite(x)
+        s = np.zeros((366, 24))
+        n = np.zeros((366, 24))
+        np.add.at(s, (dd[ok] - 1, hh[ok]), x[ok])
+        np.add.at(n, (dd[ok] - 1, hh[ok]), 1.0)
+        tot_s, tot_n = s.sum(axis=0), n.sum(axis=0)
+        s, n = _smooth_circular(s, sigma_doy), _smooth_circular(n, sigma_doy)
+        has = tot_n > 0
+        m = np.full((366, 24), np.nan)
+        # where the smoothed count is tiny (a short record far from its own days of year) the
+        # all-year mean of that hour stands in
+        hour_mean = np.divide(tot_s, tot_n, out=np.full(24, np.nan), where=has)
+        dense = n > 1e-3
+        m[:, has] = np.where(dense[:, has], s[:, has] / np.where(dense[:, has], n[:, has], 1.0),
+                             hour_mean[has])
+        if has.any() and not has.all():
+            hx = hours[has]
+            for i in range(366):
+                m[i] = np.interp(hours, hx, m[i, has], period=24)
+        out[c] = m.ravel()
+    return pd.DataFrame(out)
+
+
+def _clim_at(clim: pd.DataFrame, col: str, g: np.ndarray, doy, hour, frac) -> np.ndarray:
+    """Climatology at grid seconds ``g``, linear between hourly values (wrapping to the next day)."""
+    a = clim[col].to_numpy(float)
+    k = (doy - 1) * 24 + hour
+    k2 = (k + 1) % a.size
+    return a[k] * (1 - frac) + a[k2] * frac
+
+
+def _interp_with_gaps(to: np.ndarray, vo: np.ndarray, g: np.ndarray, max_gap_s: float,
+                      clim_g: np.ndarray, tau_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """Values on grid ``g`` and status (0 obs, 1 interp, 2 clim) from observations (to, vo)."""
+    ok = np.isfinite(vo)
+    to, vo = to[ok], vo[ok]
+    n = to.size
+    val = clim_g.copy()
+    st = np.full(g.size, 2, dtype=np.int8)
+    if n == 0:
+        return val, st
+    j = np.searchsorted(to, g, side="right") - 1
+    jp = np.clip(j, 0, n - 1)
+    jn = np.clip(j + 1, 0, n - 1)
+    has_p = j >= 0
+    has_n = (j + 1) < n
+    exact = has_p & (to[jp] == g)
+    gap = (to[jn] - to[jp]).astype(float)
+    inter = has_p & has_n & ~exact & (gap <= max_gap_s + 1e-6)
+    w = np.where(inter, (g - to[jp]) / np.where(gap > 0, gap, 1.0), 0.0)
+    lin = vo[jp] + (vo[jn] - vo[jp]) * w
+    val = np.where(inter, lin, val)
+    val = np.where(exact, vo[jp], val)
+    st[inter] = 1
+    st[exact] = 0
+    # climatology + relaxed anomaly of the bracketing observations
+    cl = st == 2
+    if cl.any():
+        # climatology at the observation times is approximated by clim_g at the nearest slots
+        a_p = np.where(has_p, vo[jp] - _nearest(clim_g, g, to[jp]), 0.0)
+        a_n = np.where(has_n, vo[jn] - _nearest(clim_g, g, to[jn]), 0.0)
+        dp = np.where(has_p, g - to[jp], np.inf)
+        dn = np.where(has_n, to[jn] - g, np.inf)
+        wp, wn = np.exp(-dp / tau_s), np.exp(-dn / tau_s)
+        s = np.where(has_p & has_n, dp / np.where(has_p & has_n, dp + dn, 1.0),
+                     np.where(has_p, 0.0, 1.0))
+        anom = a_p * wp * (1 - s) + a_n * wn * s
+        anom = np.where(np.isfinite(anom), anom, 0.0)
+        val = np.where(cl, clim_g + anom, val)
+    return val, st
+
+
+def _nearest(values_g: np.ndarray, g: np.ndarray, t: np.ndarray) -> np.ndarray:
+    i = np.clip(np.round((t - g[0]) / STEP_S).astype(np.int64), 0, g.size - 1)
+    return values_g[i]
+
+
+def _grid(df: pd.DataFrame) -> tuple[np.ndarray, object]:
+    t = df["time_utc"]
+    tz = None
+    if "time_local" in df and isinstance(df["time_local"].dtype, pd.DatetimeTZDtype):
+        tz = df["time_local"].dt.tz
+    tt = t.dt.tz_convert(tz) if tz is not None else t
+    first = tt.min().normalize()
+    last = tt.max().normalize() + pd.Timedelta(days=1)
+    if tz is not None:  # local midnights (normalize keeps the zone; re-localise across DST)
+        first = pd.Timestamp(first.tz_localize(None)).tz_localize(tz)
+        last = pd.Timestamp(last.tz_localize(None)).tz_localize(tz)
+    g0, g1 = _t_s(pd.DatetimeIndex([first, last]))
+    return np.arange(g0, g1, STEP_S, dtype=np.int64), tz
+
+
+def to_5min(df: pd.DataFrame, max_interp_gap_h: float = 3.0, climatology: pd.DataFrame | None = None,
+            anomaly_tau_h: float = 6.0) -> pd.DataFrame:
+    """Resample a synced frame to the 5-minute grid (rules in the module docstring).
+
+    Output columns: ``time_utc`` (UTC), ``time_local`` (if the input has it), ``temp_c, rh_pct,
+    wind_ms, wind_dir_deg, pressure_hpa, rain_mm`` (mm in the 5-min slot), ``cloud_frac,
+    ghi_wm2``, ``fill`` (str), ``obs_backed`` (bool), ``clim_fields`` (int16 bitmask over
+    ``FIELDS``). ``max_interp_gap_h`` must be at least the median spacing of the observations.
+    """
+    if len(df) == 0:
+        raise ValueError("to_5min: empty frame")
+    t = _t_s(df["time_utc"])
+    if np.any(np.diff(t) <= 0):
+        raise ValueError("to_5min: time_utc must be unique and increasing (run sync_time first)")
+    if len(t) > 1:
+        spacing_h = float(np.median(np.diff(t))) / 3600.0
+        if max_interp_gap_h + 1e-9 < spacing_h:
+            raise ValueError(f"to_5min: max_interp_gap_h = {max_interp_gap_h} h is shorter than the "
+                             f"source's own spacing ({spacing_h:g} h); use at least {spacing_h:g}")
+    clim = climatology if climatology is not None else climatology_doy_hour(df)
+    g, tz = _grid(df)
+    doy, hour, frac = _doy_hour(g)
+    max_gap_s = max_interp_gap_h * 3600.0
+    tau_s = anomaly_tau_h * 3600.0
+    out: dict[str, np.ndarray] = {}
+    status: dict[str, np.ndarray] = {}
+    for c in CONTINUOUS:
+        cg = _clim_at(clim, c, g, doy, hour, frac)
+        vo = df[c].to_numpy(float, na_value=np.nan) if c in df else np.full(len(df), np.nan)
+        out[c], status[c] = _interp_with_gaps(t, vo, g, max_gap_s, cg, tau_s)
+    if "rh_pct" in out:
+        out["rh_pct"] = np.clip(out["rh_pct"], 0.0, 100.0)
+    for c in ("wind_ms", "cloud_frac", "ghi_wm2"):
+        out[c] = np.clip(out[c], 0.0, 1.0 if c == "cloud_frac" else None)
+    u, v = _wind_uv(df)
+    ug, su = _interp_with_gaps(t, u, g, max_gap_s, _clim_at(clim, "u_ms", g, doy, hour, frac), tau_s)
+    vg, _ = _interp_with_gaps(t, v, g, max_gap_s, _clim_at(clim, "v_ms", g, doy, hour, frac), tau_s)
+    out["wind_dir_deg"], status["wind_dir_deg"] = _dir_from_uv(ug, vg), su
+    out["rain_mm"], status["rain_mm"] = _rain_to_grid(df, t, g, clim, doy, hour, frac)
+
+    res = pd.DataFrame({"time_utc": pd.to_datetime(g, unit="s", utc=True).as_unit("ns")})
+    if tz is not None:
+        res["time_local"] = res["time_utc"].dt.tz_convert(tz)
+    for c in ("temp_c", "rh_pct", "wind_ms", "wind_dir_deg", "pressure_hpa", "rain_mm",
+              "cloud_frac", "ghi_wm2"):
+        res[c] = out[c]
+    core = np.max(np.vstack([status[c] for c in CORE]), axis=0)
+    res["fill"] = pd.Series(FILL_CODES[core], dtype="string")
+    res["obs_backed"] = core < 2
+    mask = np.zeros(g.size, dtype=np.int16)
+    for i, c in enumerate(FIELDS):
+        mask |= (status[c] == 2).astype(np.int16) << i
+    res["clim_fields"] = mask
+    return res
+
+
+def _rain_to_grid(df, t, g, clim, doy, hour, frac) -> tuple[np.ndarray, np.ndarray]:
+    """Rain per slot (mm): each known interval spread evenly; uncovered slots get the climatology."""
+    n = g.size
+    if "rain_mm" not in df:
+        rate = _clim_at(clim, "rain_rate_mm_h", g, doy, hour, frac)
+        return np.nan_to_num(rate) * STEP_S / 3600.0, np.full(n, 2, np.int8)
+    r = df["rain_mm"].to_numpy(float, na_value=np.nan)
+    p = (df["rain_period_h"].to_numpy(float, na_value=np.nan) if "rain_period_h" in df
+         else np.full(r.size, np.nan))
+    ok = np.isfinite(r) & np.isfinite(p) & (p > 0)
+    start = t[ok] - (p[ok] * 3600).astype(np.int64)
+    i0 = np.ceil((start - g[0]) / STEP_S).astype(np.int64)  # first slot with g >= start
+    i1 = np.ceil((t[ok] - g[0]) / STEP_S).astype(np.int64)  # first slot with g >= end
+    nslots = np.maximum(i1 - i0, 1)
+    per_slot = r[ok] / nslots
+    a0, a1 = np.clip(i0, 0, n), np.clip(i1, 0, n)
+    diff = np.zeros(n + 1)
+    cov = np.zeros(n + 1)
+    np.add.at(diff, a0, per_slot)
+    np.add.at(diff, a1, -per_slot)
+    np.add.at(cov, a0, 1.0)
+    np.add.at(cov, a1, -1.0)
+    rain = np.cumsum(diff)[:n]
+    covered = np.cumsum(cov)[:n] > 0.5
+    rate = _clim_at(clim, "rain_rate_mm_h", g, doy, hour, frac)
+    rain = np.where(covered, np.maximum(rain, 0.0), np.nan_to_num(rate) * STEP_S / 3600.0)
+    st = np.where(covered, 1, 2).astype(np.int8)
+    return rain, st
