@@ -7,8 +7,8 @@ Output is a :class:`CleanResult`:
 * ``clean``: same columns, sorted by ``time_utc``, one row per unique valid time. A rejected
   value is set to NaN; the row survives. Rows are dropped only for an invalid time (NaT) or a
   duplicate time (the first row is kept).
-* ``quarantine``: one row per rejection: ``source, source_row, time_utc, field, value, check,
-  reason`` (``value`` as a string, ``check`` the short code, ``reason`` = code + text).
+* ``quarantine``: one row per rejection: ``source, source_row, time_utc, field, value, reason``
+  (``value`` as a string, ``reason`` = short check code + ": " + text; :func:`reason_code`).
 * ``counts``: ``{check: n}`` plus row bookkeeping (``rows_in``, ``rows_out``, ``rows_dropped``,
   ``rows_out_of_order``).
 
@@ -27,7 +27,8 @@ import pandas as pd
 LAPSE_K_M = 0.0065
 BARO_EXP = 5.257
 
-QUARANTINE_COLUMNS = ["source", "source_row", "time_utc", "field", "value", "check", "reason"]
+#: the KStore ``quarantine`` table columns (warehouse/schema.py); ``reason`` = "<check>: <text>"
+QUARANTINE_COLUMNS = ["source", "source_row", "time_utc", "field", "value", "reason"]
 
 #: checks and the field they apply to, in the order they are applied (a value is rejected once,
 #: by the first check it fails)
@@ -108,6 +109,11 @@ class CleanResult:
     counts: dict
 
 
+def reason_code(quarantine: pd.DataFrame) -> pd.Series:
+    """The short check code of each quarantine row (the part of ``reason`` before the colon)."""
+    return quarantine["reason"].astype(str).str.split(":", n=1).str[0]
+
+
 def _fmt(v) -> str:
     if v is None or (isinstance(v, float) and np.isnan(v)):
         return "NaN"
@@ -153,7 +159,7 @@ class _Quarantine:
         q["source"] = q["source"].astype("string")
         q["source_row"] = q["source_row"].astype(np.int64)
         q["time_utc"] = pd.to_datetime(q["time_utc"], utc=True)
-        for c in ("field", "value", "check", "reason"):
+        for c in ("field", "value", "reason"):
             q[c] = q[c].astype("string")
         return q[QUARANTINE_COLUMNS].sort_values(["time_utc", "source_row", "field"],
                                                  kind="stable").reset_index(drop=True)
@@ -379,8 +385,9 @@ def clean_weather(df: pd.DataFrame, limits: CleaningLimits | None = None) -> Cle
         _clean_rain(work, q, raw_rain, lim)
 
     quarantine = q.frame()
+    code = reason_code(quarantine)
     for c in CHECKS:
-        counts[c] = int((quarantine["check"] == c).sum())
+        counts[c] = int((code == c).sum())
     counts["rows_out"] = len(work)
     counts["rows_dropped"] = counts["time_invalid"] + counts["duplicate"]
     counts["values_rejected"] = len(quarantine) - counts["rows_dropped"]
