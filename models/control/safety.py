@@ -5,8 +5,8 @@ Rules (issue 5; barn-physics-and-metrics.md 4.5, 5.3 items 7-8), in this order:
    ventilation, heater and cooler off;
 2. invalid command values (NaN, outside 0..1) -> replaced / clipped;
 3. never heat and cool together (keep the one the indoor temperature calls for);
-4. no heating above the ventilation air quality needs (cap ventilation at (1+delta) * need
-   when the barn is below its band, otherwise switch the heater off);
+4. no heating above the ventilation air quality needs (cap ventilation at (1+delta) * need;
+   switch the heater off instead when the barn is above its band or CO2 is in alarm);
 5. CO2 above the hard limit -> ventilation at least the emergency level, no heating cap;
 6. minimum ventilation always.
 Every change is logged as a short text in Command.interventions.
@@ -131,7 +131,7 @@ class SafetyFilter:
             u[I_VENT] = new
         cap = min(1.0, (1.0 + p.conflict_delta) * need)
         if u[I_HEAT] > 0.0 and u[I_VENT] > cap + 1e-9:
-            if t_in < g.t_low_c and not co2_alarm:
+            if t_in <= g.t_high_c and not co2_alarm:
                 log.append(f"heat-vent conflict: vent {u[I_VENT]:.2f}->{cap:.2f} (need {need:.2f})")
                 u[I_VENT] = cap
             else:

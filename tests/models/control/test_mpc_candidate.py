@@ -1,0 +1,123 @@
+"""Candidate-set MPC in closed loop with the mechanistic simulator as plant."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from models.control.baselines import ConstantController, b1_params
+from models.control.candidates import CandidateConfig
+from models.control.closed_loop import run_closed_loop, synthetic_weather
+from models.control.command import I_COOL, I_VENT, Command, Guidance, Observation
+from models.control.cost import SwitchingWeights
+from models.control.factory import make_controller
+from models.control.metrics import comfort_pct, smoothness, tdis_kh
+from models.control.mpc_candidate import CandidateMPC, MPCParams
+
+G = Guidance()
+SUMMER = synthetic_weather(2, 27.0, 8.0, 30.0, 12.0)
+WINTER = synthetic_weather(2, -3.0, 6.0, 70.0, 15.0, 400.0)
+
+
+@pytest.fixture(scope="module")
+def runs(spec, load):
+    out = {}
+    for season, wx in (("summer", SUMMER), ("winter", WINTER)):
+        for name in ("mpc", "constant:vent=0.3,damper=0.37,light=1"):
+            c = make_controller(name, spec)
+            out[season, name.split(":")[0]] = run_closed_loop(c, wx, load, spec, G)
+    return out
+
+
+def test_mpc_keeps_more_time_in_band_than_constant_command(runs):
+    for season in ("summer", "winter"):
+        m, c = runs[season, "mpc"], runs[season, "constant"]
+        cm = comfort_pct(m["t_in_c"], m["thi_in"], m["rh_in_pct"], G)
+        cc = comfort_pct(c["t_in_c"], c["thi_in"], c["rh_in_pct"], G)
+        assert cm > cc, (season, cm, cc)
+        assert tdis_kh(m["t_in_c"], G) < tdis_kh(c["t_in_c"], G)
+
+
+def test_mpc_keeps_hard_limits(runs):
+    for season in ("summer", "winter"):
+        r = runs[season, "mpc"]
+        assert r["co2_ppm"].max() <= 3000.0
+        assert r["rh_in_pct"].max() <= 85.0
+        assert r["t_in_c"].min() >= 0.0
+        assert r["thi_in"].max() < 79.0
+        u = r["u"]
+        assert not np.any((u[:, 1] > 0) & (u[:, 2] > 0))
+
+
+def test_hot_afternoon_ventilates_and_cools_more_than_night(spec, load):
+    """Late-spring day, 10 degC at dawn, 30 degC at 15 h: the afternoon needs more air/pad."""
+    wx = synthetic_weather(1, 20.0, 10.0, 35.0, 15.0, 850.0)
+    r = run_closed_loop(make_controller("mpc", spec), wx, load, spec, G)
+    h = (np.arange(len(r["t_in_c"])) * 300 / 3600) % 24
+    day = (h >= 13) & (h < 17)
+    night = (h >= 1) & (h < 5)
+    act = r["u"][:, I_VENT] + r["u"][:, I_COOL]
+    assert act[day].mean() > act[night].mean() + 0.2
+
+
+def test_mpc_output_respects_ramp_limits(runs):
+    cfg = CandidateConfig()
+    for season in ("summer", "winter"):
+        r = runs[season, "mpc"]
+        du = np.diff(r["u"], axis=0)
+        ok = r["n_interventions"][1:] == 0
+        for a in (0, 1, 2):
+            assert np.all(du[ok, a] <= cfg.ramp_up[a] + 1e-9)
+            assert np.all(-du[ok, a] <= cfg.ramp_down[a] + 1e-9)
+
+
+def test_switching_penalty_reduces_changes_and_reversals(spec, load, predictor):
+    wx = synthetic_weather(1, 14.0, 9.0, 45.0, 20.0, 700.0, seed=3)
+    off = MPCParams(switching=SwitchingWeights(0, 0, 0, 0),
+                    candidates=CandidateConfig(min_dwell_steps=(0, 0, 0, 0, 0)))
+    on = MPCParams()
+    res = {}
+    for k, p in (("off", off), ("on", on)):
+        r = run_closed_loop(CandidateMPC(predictor, p), wx, load, spec, G)
+        res[k] = (smoothness(r["u"]), comfort_pct(r["t_in_c"], r["thi_in"], r["rh_in_pct"], G))
+    s_off, s_on = res["off"][0], res["on"][0]
+    print("switching off:", res["off"], "on:", res["on"])
+    assert s_on["changes"] < s_off["changes"]
+    assert s_on["reversals"] <= s_off["reversals"]
+    assert s_on["tv"] < s_off["tv"]
+
+
+def _obs(x, w, u_prev, load, hour=3.0):
+    return Observation(0.0, x, w, np.tile(w, (12, 1)), u_prev, load=load, t_in_c=float(x[0]),
+                       co2_ppm=float(x[3]), hour_local=hour)
+
+
+def test_b1_ignores_guidance_and_mpc_follows_band(spec, load, predictor):
+    from models.climate import simulator as sim
+    w = np.array([-5.0, 70.0, 2.0, 0.0, 868.6])
+    u0 = Command(0.2, 0.0, 0.0, 0.28, 0.0)
+    x = sim.steady_state(u0.as_array(), w, load, spec)
+    b1 = CandidateMPC(predictor, b1_params())
+    a = b1.decide(_obs(x, w, u0, load), Guidance())
+    b1.reset()
+    b = b1.decide(_obs(x, w, u0, load), Guidance(t_low_c=18.0, t_high_c=24.0))
+    assert a == b
+    # a warmer band makes the bio/climate MPC heat more or ventilate less on a cold night
+    m = CandidateMPC(predictor)
+    lo = m.decide(_obs(x, w, u0, load), Guidance())
+    m.reset()
+    hi = m.decide(_obs(x, w, u0, load), Guidance(t_low_c=float(x[0]) + 3.0, t_high_c=26.0))
+    assert (hi.u_heat - hi.u_vent) > (lo.u_heat - lo.u_vent)
+
+
+def test_hard_limit_removes_candidates(spec, load, predictor):
+    """At high CO2 with low ventilation, candidates that keep CO2 above 3000 ppm are removed."""
+    from models.climate import simulator as sim
+    w = np.array([-10.0, 70.0, 2.0, 0.0, 868.6])
+    u0 = Command(0.1, 0.0, 0.0, 0.19, 0.0)
+    x = sim.steady_state(u0.as_array(), w, load, spec)
+    x[3] = 3400.0
+    m = CandidateMPC(predictor)
+    cmd = m.decide(_obs(x, w, u0, load), Guidance())
+    assert m.last["n_feasible"] < m.last["n_candidates"]
+    assert cmd.u_vent > u0.u_vent

@@ -1,0 +1,72 @@
+"""Safety filter interlocks as properties over random commands and observations."""
+
+import math
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from models.control.command import Command, Guidance, Observation
+from models.control.safety import SafetyFilter, SafetyParams
+
+anyf = st.one_of(st.floats(-0.5, 1.5), st.just(float("nan")), st.just(float("inf")))
+unit = st.floats(0.0, 1.0)
+
+
+def obs(t_in=15.0, co2=1500.0, t_out=5.0, rh_out=50.0, w_in=0.006):
+    x = np.array([t_in, t_in, w_in, co2])
+    w = np.array([t_out, rh_out, 2.0, 0.0, 868.6])
+    return Observation(time_s=0.0, x=x, w=w, W=np.tile(w, (12, 1)), u_prev=Command(),
+                       t_in_c=t_in, co2_ppm=co2)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(anyf, min_size=5, max_size=5), st.floats(-45, 65), st.floats(300, 6000),
+       st.floats(-30, 45), st.floats(0.1, 1.0), st.booleans())
+def test_filter_output_is_always_safe(u, t_in, co2, t_out, need, nan_sensor):
+    p = SafetyParams()
+    f = SafetyFilter(p, vent_need=lambda o: need)
+    o = obs(t_in=float("nan") if nan_sensor else t_in, co2=co2, t_out=t_out)
+    if nan_sensor:
+        o = Observation(**{**o.__dict__, "x": np.array([np.nan, t_in, 0.006, co2])})
+    out = f.apply(Command(*u), o, Guidance())
+    a = out.as_array()
+    assert np.all(np.isfinite(a)) and np.all(a >= 0) and np.all(a <= 1)
+    assert not (out.u_heat > 0 and out.u_cool > 0)                    # never heat + cool
+    assert out.u_vent >= p.u_vent_min - 1e-12                          # minimum ventilation
+    if out.u_heat > 0:                                                 # no heating above need
+        assert out.u_vent <= (1 + p.conflict_delta) * max(need, p.u_vent_min) + 1e-9
+    if nan_sensor:                                                     # failsafe ventilation
+        assert out.u_vent >= p.failsafe_vent and out.u_heat == 0 and out.u_cool == 0
+        assert any("failsafe" in s for s in out.interventions)
+    changed = not np.allclose(np.nan_to_num(np.array(u, float), nan=-9), a)
+    if changed:
+        assert len(out.interventions) > 0                              # every change logged
+
+
+def test_heat_and_cool_keeps_the_one_temperature_calls_for():
+    f = SafetyFilter()
+    hot = f.apply(Command(0.5, 0.5, 0.5, 0.5, 0), obs(t_in=24.0), Guidance())
+    cold = f.apply(Command(0.1, 0.5, 0.5, 0.2, 0), obs(t_in=8.0), Guidance())
+    assert hot.u_heat == 0 and hot.u_cool == 0.5
+    assert cold.u_cool == 0 and cold.u_heat == 0.5
+
+
+def test_valid_safe_command_passes_unchanged():
+    f = SafetyFilter(vent_need=lambda o: 0.2)
+    c = Command(0.2, 0.3, 0.0, 0.3, 1.0, reason="x")
+    assert f.apply(c, obs(t_in=8.0), Guidance()) is c
+
+
+def test_co2_alarm_forces_ventilation_and_blocks_heating_cap():
+    f = SafetyFilter(vent_need=lambda o: 0.15)
+    out = f.apply(Command(0.1, 1.0, 0, 0.2, 0), obs(t_in=8.0, co2=3500.0), Guidance())
+    assert out.u_vent >= 0.5 and out.u_heat == 0.0
+    assert any("co2" in s for s in out.interventions)
+
+
+def test_failsafe_on_invalid_outdoor_input():
+    o = obs()
+    o = Observation(**{**o.__dict__, "w": np.array([math.nan, 50, 2, 0, 868.6])})
+    out = SafetyFilter().apply(Command(0.1, 0.8, 0.0, 0.2, 1.0), o, Guidance())
+    assert out.u_vent == SafetyParams().failsafe_vent and out.u_heat == 0.0
