@@ -218,8 +218,8 @@ def _prepare(u: np.ndarray, w: np.ndarray, spec: BarnSpec, dt_s: float) -> _Prep
     eff = spec.cooler.saturation_efficiency * cool
     if np.any(eff > 0):
         t_wb = wet_bulb(t_o, w_o, p)
-        t_pad = t_o - eff * (t_o - t_wb)
-        w_pad = w_o + eff * (w_sat(t_wb, p) - w_o)
+        t_pad = t_o - eff * np.maximum(t_o - t_wb, 0.0)
+        w_pad = w_o + eff * np.maximum(w_sat(t_wb, p) - w_o, 0.0)
     else:
         t_pad = t_o + 0.0 * eff
         w_pad = w_o + 0.0 * eff

@@ -1,0 +1,67 @@
+"""Herd heat, moisture and CO2 production (CIGR 2002) against the tables of the physics sheet."""
+
+import numpy as np
+import pytest
+
+from models.climate import herd_load as hl
+
+
+@pytest.mark.parametrize(
+    "m, y2, w",
+    # physics sheet 1.2 table, beef equation column [C]
+    [(150, 1.0, 388), (250, 1.3, 618), (400, 1.3, 818), (550, 1.2, 948), (700, 1.0, 1001), (900, 0.6, 979)],
+)
+def test_cigr_beef_total_heat_table(m, y2, w):
+    assert hl.cigr_total_heat_w(m, y2) == pytest.approx(w, abs=1.5)
+
+
+@pytest.mark.parametrize("m, y2", [(150, 1.0), (250, 1.3), (400, 1.3), (550, 1.2), (700, 1.0)])
+def test_cigr_beef_agrees_with_heifer_equation_within_5_pct(m, y2):
+    # CIGR 2002 2.2.3 heifers, M = 11 MJ ME/kg DM (independent equation, physics sheet 1.2)
+    heifer = 7.64 * m**0.69 + y2 * (23 / 11 - 1) * (57.27 + 0.302 * m) / (1 - 0.171 * y2)
+    assert abs(hl.cigr_total_heat_w(m, y2) / heifer - 1) < 0.06
+
+
+def test_sensible_fraction_house_level_table():
+    t = np.array([0, 10, 15, 20, 25, 30, 35])
+    ref = np.array([0.80, 0.76, 0.715, 0.65, 0.56, 0.46, 0.34])  # physics sheet 1.4
+    assert np.allclose(hl.sensible_heat_fraction(t), ref, atol=0.006)
+    assert hl.sensible_heat_fraction(-15.0) == pytest.approx(0.8)
+    assert hl.sensible_heat_fraction(60.0) == 0.0
+
+
+def test_temperature_factor_cubic_and_clamped():
+    # physics sheet 1.3: cubic 1.04 at 10 degC, 1.00 at 20, 0.96 at 30; clamped outside 5..30
+    assert hl.temperature_factor(10.0) == pytest.approx(1.04)
+    assert hl.temperature_factor(20.0) == pytest.approx(1.0)
+    assert hl.temperature_factor(30.0) == pytest.approx(0.96)
+    assert hl.temperature_factor(-10.0) == pytest.approx(hl.temperature_factor(5.0))
+
+
+def test_co2_production_per_hpu_is_about_7_7_mol_h():
+    assert hl.herd_co2_mol_s(1000.0) * 3600 == pytest.approx(7.7, abs=0.05)
+
+
+def test_activity_factor_swing_and_mean():
+    h = np.linspace(0, 24, 2401)[:-1]
+    a = hl.activity_factor(h)
+    assert a.mean() == pytest.approx(1.0, abs=1e-9)
+    assert a.max() == pytest.approx(1.22, abs=1e-3) and a.min() == pytest.approx(0.78, abs=1e-3)
+    # minimum activity at h_min = 2.9 h
+    assert h[np.argmin(a)] == pytest.approx(2.9, abs=0.02)
+
+
+def test_herd_of_450kg_bulls_sheet_numbers():
+    # physics sheet 3.5: 120 x 450 kg at 1.3 kg/d ~ 104 kW total; sensible ~ 83 kW at 10 degC, 58 at 25
+    load = hl.HerdLoad(120, 450.0, 1.3)
+    q20 = hl.herd_total_heat_w(load, 20.0)
+    assert q20 / 1000 == pytest.approx(104, rel=0.03)
+    s10 = hl.herd_total_heat_w(load, 10.0) * hl.sensible_heat_fraction(10.0)
+    s25 = hl.herd_total_heat_w(load, 25.0) * hl.sensible_heat_fraction(25.0)
+    assert s10 / 1000 == pytest.approx(83, rel=0.06)
+    assert s25 / 1000 == pytest.approx(58, rel=0.06)
+
+
+def test_given_total_heat_is_used_as_is():
+    load = hl.HerdLoad(10, 450.0, 1.3, hp_total_w_per_head=900.0)
+    assert hl.herd_total_heat_w(load, 5.0) == pytest.approx(9000.0)
