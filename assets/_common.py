@@ -1,6 +1,5 @@
 """Small helpers the thin assets share: lineage-recording KStore writes and metadata tables."""
 
-from __future__ import annotations
 
 import dagster as dg
 import pandas as pd
@@ -27,6 +26,14 @@ def store_table(context, twin, table: str, df: pd.DataFrame, inputs, details=Non
             row_count=len(df),
             details=details,
         )
+
+
+def log_lineage(context, twin, inputs, row_count: int, details=None) -> None:
+    """Record one lineage row for an asset that stores its value outside the KStore."""
+    with twin.kstore().writer() as con:
+        record_lineage(con, asset=context.asset_key.to_user_string(), run_id=context.run_id,
+                       config_hash=twin.settings().config_hash(), inputs=inputs,
+                       row_count=row_count, details=details)
 
 
 def md_table(df: pd.DataFrame, max_rows: int = 20) -> dg.MetadataValue:

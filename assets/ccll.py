@@ -1,6 +1,5 @@
 """CCLL-SEL assets: the 12 local climate contexts and each day's context, confidence and MPC prior."""
 
-from __future__ import annotations
 
 import json
 

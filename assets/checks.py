@@ -1,6 +1,5 @@
 """Blocking asset checks: bad data stops here instead of poisoning what follows."""
 
-from __future__ import annotations
 
 import dagster as dg
 import numpy as np
@@ -52,7 +51,7 @@ def weather_clean_physical_ranges(weather_clean: pd.DataFrame) -> dg.AssetCheckR
 def weather_5min_grid(weather_5min: pd.DataFrame) -> dg.AssetCheckResult:
     t = weather_5min["time_utc"]
     ok, md = _time_axis_ok(t)
-    steps = np.unique(np.diff(t.to_numpy().astype("datetime64[s]").astype(np.int64)))
+    steps = np.unique(np.diff(t.dt.tz_convert(None).to_numpy().astype("datetime64[s]").astype(np.int64)))
     md["steps_s"] = dg.MetadataValue.json([int(x) for x in steps[:5]])
     return dg.AssetCheckResult(passed=ok and steps.tolist() == [300], metadata=md)
 

@@ -3,12 +3,11 @@
 Each asset reads its inputs, calls one or two domain functions and returns the value with metadata.
 """
 
-from __future__ import annotations
 
 import dagster as dg
 import pandas as pd
 
-from assets._common import GROUP_WEATHER, KSTORE_POOL, md_table, store_table
+from assets._common import GROUP_WEATHER, KSTORE_POOL, log_lineage, md_table, store_table
 from models.weather.clean import CleaningLimits, clean_weather
 from models.weather.daily import aggregate_daily
 from models.weather.readers import read_weather
@@ -31,7 +30,7 @@ def _restrict_period(df: pd.DataFrame, tz: str, start: str | None, end: str | No
     return df.loc[keep].reset_index(drop=True)
 
 
-@dg.asset(group_name=GROUP_WEATHER, required_resource_keys={"twin"}, kinds={"pandas"})
+@dg.asset(group_name=GROUP_WEATHER, required_resource_keys={"twin"}, pool=KSTORE_POOL, kinds={"pandas"})
 def raw_weather(context: dg.AssetExecutionContext) -> dg.Output[pd.DataFrame]:
     """Every configured weather file read into the normalized frame (format detected per file)."""
     s = context.resources.twin.settings()
@@ -56,6 +55,8 @@ def raw_weather(context: dg.AssetExecutionContext) -> dg.Output[pd.DataFrame]:
             f"no weather rows in the configured period {s.weather.start}..{s.weather.end} "
             f"for {[str(p) for p in s.weather.paths]}"
         )
+    log_lineage(context, context.resources.twin, inputs, len(df),
+                details={"start": s.weather.start, "end": s.weather.end, "format": s.weather.format})
     return dg.Output(
         df,
         metadata={
@@ -72,7 +73,7 @@ def raw_weather(context: dg.AssetExecutionContext) -> dg.Output[pd.DataFrame]:
 def weather_clean(context: dg.AssetExecutionContext, raw_weather: pd.DataFrame) -> dg.Output[pd.DataFrame]:
     """Duplicates, invalid times, impossible values, spikes and inconsistencies removed to quarantine."""
     twin = context.resources.twin
-    res = clean_weather(raw_weather, CleaningLimits())
+    res = clean_weather(raw_weather, CleaningLimits(altitude_m=twin.settings().site.altitude_m))
     q = res.quarantine.assign(run_id=context.run_id)
     with twin.kstore().writer() as con:
         # quarantine is an append-only history: each run adds its own rejected values
@@ -95,17 +96,19 @@ def weather_clean(context: dg.AssetExecutionContext, raw_weather: pd.DataFrame) 
     )
 
 
-@dg.asset(group_name=GROUP_WEATHER, required_resource_keys={"twin"}, kinds={"pandas"})
+@dg.asset(group_name=GROUP_WEATHER, required_resource_keys={"twin"}, pool=KSTORE_POOL, kinds={"pandas"})
 def weather_synced(context: dg.AssetExecutionContext, weather_clean: pd.DataFrame) -> dg.Output[pd.DataFrame]:
     """One unique, monotonic UTC axis with local (Asia/Tehran) and apparent solar time columns."""
     s = context.resources.twin.settings()
     df = sync_time(weather_clean, tz=s.site.timezone, lon_deg=s.site.lon_deg)
+    log_lineage(context, context.resources.twin, {"weather_clean_rows": len(weather_clean)}, len(df))
     return dg.Output(df, metadata={"rows": len(df), "timezone": s.site.timezone})
 
 
 @dg.asset(
     group_name=GROUP_WEATHER,
     required_resource_keys={"twin"},
+    pool=KSTORE_POOL,
     kinds={"pandas", "parquet"},
     metadata={"partition_by": "year"},
 )
@@ -114,6 +117,8 @@ def weather_5min(context: dg.AssetExecutionContext, weather_synced: pd.DataFrame
     s = context.resources.twin.settings()
     df = to_5min(weather_synced, max_interp_gap_h=s.weather.max_interp_gap_h)
     df = df.assign(year=df["time_utc"].dt.year.astype("int32"))
+    log_lineage(context, context.resources.twin, {"weather_synced_rows": len(weather_synced)}, len(df),
+                details={"max_interp_gap_h": s.weather.max_interp_gap_h})
     fill_counts = df["fill"].astype(str).value_counts().to_dict() if "fill" in df else {}
     return dg.Output(
         df,

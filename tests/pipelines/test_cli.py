@@ -1,0 +1,52 @@
+"""The barntwin command as a user runs it: run a selection through Dagster, then query in SQL."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+EXE = Path(sys.executable).with_name("barntwin")
+
+pytestmark = pytest.mark.slow
+
+
+def _cli(*args, home: Path, check=True) -> subprocess.CompletedProcess:
+    env = {**os.environ, "DAGSTER_HOME": str(home), "COLUMNS": "200"}
+    out = subprocess.run([str(EXE), *args], capture_output=True, text=True, cwd=REPO, env=env, timeout=600)
+    if check and out.returncode != 0:
+        raise AssertionError(f"barntwin {' '.join(args)} -> {out.returncode}\n{out.stdout}\n{out.stderr}")
+    return out
+
+
+def test_run_selection_then_sql(tmp_path, short_config):
+    home = tmp_path / "home"
+    home.mkdir()
+    (home / "dagster.yaml").write_text((REPO / ".dagster_home" / "dagster.yaml").read_text())
+    out = _cli("run", "--config", str(short_config), "--select", "*weather_daily", home=home)
+    assert "weather_daily" in out.stdout and "ccll_daily" not in out.stdout
+    # the run was recorded in DAGSTER_HOME (shared by CLI and UI)
+    assert any((home / "storage").rglob("*.db")) or (home / "history").exists()
+
+    kstore = tmp_path / "kstore.duckdb"
+    csv = _cli("sql", "--kstore", str(kstore), "--csv", "SELECT count(*) AS n FROM weather_daily", home=home)
+    assert csv.stdout.strip().splitlines() == ["n", "365"]
+
+    refused = _cli("sql", "--kstore", str(kstore), "DELETE FROM weather_daily", home=home, check=False)
+    assert refused.returncode == 3 and "refused" in refused.stderr
+    again = _cli("sql", "--kstore", str(kstore), "--csv", "SELECT count(*) AS n FROM weather_daily", home=home)
+    assert again.stdout.strip().splitlines()[-1] == "365"
+
+
+def test_run_rejects_bad_config_naming_the_key(tmp_path):
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text("ccll:\n  n_context: 12\n")
+    out = _cli("run", "--config", str(cfg), home=tmp_path, check=False)
+    assert out.returncode == 2 and "ccll.n_context" in out.stderr
+
+
+def test_run_with_user_weather_file_missing(tmp_path):
+    out = _cli("run", "--weather", str(tmp_path / "nope.csv"), home=tmp_path, check=False)
+    assert out.returncode == 2 and "nope.csv" in out.stderr

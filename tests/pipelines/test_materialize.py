@@ -1,0 +1,95 @@
+"""The whole weather -> CCLL asset graph materialises in-process on a real short period, its KStore
+holds what the issue asks, and bad input leaves an existing KStore exactly as it was."""
+
+import hashlib
+
+import dagster as dg
+import duckdb
+import pandas as pd
+import pytest
+import yaml
+
+from models.config import load_settings
+from pipelines.runner import materialize_graph
+from warehouse.kstore import KStore
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(scope="module")
+def materialised(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("mat")
+    cfg = yaml.safe_load(open(load_settings().resolve("config/default.yaml")))
+    cfg["weather"].update(start="2019-01-01", end="2019-12-31")
+    cfg["storage"] = {"kstore_path": str(tmp / "k.duckdb"), "artefact_dir": str(tmp / "art")}
+    path = tmp / "c.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    with dg.instance_for_test() as inst:
+        summary = materialize_graph(str(path), {}, None, inst)
+    return summary, KStore(tmp / "k.duckdb"), load_settings(path)
+
+
+def test_all_assets_and_checks_succeed(materialised):
+    summary, _, _ = materialised
+    assert summary.success
+    assert {"raw_weather", "weather_clean", "weather_synced", "weather_5min", "weather_daily",
+            "ccll_contexts", "ccll_daily"} <= set(summary.materialized)
+    assert summary.checks and all(ok for _, _, ok in summary.checks), summary.checks
+
+
+def test_kstore_tables_cover_the_period(materialised):
+    _, ks, _ = materialised
+    n_days = ks.read_df("SELECT count(*) n, min(date) a, max(date) b FROM weather_daily").iloc[0]
+    assert n_days["n"] == 365 and str(n_days["a"])[:10] == "2019-01-01" and str(n_days["b"])[:10] == "2019-12-31"
+    ctx = ks.read_df("SELECT count(*) n, sum(n_days) s, min(n_days) m FROM ccll_contexts").iloc[0]
+    assert ctx["n"] == 12 and ctx["s"] == 365 and ctx["m"] > 0
+    daily = ks.read_df("SELECT count(*) n, count(DISTINCT date) d FROM ccll_daily WHERE context_id IS NOT NULL").iloc[0]
+    assert daily["n"] == 365 and daily["d"] == 365
+
+
+def test_summer_days_warmer_context_than_winter(materialised):
+    _, ks, _ = materialised
+    df = ks.read_df("""SELECT month(d.date) m, avg(c.centroid_tmean_c) t FROM ccll_daily d
+                       JOIN ccll_contexts c USING (context_id) GROUP BY 1 ORDER BY 1""")
+    t = dict(zip(df["m"], df["t"]))
+    assert t[7] > t[1] + 15  # Qazvin normals: July 26.6, January 2.8 degC
+
+
+def test_lineage_names_inputs_config_and_code(materialised):
+    _, ks, settings = materialised
+    lin = ks.read_df("SELECT * FROM lineage")
+    assert {"weather_clean", "weather_daily", "ccll_contexts", "ccll_daily"} <= set(lin["asset"])
+    assert set(lin["config_hash"]) == {settings.config_hash()}
+    assert lin["code_version"].nunique() == 1 and lin["run_id"].nunique() == 1
+    assert {"raw_weather", "weather_synced", "weather_5min"} <= set(lin["asset"])
+    raw_sha = hashlib.sha256(settings.resolve(settings.weather.paths[0]).read_bytes()).hexdigest()
+    raw = lin[lin["asset"] == "raw_weather"].iloc[-1]
+    assert raw_sha in raw["inputs_json"]
+    assert (lin["row_count"] > 0).all()
+
+
+def test_quarantine_rows_name_source_row_field_and_reason(materialised):
+    _, ks, _ = materialised
+    q = ks.read_df("SELECT * FROM quarantine")
+    assert len(q) > 0
+    assert q[["source", "source_row", "field", "reason"]].notna().all().all()
+
+
+def test_bad_weather_file_fails_and_keeps_kstore(materialised, tmp_path):
+    summary, ks, settings = materialised
+    before = {t: ks.read_df(f"SELECT * FROM {t} ORDER BY ALL") for t in ("weather_daily", "ccll_daily", "lineage")}
+    bad = tmp_path / "bad.csv"
+    good = pd.read_csv(settings.resolve(settings.weather.paths[0]), nrows=50)
+    text = good.to_csv(index=False).splitlines()
+    text[10] = text[10].replace(",", ";", 3) + ',"unterminated'
+    bad.write_text("\n".join(text) + "\n")
+    with dg.instance_for_test() as inst:
+        out = materialize_graph("", {"weather": {"paths": [str(bad)], "format": "meteomanz"},
+                                     "storage": {"kstore_path": str(ks.path),
+                                                 "artefact_dir": str(tmp_path / "art")}}, None, inst)
+    assert not out.success
+    for t, df in before.items():
+        pd.testing.assert_frame_equal(ks.read_df(f"SELECT * FROM {t} ORDER BY ALL"), df)
+    con = duckdb.connect(str(ks.path), read_only=True)
+    assert con.execute("SELECT count(*) FROM weather_daily").fetchone()[0] == 365
+    con.close()
