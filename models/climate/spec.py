@@ -129,7 +129,14 @@ class BarnSpec(_Frozen):
     air: Air
     herd_default: HerdDefault
 
-    # ---- derived constants (cached; the spec is frozen) ----
+    def model_copy(self, *, update=None, deep: bool = False):
+        """Copy with updates; drops the cached derived constants so they are recomputed."""
+        new = super().model_copy(update=update, deep=deep)
+        for name in [k for k, v in type(self).__dict__.items() if isinstance(v, cached_property)]:
+            new.__dict__.pop(name, None)
+        return new
+
+    # ---- derived constants (cached; the spec is frozen; model_copy clears them) ----
     @cached_property
     def p_site_pa(self) -> float:
         """Standard-atmosphere site pressure, Pa (ASHRAE 2017 ch. 1 eq. 3)."""

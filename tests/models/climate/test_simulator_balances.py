@@ -226,3 +226,10 @@ def test_bad_shapes_raise_clear_errors(spec, load):
         step(np.zeros(3), command(), weather(), load, spec)
     with pytest.raises(ValueError, match="U must have shape"):
         rollout(np.zeros(4), np.zeros((12, 5)), np.zeros((12, 5)), load, spec)
+
+
+def test_spec_copy_recomputes_derived_constants(spec):
+    _ = spec.g_ground_w_k, spec.ua_env_w_k
+    tm = spec.thermal_mass.model_copy(update={"ground_u_w_m2k": 0.0})
+    sp = spec.model_copy(update={"thermal_mass": tm})
+    assert sp.g_ground_w_k == 0.0 and spec.g_ground_w_k > 0.0
