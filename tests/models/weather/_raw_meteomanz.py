@@ -42,3 +42,15 @@ def normalized(start: str | None = None) -> pd.DataFrame:
 @lru_cache(maxsize=1)
 def station_daily() -> pd.DataFrame:
     return pd.read_csv(DAILY, parse_dates=["date"])
+
+
+@lru_cache(maxsize=2)
+def pipeline_daily(start: str = "2015-01-01") -> pd.DataFrame:
+    """raw -> clean -> sync -> 5 min -> daily on the real record from ``start`` (cached)."""
+    from models.weather.clean import clean_weather
+    from models.weather.daily import aggregate_daily
+    from models.weather.resample import to_5min
+    from models.weather.timeaxis import sync_time
+
+    s = sync_time(clean_weather(normalized(start)).clean)
+    return aggregate_daily(to_5min(s))
