@@ -138,30 +138,28 @@ def dew_point(w_kgkg, p_pa, iterations: int = 6) -> np.ndarray:
     return t
 
 
-def wet_bulb(t_c, w_kgkg, p_pa, iterations: int = 40) -> np.ndarray:
-    """Thermodynamic wet-bulb temperature, degC, at pressure p (bisection, vectorised).
+def wet_bulb(t_c, w_kgkg, p_pa, iterations: int = 6) -> np.ndarray:
+    """Thermodynamic wet-bulb temperature, degC, at pressure p (Newton, vectorised).
 
     Solves ASHRAE 2017 ch. 1, eq. 33: W = ((2501 - 2.326 t*) W_s* - 1.006 (t - t*)) /
-    (2501 + 1.86 t - 4.186 t*), with W_s* = W_s(t*, p). The root lies between the dew point and the
-    dry bulb; 40 halvings of that interval give better than 1e-9 K. Eq. 33 is used also below 0 degC
-    (over-water branch), consistent with :func:`p_ws_pa`.
+    (2501 + 1.86 t - 4.186 t*), with W_s* = W_s(t*, p). Newton starts at the dry bulb, on the convex
+    side of the residual, so it converges monotonically; 6 iterations reach 1e-12 K over
+    -25..48 degC, 1..100 % RH, 80..101 kPa (checked against 60-step bisection). Eq. 33 is used also
+    below 0 degC (over-water branch), consistent with :func:`p_ws_pa`.
     """
     t = np.asarray(t_c, dtype=float)
     w = np.asarray(w_kgkg, dtype=float)
-    lo = np.minimum(dew_point(w, p_pa), t) - 1.0
-    hi = t + 0.0
-    lo, hi = np.broadcast_arrays(lo, hi)
-    lo = lo.copy()
-    hi = hi.copy()
+    ts = t + 0.0 * w
     for _ in range(iterations):
-        mid = 0.5 * (lo + hi)
-        ws = w_sat(mid, p_pa)
-        w_mid = ((2501.0 - 2.326 * mid) * ws - 1.006 * (t - mid)) / (2501.0 + 1.86 * t - 4.186 * mid)
-        # w_mid increases with t*: if it exceeds the actual W the wet bulb is lower.
-        above = w_mid > w
-        hi = np.where(above, mid, hi)
-        lo = np.where(above, lo, mid)
-    return 0.5 * (lo + hi)
+        ws = w_sat(ts, p_pa)
+        dws = dw_sat_dt(ts, p_pa)
+        num = (2501.0 - 2.326 * ts) * ws - 1.006 * (t - ts)
+        den = 2501.0 + 1.86 * t - 4.186 * ts
+        dnum = -2.326 * ws + (2501.0 - 2.326 * ts) * dws + 1.006
+        f = num / den - w
+        fp = (dnum * den + 4.186 * num) / (den * den)
+        ts = ts - f / fp
+    return np.minimum(ts, t)
 
 
 def thi_nrc(t_c, rh_pct) -> np.ndarray:

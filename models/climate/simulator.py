@@ -293,14 +293,28 @@ def _herd(t_a0: np.ndarray, pref: np.ndarray, cigr: bool, wet: float):
     return q_tot, q_sens
 
 
-def _advance(x: np.ndarray, pr: _Prep, load: HerdLoad, spec: BarnSpec, dt_s: float):
+def _consts(spec: BarnSpec) -> tuple:
+    """Spec constants the hot loop needs (a12, a21, a22, M_da, V, CO2_out, wet fraction)."""
+    tm = spec.thermal_mass
+    return (
+        tm.h_s_a_s_w_k / spec.c_air_j_k,
+        tm.h_s_a_s_w_k / tm.structure_capacity_j_k,
+        -(tm.h_s_a_s_w_k + spec.g_ground_w_k) / tm.structure_capacity_j_k,
+        spec.m_da_kg,
+        spec.geometry.volume_m3,
+        spec.air.co2_outdoor_ppm,
+        spec.air.wet_surface_frac,
+    )
+
+
+def _advance(x: np.ndarray, pr: _Prep, pref, cigr: bool, consts: tuple, spec: BarnSpec, dt_s: float):
     """Advance states x (..., n_x) one step using prepared coefficients pr. Returns (x1, aux)."""
+    a12, a21, a22, m_da, vol, co2_out, wet = consts
     ta0 = x[..., 0]
     ts0 = x[..., 1]
     w0 = x[..., 2]
     c0 = x[..., 3]
-    pref = herd_prefactor_w(load)
-    q_tot, q_sens = _herd(ta0, pref, load.hp_total_w_per_head is None, spec.air.wet_surface_frac)
+    q_tot, q_sens = _herd(ta0, pref, cigr, wet)
     # temperatures: exact solution of the 2x2 linear system with frozen herd heat
     xs1 = pr.xs1 + pr.g1 * q_sens
     xs2 = pr.xs2 + pr.g2 * q_sens
@@ -310,30 +324,24 @@ def _advance(x: np.ndarray, pr: _Prep, load: HerdLoad, spec: BarnSpec, dt_s: flo
     f2 = pr.p21 * d1 + pr.p22 * d2 - d2
     ta1 = ta0 + f1
     ts1 = ts0 + f2
-    a12 = spec.thermal_mass.h_s_a_s_w_k / spec.c_air_j_k
-    a21 = spec.thermal_mass.h_s_a_s_w_k / spec.thermal_mass.structure_capacity_j_k
-    a22 = -(spec.thermal_mass.h_s_a_s_w_k + spec.g_ground_w_k) / spec.thermal_mass.structure_capacity_j_k
     i1 = xs1 * dt_s + (a22 * f1 - a12 * f2) / pr.det  # integral of T_a over the step, K s
-    i2 = xs2 * dt_s + (-a21 * f1 + pr.a11 * f2) / pr.det
+    i2 = xs2 * dt_s + (pr.a11 * f2 - a21 * f1) / pr.det
     # moisture: M dW/dt = m_prod + m_v (W_sup - W)
-    h_fg = latent_heat_j_kg(ta0)
-    m_prod = (q_tot - q_sens) / h_fg + pr.m_h2o_heater
+    m_prod = (q_tot - q_sens) / latent_heat_j_kg(ta0) + pr.m_h2o_heater
     w_star = pr.w_sup + m_prod / pr.m_v
     w1 = w_star + (w0 - w_star) * pr.e_w
-    iw = w_star * dt_s + (w0 - w1) * spec.m_da_kg / pr.m_v
+    iw = w_star * dt_s + (w0 - w1) * m_da / pr.m_v
     # CO2 (ppm mole fraction): n_air dx/dt = G + n_v (x_o - x), n_air = p V / (R T_a)
-    n_air = pr.p_pa * spec.geometry.volume_m3 / (R_UNIVERSAL_J_MOLK * (ta0 + T0_K))
-    g_mol = herd_co2_mol_s(q_tot) + pr.co2_heater
-    c_star = spec.air.co2_outdoor_ppm + 1e6 * g_mol / pr.nv
+    n_air = pr.p_pa * vol / (R_UNIVERSAL_J_MOLK * (ta0 + T0_K))
+    c_star = co2_out + 1e6 * (herd_co2_mol_s(q_tot) + pr.co2_heater) / pr.nv
     c1 = c_star + (c0 - c_star) * np.exp(-pr.nv / n_air * dt_s)
     # condensation of any supersaturation (latent heat into the fast air node)
-    m_cond = np.zeros_like(w1)
-    wsat1 = w_sat(ta1, pr.p_pa)
-    over = w1 > wsat1
+    over = w1 > w_sat(ta1, pr.p_pa)
     if np.any(over):
         ta1, w1, m_cond = _condense(ta1, w1, over, pr.p_pa, spec)
-    x1 = np.stack([ta1, ts1, w1, c1], axis=-1)
-    return x1, (q_sens, i1, i2, m_prod, iw, m_cond, ta1)
+    else:
+        m_cond = 0.0 * w1
+    return (ta1, ts1, w1, c1), (q_sens, i1, i2, m_prod, iw, m_cond, ta1)
 
 
 def _condense(ta1, w1, over, p_pa, spec: BarnSpec, iterations: int = 6):
@@ -423,8 +431,8 @@ def step(x, u, w, load: HerdLoad, spec: BarnSpec, dt_s: float = 300.0):
     pr = _prepare(u, w, spec, dt_s)
     batch = np.broadcast_shapes(x.shape[:-1], u.shape[:-1], w.shape[:-1])
     x = np.broadcast_to(x, batch + (N_X,))
-    x1, aux = _advance(x, pr, load, spec, dt_s)
-    return x1, _flows(pr, aux, spec, dt_s)
+    xs, aux = _advance(x, pr, herd_prefactor_w(load), load.hp_total_w_per_head is None, _consts(spec), spec, dt_s)
+    return np.stack(np.broadcast_arrays(*xs), axis=-1), _flows(pr, aux, spec, dt_s)
 
 
 def rollout(x0, U, W, load: HerdLoad, spec: BarnSpec, dt_s: float = 300.0):
@@ -445,16 +453,25 @@ def rollout(x0, U, W, load: HerdLoad, spec: BarnSpec, dt_s: float = 300.0):
         raise ValueError(f"W has {W.shape[-2]} steps, U has {horizon}")
     x0 = np.broadcast_to(_check("x0", x0, N_X), (n, N_X))
     pr = _prepare(U, W, spec, dt_s)
+    # time-major contiguous copy of the prepared fields: P[k] is (n_fields, N) for step k
+    P = np.empty((horizon, len(pr), n))
+    for j, a in enumerate(pr):
+        P[:, j, :] = np.broadcast_to(a, (n, horizon)).T
     X = np.empty((n, horizon + 1, N_X))
     X[:, 0] = x0
-    keep = []
+    aux = np.empty((horizon, 7, n))
+    pref = herd_prefactor_w(load)
+    cigr = load.hp_total_w_per_head is None
+    consts = _consts(spec)
     x = x0
     for k in range(horizon):
-        prk = _Prep(*(np.broadcast_to(a, (np.shape(a)[0], horizon))[:, k] if np.ndim(a) == 2 else a for a in pr))
-        x, aux = _advance(x, prk, load, spec, dt_s)
-        X[:, k + 1] = x
-        keep.append(aux)
-    aux_all = tuple(np.stack([np.broadcast_to(a[j], (n,)) for a in keep], axis=1) for j in range(len(keep[0])))
+        xs, a = _advance(x, _Prep._make(P[k]), pref, cigr, consts, spec, dt_s)
+        x = X[:, k + 1]
+        for i_state in range(N_X):
+            x[:, i_state] = xs[i_state]
+        for i_aux in range(7):
+            aux[k, i_aux] = a[i_aux]
+    aux_all = tuple(aux[:, i_aux, :].T for i_aux in range(7))
     return X, _flows(pr, aux_all, spec, dt_s)
 
 

@@ -105,3 +105,19 @@ def test_thi_nrc_examples(t, rh, thi):
 def test_enthalpy_ashrae_form():
     # h = 1.006 t + W (2501 + 1.86 t) kJ/kg, at 25 degC, W = 0.010 -> 25.15 + 25.475 = 50.625 kJ/kg
     assert ps.enthalpy_j_kg(25.0, 0.010) / 1000.0 == pytest.approx(50.625, abs=1e-6)
+
+
+def test_wet_bulb_newton_agrees_with_bisection():
+    rng = np.random.default_rng(3)
+    t = rng.uniform(-25, 48, 5000)
+    rh = rng.uniform(1, 100, 5000)
+    p = rng.uniform(80_000, 101_325, 5000)
+    w = ps.humidity_ratio(t, rh, p)
+    lo, hi = ps.dew_point(w, p) - 1.0, t.copy()
+    for _ in range(60):  # plain bisection on ASHRAE eq. 33
+        mid = 0.5 * (lo + hi)
+        ws = ps.w_sat(mid, p)
+        wm = ((2501 - 2.326 * mid) * ws - 1.006 * (t - mid)) / (2501 + 1.86 * t - 4.186 * mid)
+        hi = np.where(wm > w, mid, hi)
+        lo = np.where(wm > w, lo, mid)
+    assert np.max(np.abs(ps.wet_bulb(t, w, p) - 0.5 * (lo + hi))) < 1e-6

@@ -1,0 +1,60 @@
+"""`barntwin simulate` (pipelines/commands/simulate.py) and the simple controllers."""
+
+import inspect
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from models.climate.controllers_simple import ThermostatController, make_simple_controller, parse_constant
+from pipelines.commands.simulate import REQUIRED_COLUMNS, simulate_command
+
+
+def test_simulate_two_days_on_default_weather_writes_required_columns(tmp_path):
+    out = tmp_path / "trace.csv"
+    simulate_command(weather="default", start="2023-07-01", days=2, controller="thermostat",
+                     barn=None, herd_kg=None, out=str(out))
+    df = pd.read_csv(out)
+    for c in REQUIRED_COLUMNS:
+        assert c in df.columns, c
+    assert len(df) == 2 * 288
+    t = pd.to_datetime(df["time_utc"], utc=True)
+    assert t.iloc[0] == pd.Timestamp("2023-07-01", tz="UTC")
+    assert (t.diff().dropna() == pd.Timedelta(minutes=5)).all()
+    assert df[list(REQUIRED_COLUMNS[1:])].notna().all().all()
+    assert (df["rh_in_pct"] <= 100.0 + 1e-6).all()
+    # energy columns are non-negative; lights follow the 06-22 local schedule (16 h/day)
+    for c in ("e_fan_kwh", "e_heat_kwh", "e_cool_kwh", "e_light_kwh", "water_l"):
+        assert (df[c] >= 0).all()
+    assert df["e_light_kwh"].sum() == pytest.approx(2 * 16 * 2.5, rel=0.02)
+
+
+def test_constant_command_is_applied_and_herd_mass_option(tmp_path):
+    out = tmp_path / "c.csv"
+    df = simulate_command(weather="default", start="2020-01-10", days=1,
+                          controller="constant:vent=0.1,heat=0,cool=0,damper=0.3", barn=None,
+                          herd_kg=250.0, out=str(out))
+    assert np.allclose(df["u_vent"], 0.1) and np.allclose(df["u_damper"], 0.3)
+    assert (df["t_in_c"] > df["t_out_c"]).all()  # winter, low ventilation: herd keeps it warmer
+
+
+def test_signature_is_typer_compatible():
+    sig = inspect.signature(simulate_command)
+    assert list(sig.parameters) == ["weather", "start", "days", "controller", "barn", "herd_kg", "out"]
+
+
+def test_bad_constant_controller_is_a_clear_error():
+    with pytest.raises(ValueError, match="fan"):
+        parse_constant("constant:fan=1")
+    with pytest.raises(ValueError, match="outside 0..1"):
+        parse_constant("constant:vent=2")
+    with pytest.raises(ValueError, match="unknown simple controller"):
+        make_simple_controller("bogus")
+
+
+def test_thermostat_heats_when_cold_and_cools_when_hot():
+    th = ThermostatController()
+    cold = th.decide_array(np.array([5.0, 5.0, 0.004, 800.0]), np.zeros(5), 12.0)
+    assert cold[1] == 1.0 and cold[2] == 0.0
+    hot = th.decide_array(np.array([30.0, 28.0, 0.008, 600.0]), np.zeros(5), 2.0)
+    assert hot[0] == 1.0 and hot[2] == 1.0 and hot[1] == 0.0 and hot[4] == 0.0
