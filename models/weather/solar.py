@@ -60,10 +60,11 @@ def estimate_ghi_wm2(time_utc, lat: float, lon: float, altitude_m: float, cloud_
                      pressure_hpa=None) -> np.ndarray:
     """Estimated GHI, W/m2: pvlib Ineichen clear sky x (1 - 0.75 n^3.4) (Kasten & Czeplak 1980).
 
-    Instantaneous value at each ``time_utc``; NaN where ``cloud_frac`` is NaN.
+    Instantaneous value at each ``time_utc``; NaN in daylight where ``cloud_frac`` is NaN, 0 at night.
     """
     cs = clearsky_ghi_wm2(time_utc, lat, lon, altitude_m, pressure_hpa)
-    return cs * kasten_czeplak_factor(np.broadcast_to(np.asarray(cloud_frac, float), cs.shape))
+    f = kasten_czeplak_factor(np.broadcast_to(np.asarray(cloud_frac, float), cs.shape))
+    return np.where(cs > 0, cs * f, 0.0)  # night is 0 even where the cloud report is missing
 
 
 def equation_of_time_min(time_utc) -> np.ndarray:

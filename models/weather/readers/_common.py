@@ -52,10 +52,10 @@ def _locate(raw: bytes, pos: int, sep: bytes = b",") -> tuple[int, str | None]:
 def decode_text(path, raw: bytes, csv_header: bool = True) -> str:
     """Strict UTF-8 decoding; UTF-16 / Latin-1 / binary bytes give an error naming row and field."""
     if raw[:2] in (b"\xff\xfe", b"\xfe\xff") or (len(raw) > 3 and b"\x00" in raw[:200]):
-        row, field = _locate(raw, raw.find(b"\x00") if b"\x00" in raw else 0) if csv_header else (None, None)
+        # the header line itself is undecodable: report row 0 (header), no field
         raise WeatherFormatError(
             str(path), "file is UTF-16 or binary (NUL bytes); save it as UTF-8 text",
-            row=row if row else None, field=field if row else None)
+            row=0 if csv_header else None)
     if raw[:3] == b"\xef\xbb\xbf":
         raw = raw[3:]
     try:

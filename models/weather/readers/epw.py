@@ -76,8 +76,9 @@ def read_epw(path, nominal_year: int | None = 2021) -> pd.DataFrame:
     rain = np.full(n, np.nan)
     for i, r in enumerate(recs):
         if len(r) < MIN_FIELDS:
+            first_missing = next(FIELDS[j][0] for j in sorted(FIELDS) if j >= len(r))
             raise WeatherFormatError(str(path), f"garbled line: {len(r)} fields, EPW has 35",
-                                     row=i + 1, field=FIELDS[min(len(r), 23)][0] if len(r) < 24 else None)
+                                     row=i + 1, field=first_missing)
         for j, (name, _) in FIELDS.items():
             try:
                 arr[name][i] = float(r[j])

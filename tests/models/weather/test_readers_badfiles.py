@@ -99,8 +99,9 @@ def test_latin1_bytes_name_row_and_field(tmp_path):
 
 def test_utf16_file_is_refused(tmp_path):
     p = write(tmp_path, "u16.csv", "\n".join([TIDY_HEADER, *TIDY_ROWS]), encoding="utf-16")
-    with pytest.raises(WeatherFormatError, match="u16.csv.*UTF-16"):
+    with pytest.raises(WeatherFormatError, match="u16.csv.*UTF-16") as ei:
         read_meteomanz_synop(p)
+    assert parts(ei)[2] == 0  # the header row already cannot be decoded
     with pytest.raises(WeatherFormatError, match="UTF-16"):
         read_weather(p)
 
@@ -158,7 +159,14 @@ def test_epw_garbled_and_missing_location(shared_weather, tmp_path):
     g = lines[:8] + lines[8:12] + [lines[12][:40]] + lines[13:20]
     with pytest.raises(WeatherFormatError) as ei:
         read_epw(write(tmp_path, "g.epw", "\n".join(g)))
-    assert parts(ei)[2] == 5 and "garbled" in parts(ei)[0]
+    n_left = len(lines[12][:40].split(","))
+    assert parts(ei)[2] == 5 and "garbled" in parts(ei)[0] and parts(ei)[3] is not None
+    for cut in (3, 5, 11, 17):  # truncated after fields that are skipped or read
+        t = lines[:9] + [",".join(lines[9].split(",")[:cut])] + lines[10:12]
+        with pytest.raises(WeatherFormatError) as ei:
+            read_epw(write(tmp_path, f"c{cut}.epw", "\n".join(t)))
+        assert parts(ei)[2] == 2 and parts(ei)[3] == {3: "hour", 5: "temp_c", 11: "ghi_wm2", 17: "wind_dir_deg"}[cut]
+    assert n_left < 24
     v = lines[:8] + [lines[8].replace(",0.7,-2.2,", ",warm,-2.2,", 1)] + lines[9:20]
     with pytest.raises(WeatherFormatError) as ei:
         read_epw(write(tmp_path, "v.epw", "\n".join(v)))

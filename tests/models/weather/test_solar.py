@@ -60,3 +60,9 @@ def test_apparent_solar_noon_is_where_the_sun_is_highest():
 def test_naive_times_are_refused():
     with pytest.raises(ValueError, match="tz-aware"):
         solar.estimate_ghi_wm2(pd.DatetimeIndex(["2021-01-01"]), 36, 50, 1280, [0.0])
+
+
+def test_missing_cloud_gives_nan_by_day_and_zero_at_night():
+    t = pd.DatetimeIndex(["2021-06-21T08:41Z", "2021-06-21T20:00Z"], tz="UTC")
+    g = solar.estimate_ghi_wm2(t, 36.2616, 50.0613, 1279.1, [np.nan, np.nan])
+    assert np.isnan(g[0]) and g[1] == 0.0
