@@ -1,0 +1,92 @@
+"""EpisodeConfig: every knob of one coupled single-episode run (frozen, unknown keys refused).
+
+Scenarios (source-paper.tex "Baseline and Ablation Design"): B0 simple HVAC (thermostat), B1
+climate MPC without biological feedback, B2 climate-growth coupling without knowledge memory
+(no CCLL priors, no SARG references, no RL/tuner memory), B3 full SE-TDDT. The herd grows and
+loads the barn in every scenario (that is physics, not control); what differs is whether the
+growth layer's guidance reaches the controller and which memories shape it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from datetime import date
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator
+
+
+class EpisodeConfig(BaseModel):
+    """One episode. Times: days are local days in Iran Standard Time (UTC+03:30, no DST), each
+    exactly ``steps_per_day`` 5-minute steps, starting at local midnight of ``start_date``."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    n_days: int = Field(1000, ge=1, le=4000)
+    n_head: int = Field(120, ge=1, le=2000)
+    start_date: str = "2016-03-01"
+    scenario: Literal["B0", "B1", "B2", "B3"] = "B3"
+    # ablations (B3 minus one component)
+    no_ccll: bool = False
+    no_sarg: bool = False
+    no_rl: bool = False
+    no_tuner: bool = False
+    no_switching_penalty: bool = False
+    qlpv_predictor: bool = False
+    seed: int = 0
+    forecast: Literal["perfect", "persistence", "noisy"] = "perfect"
+    # MPC size (the speed/quality trade-off; docs/episode.md "Benchmark")
+    horizon_steps: int = Field(12, ge=1, le=288)
+    n_vent_levels: int | None = Field(None, ge=1, le=11)
+    n_heat_levels: int | None = Field(None, ge=1, le=11)
+    n_cool_levels: int | None = Field(None, ge=1, le=11)
+    # herd / growth
+    entry_bw_kg: float | None = Field(None, gt=20, lt=1200)
+    growth: dict | None = None          # HerdConfig fields for models.growth barn mode
+    # learning cadence
+    tuner_period_days: int = Field(7, ge=1, le=365)
+    # records
+    keep_steps: bool = False
+    steps_per_day: int = Field(288, ge=1)
+    utc_offset_h: float = 3.5
+
+    @field_validator("start_date")
+    @classmethod
+    def _iso(cls, v: str) -> str:
+        try:
+            date.fromisoformat(v)
+        except ValueError:
+            raise ValueError(f"start_date must be YYYY-MM-DD, got {v!r}") from None
+        return v
+
+    @property
+    def dt_s(self) -> float:
+        return 86400.0 / self.steps_per_day
+
+    # effective switches --------------------------------------------------------------------
+    @property
+    def guidance_from_growth(self) -> bool:
+        """B2/B3: the growth layer's guidance reaches the MPC."""
+        return self.scenario in ("B2", "B3")
+
+    @property
+    def use_ccll(self) -> bool:
+        return self.scenario == "B3" and not self.no_ccll
+
+    @property
+    def use_sarg(self) -> bool:
+        return self.scenario == "B3" and not self.no_sarg
+
+    @property
+    def use_rl(self) -> bool:
+        return self.scenario == "B3" and not self.no_rl
+
+    @property
+    def use_tuner(self) -> bool:
+        return self.scenario == "B3" and not self.no_tuner
+
+    def config_hash(self) -> str:
+        """sha256 (16 hex) of the canonical JSON form (lineage and the stream's run identity)."""
+        blob = json.dumps(self.model_dump(mode="json"), sort_keys=True).encode()
+        return hashlib.sha256(blob).hexdigest()[:16]

@@ -1,0 +1,295 @@
+"""SARG-SEL: stage-aware reference guidance (reference paths, pipeline stages, daily Gamma_d).
+
+Source: source-paper.tex sections "Outer Growth-Guidance Loop", "Biological Guidance"
+(Gamma_d = [T_low, T_high, lambda_comfort, lambda_energy, lambda_vent/heat, beta_bio]), "SARG
+Dataset and Guidance Construction" (X -> CleanBio -> SyncBioClimate -> TimeMap -> FeatureBio ->
+ContextSARG) and the table of phases P1-P5. Every numeric rule is listed with its source in
+docs/episode.md ("SARG rules"); the constants live in :class:`SargRules`.
+
+Pure functions: nothing here runs Dagster or opens a file. The growth model is passed in
+(models/guidance/growth_port.py protocol).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from models.control.command import Guidance
+from models.guidance.bio_features import (
+    clean_bio, clean_bio_row, context_sarg, context_sarg_row, feature_bio, feature_bio_row,
+)
+from models.guidance.growth_port import GrowthModel, herd_outputs, indoor_day
+from models.guidance.phases import PHASES, assign_phases
+
+__all__ = [
+    "SargRules", "PHASE_TABLE", "reference_paths", "assign_phases", "sarg_reference",
+    "clean_bio", "sync_bio_climate", "time_map", "feature_bio", "context_sarg",
+    "fallback_tnz", "guidance_for_day", "sarg_daily_table",
+]
+
+#: reference indoor climate: the middle of the optimum 10-15 degC for fattening bulls, RH in
+#: the 50-80 % band, still winter air (barn-physics-and-metrics.md 2.5)
+REF_T_C, REF_T_MIN_C, REF_T_MAX_C = 12.5, 10.0, 15.0
+REF_RH_PCT, REF_AIR_MS = 65.0, 0.3
+
+
+def _ref_day(prev: dict | None) -> dict:
+    """Thermoneutral indoor day: the middle of yesterday's TNZ (LCT..UCT), kept inside the
+    10-15 degC optimum; 12.5 degC before the model has reported its TNZ."""
+    t = REF_T_C
+    if prev is not None and math.isfinite(prev.get("lct_c", math.nan)) and math.isfinite(prev.get("uct_c", math.nan)):
+        t = min(REF_T_MAX_C, max(REF_T_MIN_C, 0.5 * (prev["lct_c"] + prev["uct_c"])))
+    return indoor_day(t, REF_RH_PCT, REF_AIR_MS)
+
+
+def _run_reference(growth: GrowthModel, n_days: int) -> pd.DataFrame:
+    state = growth.init()
+    rows, prev = [], None
+    for day in range(1, n_days + 1):
+        state, out = growth.step_day(state, _ref_day(prev))
+        rec = herd_outputs(out)
+        rows.append({"day": day, **rec})
+        prev = rec
+    return pd.DataFrame(rows)
+
+
+def reference_paths(growth, n_days: int, diets: dict | None = None) -> pd.DataFrame:
+    """Run the growth model under the reference (thermoneutral) indoor climate for n_days.
+
+    growth: the reference-diet growth model (GrowthModel protocol); diets: optional
+    {program name: GrowthModel} of alternative diet programs, each run the same way and added
+    as ``<col>__<name>`` columns. Returns one row per day with ``bw_ref_kg, adg_ref_kg,
+    fi_ref_kg, fe_ref, hp_ref_w_head, feed_per_gain_ref, lct_ref_c, uct_ref_c, limiting_ref,
+    diet``. feed per kg gain = DMI / ADG (NaN when ADG <= 0).
+    """
+    if n_days < 1:
+        raise ValueError("reference_paths: n_days must be >= 1")
+    runs = {"reference": growth, **(diets or {})}
+    out = None
+    for name, g in runs.items():
+        r = _run_reference(g, n_days)
+        fpg = np.where(r["adg_kg"] > 0, r["dmi_kg"] / r["adg_kg"].where(r["adg_kg"] > 0), np.nan)
+        cols = {"bw_ref_kg": r["bw_kg"], "adg_ref_kg": r["adg_kg"], "fi_ref_kg": r["dmi_kg"],
+                "fe_ref": r["fe"], "hp_ref_w_head": r["hp_w_head"], "feed_per_gain_ref": fpg,
+                "lct_ref_c": r["lct_c"], "uct_ref_c": r["uct_c"], "limiting_ref": r["limiting_factor"]}
+        if out is None:
+            out = pd.DataFrame({"day": r["day"], **cols})
+            out["diet"] = "reference"
+        else:
+            for k, v in cols.items():
+                out[f"{k}__{name}"] = np.asarray(v)
+    return out
+
+
+def sarg_reference(growth, n_days: int, diets: dict | None = None) -> pd.DataFrame:
+    """The ``sarg_reference`` table: reference paths with phases P1..P5 (models.guidance.phases)."""
+    return assign_phases(reference_paths(growth, n_days, diets))
+
+
+# ---- SyncBioClimate and TimeMap ------------------------------------------------------------
+def sync_bio_climate(bio: pd.DataFrame, ccll_daily: pd.DataFrame | None) -> pd.DataFrame:
+    """SyncBioClimate: each daily bio record joined with the CCLL context of its date.
+
+    bio needs ``date``; ccll_daily has ``date, context_id, confidence, vent_bias, heat_bias,
+    comfort_weight_adj``. Days without a context get context_id "" and confidence 0.
+    """
+    out = bio.copy()
+    cols = ["context_id", "confidence", "vent_bias", "heat_bias", "comfort_weight_adj"]
+    if ccll_daily is None or len(ccll_daily) == 0:
+        out["context_id"] = ""
+        out["ccll_confidence"] = 0.0
+        for c in ("vent_bias", "heat_bias"):
+            out[c] = 0.0
+        out["comfort_weight_adj"] = 1.0
+        return out
+    c = ccll_daily[["date", *cols]].copy()
+    c["date"] = pd.to_datetime(c["date"]).dt.date
+    key = pd.to_datetime(out["date"]).dt.date
+    m = pd.DataFrame({"date": key}).merge(c, on="date", how="left")
+    out["context_id"] = m["context_id"].fillna("").astype("string").to_numpy()
+    out["ccll_confidence"] = m["confidence"].fillna(0.0).to_numpy(float)
+    out["vent_bias"] = m["vent_bias"].fillna(0.0).to_numpy(float)
+    out["heat_bias"] = m["heat_bias"].fillna(0.0).to_numpy(float)
+    out["comfort_weight_adj"] = m["comfort_weight_adj"].fillna(1.0).to_numpy(float)
+    return out
+
+
+def time_map(guidance_daily: pd.DataFrame, steps: pd.DataFrame) -> pd.DataFrame:
+    """TimeMap: the daily guidance produced at the end of day d attached to every 5-min step of
+    day d+1 (the multi-rate rule of the paper: guidance of day d reaches MPC on day d+1).
+
+    guidance_daily: one row per producing day ``day`` with guidance columns; steps: needs
+    ``day``. Returns steps with ``guidance_day`` = day - 1 and the guidance columns.
+    """
+    g = guidance_daily.rename(columns={"day": "guidance_day"})
+    s = steps.copy()
+    s["guidance_day"] = s["day"].astype("int64") - 1
+    return s.merge(g, on="guidance_day", how="left", validate="many_to_one")
+
+
+# ---- Guidance rules -----------------------------------------------------------------------
+@dataclass(frozen=True)
+class PhaseFactors:
+    """Per-phase multipliers of the paper's guidance effects (source-paper.tex SARG table)."""
+
+    comfort: float = 1.0
+    energy: float = 1.0
+    vent_heat: float = 0.0
+    bio: float = 1.0
+
+
+#: source-paper.tex table "Compact SARG-SEL stage-diet interpretation", column "Guidance effect":
+#: P1 keep comfort stable, avoid unnecessary energy -> energy weight up; P2 prepare for higher
+#: ventilation -> small ventilation priority; P3 increase comfort priority and ventilation bias,
+#: comfort before energy; P4 penalise feed pressure (beta_bio up), balance energy; P5 reduce
+#: feed-pressure risk more, energy weight back up (extended horizon). Magnitudes are ours [C].
+PHASE_TABLE: dict[str, PhaseFactors] = {
+    "P1": PhaseFactors(comfort=1.0, energy=1.1, vent_heat=0.0, bio=1.0),
+    "P2": PhaseFactors(comfort=1.0, energy=1.0, vent_heat=0.1, bio=1.0),
+    "P3": PhaseFactors(comfort=1.25, energy=0.9, vent_heat=0.25, bio=1.1),
+    "P4": PhaseFactors(comfort=1.1, energy=1.0, vent_heat=0.1, bio=1.25),
+    "P5": PhaseFactors(comfort=1.0, energy=1.1, vent_heat=0.0, bio=1.5),
+}
+NEUTRAL_PHASE = PhaseFactors()
+
+
+@dataclass(frozen=True)
+class SargRules:
+    """Constants of the Gamma_d mapping (docs/episode.md "SARG rules" gives each source).
+
+    Comfort band: T_low = clip(LCT + low_margin_k, t_low_min_c, t_low_max_c), T_high =
+    clip(UCT - high_margin_k, t_high_min_c, t_high_max_c) - heat_shift_k on a heat-load day;
+    then T_high - T_low >= min_width_k (T_low moves down). With LCT -5 degC (400-700 kg) this
+    gives 5 degC and with LCT 5 degC (< 250 kg) 10 degC, the two anchors of physics sheet 2.5;
+    UCT 25 degC gives the sheet's 20 degC upper edge.
+    """
+
+    low_margin_k: float = 5.0
+    high_margin_k: float = 5.0
+    t_low_min_c: float = 5.0
+    t_low_max_c: float = 12.0
+    t_high_min_c: float = 16.0
+    t_high_max_c: float = 22.0
+    heat_shift_k: float = 1.0
+    min_width_k: float = 6.0
+    k_hp_comfort: float = 2.0     # +20 % comfort weight per 10 % HP above reference
+    k_heat_comfort: float = 0.5   # + up to 50 % comfort weight with a fully heat-stressed day
+    k_hp_vent: float = 2.5        # ventilation priority +0.25 per 10 % HP above reference
+    k_heat_vent: float = 0.5
+    k_cold_heat: float = 0.5      # heating priority with time below LCT
+    k_fe_bio: float = 2.0         # +20 % beta_bio per 10 % FE below reference
+    thi_max: float = 74.0         # LWSI normal (sheet 2.2)
+    thi_max_at_risk: float = 72.0  # soft comfort target on risky days (sheet 2.2: 72-74)
+    lambda_comfort_bounds: tuple[float, float] = (0.5, 3.0)
+    lambda_energy_bounds: tuple[float, float] = (0.5, 2.0)
+    beta_bio_bounds: tuple[float, float] = (0.0, 3.0)
+    phase_table: dict = field(default_factory=lambda: dict(PHASE_TABLE))
+
+
+def fallback_tnz(bw_kg: float) -> tuple[float, float]:
+    """(LCT, UCT) in degC when the growth model gives none: LCT 5 degC at <= 200 kg falling
+    linearly to -5 degC at >= 500 kg (physics sheet 2.4, housed bulls on high-energy diets);
+    UCT 25 degC (THI ~72 at 50 % RH, sheet 2.1-2.2) minus 1 K per 200 kg above 300 kg
+    (heavier animals shed heat less easily per kg) [C]."""
+    bw = float(bw_kg) if math.isfinite(bw_kg) else 300.0
+    lct = 5.0 - 10.0 * min(1.0, max(0.0, (bw - 200.0) / 300.0))
+    uct = 25.0 - max(0.0, bw - 300.0) / 200.0
+    return lct, uct
+
+
+def _clip(x: float, lo: float, hi: float) -> float:
+    return float(min(hi, max(lo, x)))
+
+
+def guidance_for_day(rec: dict, feat: dict | None, phase: str | None, climate: dict | None = None,
+                     prior: dict | None = None, rules: SargRules = SargRules(),
+                     base: Guidance | None = None) -> Guidance:
+    """Gamma_d for the next day from today's growth record and features.
+
+    rec: herd record (``bw_kg``, ``lct_c``, ``uct_c``, ``limiting_factor``); feat: FeatureBio
+    output (``hp_ratio``, ``fe_ratio``, ``risk_level``; None or NaN ratios = no reference, B2);
+    phase: "P1".."P5" or None (no SARG reference); climate: today's indoor stress shares
+    ``heat_frac`` (steps with THI > 74) and ``cold_frac`` (steps below LCT); prior: CCLL soft
+    prior for the next day (``vent_bias``, ``heat_bias``, ``comfort_weight_adj``, ``context_id``)
+    or None. Returns the control package's Guidance (never a command).
+    """
+    base = base or Guidance()
+    feat = feat or {}
+    climate = climate or {}
+    lct, uct = rec.get("lct_c", math.nan), rec.get("uct_c", math.nan)
+    f_lct, f_uct = fallback_tnz(rec.get("bw_kg", math.nan))
+    lct = lct if math.isfinite(lct) else f_lct
+    uct = uct if math.isfinite(uct) else f_uct
+    if uct <= lct:
+        uct = lct + 1.0
+    hp_ratio = feat.get("hp_ratio", math.nan)
+    hp_excess = max(0.0, hp_ratio - 1.0) if math.isfinite(hp_ratio) else 0.0
+    fe_ratio = feat.get("fe_ratio", math.nan)
+    fe_short = max(0.0, 1.0 - fe_ratio) if math.isfinite(fe_ratio) else 0.0
+    heat_frac = float(climate.get("heat_frac", 0.0) or 0.0)
+    cold_frac = float(climate.get("cold_frac", 0.0) or 0.0)
+    heat_limited = "heat" in str(rec.get("limiting_factor", ""))
+    heat_stress = max(heat_frac, 1.0 if heat_limited else 0.0)
+    pf = rules.phase_table.get(phase, NEUTRAL_PHASE) if phase else NEUTRAL_PHASE
+
+    t_low = _clip(lct + rules.low_margin_k, rules.t_low_min_c, rules.t_low_max_c)
+    t_high = _clip(uct - rules.high_margin_k, rules.t_high_min_c, rules.t_high_max_c)
+    if heat_stress > 0.1 or hp_excess > 0.1:
+        t_high = max(rules.t_high_min_c, t_high - rules.heat_shift_k)
+    if t_high - t_low < rules.min_width_k:
+        t_low = t_high - rules.min_width_k
+
+    lam_c = pf.comfort * (1.0 + rules.k_hp_comfort * hp_excess + rules.k_heat_comfort * heat_stress)
+    lam_vh = pf.vent_heat + rules.k_hp_vent * hp_excess + rules.k_heat_vent * heat_stress \
+        - rules.k_cold_heat * cold_frac
+    beta = pf.bio * (1.0 + rules.k_fe_bio * fe_short)
+    risk = int(feat.get("risk_level", 0) or 0)
+    changes = dict(
+        t_low_c=t_low, t_high_c=t_high,
+        lambda_comfort=_clip(lam_c, *rules.lambda_comfort_bounds),
+        lambda_energy=_clip(pf.energy, *rules.lambda_energy_bounds),
+        lambda_vent_heat=_clip(lam_vh, -1.0, 1.0),
+        beta_bio=_clip(beta, *rules.beta_bio_bounds),
+        thi_max=rules.thi_max_at_risk if risk >= 2 else rules.thi_max,
+        tnz_low_c=float(lct), tnz_high_c=float(uct),
+        phase=phase or "",
+    )
+    if prior:
+        changes.update(vent_bias=_clip(float(prior.get("vent_bias", 0.0)), -1, 1),
+                       heat_bias=_clip(float(prior.get("heat_bias", 0.0)), -1, 1),
+                       comfort_weight_adj=max(0.0, float(prior.get("comfort_weight_adj", 1.0))),
+                       context=str(prior.get("context_id", "")))
+    return base.with_(**changes)
+
+
+def sarg_daily_table(bio: pd.DataFrame, ref: pd.DataFrame | None, ccll_daily: pd.DataFrame | None = None,
+                     rules: SargRules = SargRules()) -> pd.DataFrame:
+    """The whole SARG pipeline on a daily bio frame (offline form of what the episode does
+    day by day): CleanBio -> SyncBioClimate -> FeatureBio -> ContextSARG -> Gamma for the next
+    day. bio needs ``day, date, bw_kg, adg_kg, dmi_kg, fe, hp_w_head`` (+ lct_c, uct_c,
+    limiting_factor, heat_frac, cold_frac if known)."""
+    x = sync_bio_climate(clean_bio(bio), ccll_daily)
+    feats = feature_bio(x, ref)
+    phases = None
+    if ref is not None and "phase" in ref:
+        phases = x[["day"]].merge(ref[["day", "phase"]], on="day", how="left")["phase"].fillna("")
+    ctx = context_sarg(feats, phases, bio_ok=x["bio_ok"], climate_confidence=x["ccll_confidence"].where(
+        x["context_id"] != "", 1.0))
+    recs = x.to_dict("records")
+    rows = []
+    for i, f in enumerate(feats.to_dict("records")):
+        ph = None if phases is None else (str(phases.iloc[i]) or None)
+        g = guidance_for_day(recs[i], f, ph, recs[i], None, rules)
+        rows.append({"day": int(f["day"]), "t_low_c": g.t_low_c, "t_high_c": g.t_high_c,
+                     "lambda_comfort": g.lambda_comfort, "lambda_energy": g.lambda_energy,
+                     "lambda_vent_heat": g.lambda_vent_heat, "beta_bio": g.beta_bio,
+                     "thi_max": g.thi_max})
+    return feats.merge(ctx, on="day").merge(pd.DataFrame(rows), on="day")
+
+
+assert PHASES == tuple(PHASE_TABLE)
+_ = (clean_bio_row, feature_bio_row, context_sarg_row)  # re-exported for the episode's daily step
