@@ -22,12 +22,12 @@ def maintenance(bw, housing, maint_factor, ops):
     return ebw75, nemaint, nephysact, protderml, protmaint, protphact
 
 
-def calf_milk(t, am, bm, cm, ops):
+def calf_milk(t, am, bm, cm, ops, end_day=C.WEANINGTIME):
     """(MILKNE MJ d-1, MILKPROT g d-1) for the calf up to weaning (210 d); 0 afterwards (6.3, Q13)."""
     milk_l = am * ops.pow(t, bm) * ops.exp(-cm * t)
     ne = milk_l * (C.MILK_GE_SLOPE * t + C.MILK_GE_CALF) / 1000.0 * C.MILKDIG
     prot = milk_l * C.MILKPROT_G_L * C.MILKDIG
-    suck = t <= C.WEANINGTIME
+    suck = t <= end_day
     return ops.where(suck, ne, 0.0), ops.where(suck, prot, 0.0)
 
 

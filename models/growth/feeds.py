@@ -31,18 +31,47 @@ _FEEDS = {  # spec 11.4
     "PASTURE1": (0.358, 1.12, 50, 60, 551.00, 23.00, 69.00, 411.50, 0.300, 0.040, 0.085, 0.035, 175.50, 0.585, 1.00, 115, 18.1),
     "MIX": (0.26556, 0.71014, 104.83, 46.5, 202.832, 154.862, 190.979, 247.419, 0.25998, 0.11245, 0.1126, 0.03845, 45.942, 0.29804, 0.586, 403.15, 19.328),
 }
-FEED_NAMES = tuple(_FEEDS)
-FEED_INDEX = {n: i for i, n in enumerate(FEED_NAMES)}
-#: (n_feeds, n_columns) table; column j is FEED_COLUMNS[j]
-FEED_TABLE = np.array([_FEEDS[n] for n in FEED_NAMES], dtype=float)
+FEED_NAMES = tuple(_FEEDS)          # the original's feeds (blends registered later are extra)
 COL = {c: j for j, c in enumerate(FEED_COLUMNS)}
+_ROWS = {n: np.array(v, dtype=float) for n, v in _FEEDS.items()}
+
+
+class _FeedIndex(dict):
+    """Name lookup over original feeds and registered blends (``in`` works for both)."""
+
+    def __contains__(self, k):
+        return k in _ROWS
+
+
+FEED_INDEX = _FeedIndex()
+
+
+def feed_row(name: str) -> np.ndarray:
+    """The feed's column vector (FEED_COLUMNS order); KeyError lists the known feeds."""
+    try:
+        return _ROWS[name]
+    except KeyError:
+        raise KeyError(f"unknown feed {name!r}; known feeds: {', '.join(sorted(_ROWS))}") from None
+
+
+def register_blend(name: str, parts: dict[str, float]) -> np.ndarray:
+    """Define a feed as a DM-weighted column average of known feeds, the way the original defines
+    its MIX (0.69 SBM + 0.31 HAY; spec 11.4). Weights must sum to 1. Returns the row."""
+    tot = sum(parts.values())
+    if not parts or abs(tot - 1.0) > 1e-9 or any(w < 0 for w in parts.values()):
+        raise ValueError(f"blend {name!r}: weights must be >= 0 and sum to 1 (got {tot})")
+    if name in _FEEDS:
+        raise ValueError(f"blend {name!r} would shadow an original feed")
+    row = sum(w * feed_row(f) for f, w in parts.items())
+    if name in _ROWS and not np.allclose(_ROWS[name], row):
+        raise ValueError(f"blend {name!r} already registered with other parts")
+    _ROWS[name] = row
+    return row
 
 
 def feed(name: str) -> dict[str, float]:
     """One feed's columns by name (KeyError names the feed)."""
-    if name not in _FEEDS:
-        raise KeyError(f"unknown feed {name!r}; known feeds: {', '.join(FEED_NAMES)}")
-    return dict(zip(FEED_COLUMNS, map(float, _FEEDS[name])))
+    return dict(zip(FEED_COLUMNS, map(float, feed_row(name))))
 
 
 def _hay_or_pasture(day: int) -> str:
@@ -101,5 +130,5 @@ def diet_day_arrays(diet: Diet, day: int):
             if day >= first:
                 d = sub
     names = d.feeds_on(day)
-    rows = FEED_TABLE[[FEED_INDEX[n] for n in names]]
+    rows = np.stack([feed_row(n) for n in names])
     return rows, np.array(d.q_kg, float), np.array(d.fr, float), d.q_per_100kg_bw

@@ -15,22 +15,30 @@ def fu_capacity(bw, t, ops):
     return ops.pow(bw, 0.75) * C.PHFEEDCAP / 1000.0 * ramp
 
 
-def slot_maxima(fucap, q, fu, fr1, ops):
-    """Capacity-limited maxima A1..A4 (kg DM d-1) of the four slots (spec 7.2, Q15).
+def slot_maxima(fucap, q, fu, fr1, ops, q15_fix: bool = False):
+    """Capacity-limited maxima A1..A4 (kg DM d-1) of the four slots (spec 7.2).
 
-    ``q``, ``fu``: sequences of the 4 slots' availability and fill value.
+    ``q``, ``fu``: sequences of the 4 slots' availability and fill value. The original subtracts
+    the fill of the offered slot-2 quantity in A3 [Q15]; ``q15_fix`` uses the slot-2 maximum A2.
     """
     mix = fr1 * fu[0] + (1.0 - fr1) * fu[1]
     a1 = ops.where(q[0] * fu[0] > fucap, ops.div(fucap, mix) * fr1, q[0])
     a2 = ops.where(a1 * fu[0] + q[1] * fu[1] > fucap, ops.div(fucap, mix) * (1.0 - fr1), q[1])
     a3 = ops.where(a1 * fu[0] + a2 * fu[1] + q[2] * fu[2] > fucap,
-                   ops.maximum(0.0, ops.div(fucap - a1 * fu[0] - q[1] * fu[1], fu[2])), q[2])
+                   ops.maximum(0.0, ops.div(fucap - a1 * fu[0] - (a2 if q15_fix else q[1]) * fu[1],
+                                            fu[2])), q[2])
     a4 = ops.minimum(q[3], ops.div(fucap, fu[3]))
     return a1, a2, a3, a4
 
 
-def initial_passage_class(fuoffer, fucap, ops):
-    """Initial rumen-fill class 1-4 from the fill on offer (spec 7.3; strict bounds, Q16)."""
+def initial_passage_class(fuoffer, fucap, ops, q16_fix: bool = False):
+    """Initial rumen-fill class 1-4 from the fill on offer (spec 7.3).
+
+    The original's strict bounds send exact boundaries to class 4 [Q16]; ``q16_fix`` uses
+    half-open classes (> 0.85; > 0.65; > 0.45) like the in-loop classification.
+    """
+    if q16_fix:
+        return fill_class(ops.div(fuoffer, fucap), ops)
     c2 = (fuoffer > 0.65 * fucap) & (fuoffer < 0.85 * fucap) if ops.name == "array" else (
         0.65 * fucap < fuoffer < 0.85 * fucap)
     c3 = (fuoffer > 0.45 * fucap) & (fuoffer < 0.65 * fucap) if ops.name == "array" else (

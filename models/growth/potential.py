@@ -38,11 +38,12 @@ def gompertz_params(lib) -> dict:
                 lb=lib[20], cf=lib[21], mb=lib[22])
 
 
-def potential_path(p: dict, n_days: int) -> dict:
+def potential_path(p: dict, n_days: int, q11_fix: bool = False) -> dict:
     """Potential masses X[t] for t = 1..n_days+1 and the day's potential NE for growth, t = 1..n_days.
 
     ``p`` values may be floats or arrays over animals (shape (n,)); outputs then have shape
     (n, n_days+1) for masses and (n, n_days) for per-day terms. Spec sections 3 and 5.
+    ``q11_fix``: the misc-fat protein term uses dMF instead of the original's dIMF [Q11].
     """
     scalar = all(np.ndim(v) == 0 for v in p.values())
     n = max([np.size(v) for v in p.values()])
@@ -87,7 +88,7 @@ def potential_path(p: dict, n_days: int) -> dict:
     engr_b = db * (lip_b * C.EN_LIP + C.PROTFRACBONE * C.EN_PROT)
     engr_m = dm * (C.LIPFRACMUSCLE * C.EN_LIP + C.PROTFRACMUSCLE * C.EN_PROT)
     engr_imf = dimf * (C.LIPFRACFAT * C.EN_LIP + C.PROTFRACFAT * C.EN_PROT)
-    engr_mf = dmf * C.LIPFRACFAT * C.EN_LIP + dimf * C.PROTFRACFAT * C.EN_PROT      # [Q11]
+    engr_mf = dmf * C.LIPFRACFAT * C.EN_LIP + (dmf if q11_fix else dimf) * C.PROTFRACFAT * C.EN_PROT  # [Q11]
     engr_nc = dnc * (lip_nc * C.EN_LIP + prot_nc * C.EN_PROT)
     engr_pot = engr_b + engr_m + engr_imf + engr_mf + engr_nc
     return {k: (v[0] if scalar else v) for k, v in dict(

@@ -33,12 +33,18 @@ class LoopOptions:
     neresp_double_division: panting NE divided by a further 1000 in the heat sums [Q12].
     redmaint_accumulate: accumulate REDMAINT over iterations instead of overwriting it [Q18].
     q17_cp_bug: slot-4 CP read from slot 1's HIF [Q17].
-    mif_protein_uses_dimf: potential misc-fat protein term uses dIMF [Q11] (applied in potential).
+    q15_fix / q16_fix: slot-3 maximum from A2 [Q15]; half-open initial fill classes [Q16].
+    q19_fix: mobilised non-carcass tissue also leaves the NC lipid and protein pools [Q19].
+    milk_end_d: last day of calf milk (the original: weaning at 210 d).
     """
 
     neresp_double_division: bool = True
     redmaint_accumulate: bool = False
     q17_cp_bug: bool = True
+    q15_fix: bool = False
+    q16_fix: bool = False
+    q19_fix: bool = False
+    milk_end_d: int = C.WEANINGTIME
 
 
 ORIGINAL_LOOP = LoopOptions()
@@ -66,13 +72,14 @@ def initial_actual(pot, p, ops=SCALAR, index=0):
     return s
 
 
-def day_pre(t, s, pot_t, p, wx, housing, diet_day, thermo_opt, ops):
+def day_pre(t, s, pot_t, p, wx, housing, diet_day, thermo_opt, ops, lopt=ORIGINAL_LOOP,
+            thermo_guess=None):
     """Steps 1-4 of a day (spec 9.1): thermoregulation, potential and compensatory growth,
     maintenance, milk, capacity and slot maxima. Returns the day-constant dict ``d``."""
     bw = (s["b"] + s["m"] + s["imf"] + s["mf"] + s["nc"]) / 0.9
     hrmax, hrmin, tx = heat_release_limits(bw, wx["tair"], wx["vpr"], wx["wind"], wx["rad"],
                                            wx["rain"], wx["okta"], wx["aha"], housing, p,
-                                           thermo_opt, ops)
+                                           thermo_opt, ops, thermo_guess)
     area = tx["area_m2"]
     engr, engrhigh = compensatory_engr(t, pot_t["engr_pot"], s["engrhigh"], bw, pot_t["tbw"], ops)
     act = [s[x] for x in TISSUES]
@@ -82,7 +89,7 @@ def day_pre(t, s, pot_t, p, wx, housing, diet_day, thermo_opt, ops):
     fatcomp = energy.fat_refill(s["mf"], pot_t["mf"], bw, ops)
     ebw75, nemaint, nephysact, protderml, protmaint, protphact = energy.maintenance(
         bw, housing, p["maint"], ops)
-    milkne, milkprot = energy.calf_milk(t, p["am"], p["bm"], p["cm"], ops)
+    milkne, milkprot = energy.calf_milk(t, p["am"], p["bm"], p["cm"], ops, lopt.milk_end_d)
     rows, qv, fr, per_bw = diet_day
     fu = [rows[k][COL["FU"]] for k in range(4)]
     q = [qv[k] for k in range(4)]
@@ -90,9 +97,9 @@ def day_pre(t, s, pot_t, p, wx, housing, diet_day, thermo_opt, ops):
         q[0] = q[0] * bw / 100.0
         q[1] = q[1] * bw / 100.0
     fucap = intake.fu_capacity(bw, t, ops)
-    a = intake.slot_maxima(fucap, q, fu, fr[0], ops)
+    a = intake.slot_maxima(fucap, q, fu, fr[0], ops, lopt.q15_fix)
     fuoffer = q[0] * fu[0] + q[1] * fu[1] + q[2] * fu[2] + q[3] * fu[3]
-    cls0 = intake.initial_passage_class(fuoffer, fucap, ops)
+    cls0 = intake.initial_passage_class(fuoffer, fucap, ops, lopt.q16_fix)
     ratio_lt1 = [ops.div(s[x], pot_t[x]) < 1 for x in ("nc", "b", "m", "imf")]
     return dict(
         t=t, bw=bw, ka=area * 0.0864, area=area, hrmax=hrmax, hrmin=hrmin, neresp=tx["neresp_kjd"],
@@ -240,7 +247,7 @@ def _merge(old, new, active):
     return res
 
 
-def day_post(d, s, L, ops):
+def day_post(d, s, L, ops, lopt=ORIGINAL_LOOP):
     """Spec 10.1-10.2: tissue update scaled by protein deficiency, mobilisation, new state."""
     prf = L["protredfact"]
     new = {}
@@ -260,7 +267,11 @@ def day_post(d, s, L, ops):
     neg = (redtis == 0) & (L["enfg"] < 0) if ops is ARRAY else (redtis == 0 and L["enfg"] < 0)
     redtis2 = ops.where(neg, (-L["enfg"] / C.GEFATTIS) / 0.9, 0.0)
     new["mf"] = new["mf"] - 0.9 * redtis2
+    nc_mob = 0.1 * redtis * (C.GEFATTIS / encnc) / 0.9 - 0.1 * redtis2 * (C.GEFATTIS / encnc) / 0.9
     new["nc"] = new["nc"] - 0.1 * redtis2 * (C.GEFATTIS / encnc) / 0.9
+    if lopt.q19_fix:      # [Q19] corrected: the mobilised NC tissue takes its lipid and protein
+        new["lipnc"] = new["lipnc"] + nc_mob * s["lipnc"] / s["nc"]
+        new["protnc"] = new["protnc"] + nc_mob * s["protnc"] / s["nc"]
     new["engrhigh"] = d["engrhigh"]
     bw_end = (new["b"] + new["m"] + new["imf"] + new["mf"] + new["nc"]) / 0.9
     return new, bw_end

@@ -32,6 +32,7 @@ class ThermoOptions:
     clip_rh: bool = False
     solver: str = "damped"
     newton_tol: float = 1e-6
+    grashof_kinematic: bool = False     # Q27 corrected: divide by nu^2 = (mu/rho)^2
 
 
 ORIGINAL = ThermoOptions()
@@ -83,6 +84,7 @@ class _Day:
     sb: object
     sc: object
     p_hpa: float
+    visc2: object = None     # mu^2 (original, Q27) or nu^2 (corrected)
 
 
 def _prepare(bw, tair, vpr, wind, rad, rain, okta, aha, housing, lib, opt, ops):
@@ -144,7 +146,7 @@ def _prepare(bw, tair, vpr, wind, rad, rain, okta, aha, housing, lib, opt, ops):
                condbs_min=cbsmin, csc=csc, lc_eff=lc_eff, diffc=diffc, d=d, rho=rho, rainf=rainf,
                lwr_in=lwr_in, swr_net=swr - rainevap, mu=mu, re=re, ka=ka, ea=10.0 * vpr,
                tn_max=tg_max - ne_max, tn_min=tg_min, sa=lib["sa"], sb=lib["sb"], sc=lib["sc"],
-               p_hpa=p / 100.0)
+               p_hpa=p / 100.0, visc2=(mu / rho) ** 2 if opt.grashof_kinematic else mu ** 2)
     extras = dict(area_m2=area, diameter_m=d, neresp_kjd=ne_max / k, rh_pct=rh,
                   resp_latent_max_wm2=lh_max, resp_sensible_max_wm2=ch_max,
                   resp_latent_min_wm2=lh_min, resp_sensible_min_wm2=ch_min, swr_wm2=swr,
@@ -176,7 +178,7 @@ def _balance(hp, dd: _Day, maxcase: bool, ops, parts=False):
     lwr = (dd.lwr_in - C.EMISS * C.SIGMA * (tcoat + C.CTOK) ** 4) * (1.0 - dd.rainf)   # [Q8]
     gr = ((C.GRAV * dd.d ** 3 * dd.p_hpa * (tcoat - dd.tair)
            + C.SCHMIDT * (ec * tcoat - dd.ea * dd.tair))
-          / (273.0 * dd.p_hpa * dd.mu ** 2))                       # [Q27] mu, not nu
+          / (273.0 * dd.p_hpa * dd.visc2))                         # [Q27] mu^2 unless corrected
     reh = 16.0 * dd.re ** 2
     rel = 0.1 * dd.re ** 2
     nu_free = 0.48 * ops.pow(gr, 0.25)
@@ -220,16 +222,16 @@ def _solve_array_damped(dd, maxcase, n):
     raise RuntimeError("heat-balance iteration did not converge")
 
 
-def _solve_array_newton(dd, maxcase, n, tol):
-    """Safeguarded secant/Newton on BAL(HP) (decreasing in HP); bracket kept for robustness."""
-    hp = np.full(n, C.HRMAX_START if maxcase else C.HRMIN_START)
+def _solve_array_newton(dd, maxcase, n, tol, hp0=None):
+    """Safeguarded Newton on BAL(HP) (increasing in HP) with a bisection fallback bracket."""
+    hp = (np.full(n, C.HRMAX_START if maxcase else C.HRMIN_START) if hp0 is None
+          else np.array(np.broadcast_to(hp0, (n,)), float))
     lo = np.full(n, -2000.0)
     hi = np.full(n, 3000.0)
     h = 1e-3
     for _ in range(60):
         bal = _balance(hp, dd, maxcase, ARRAY)
-        lo = np.where(bal > 0, lo, lo)  # BAL decreases with HP: bal>0 -> root above? no: below
-        # BAL > 0 means HP too small? BAL = Qcoat + ... grows with HP, so BAL > 0 -> HP too large
+        # BAL increases with HP (more heat conducted to the coat): BAL > 0 -> HP above the root
         hi = np.where(bal > 0, np.minimum(hi, hp), hi)
         lo = np.where(bal < 0, np.maximum(lo, hp), lo)
         if np.all(np.abs(bal) < tol):
@@ -242,12 +244,14 @@ def _solve_array_newton(dd, maxcase, n, tol):
 
 
 def heat_release_limits(bw, tair, vpr, wind, rad, rain, okta, aha, housing, lib: dict,
-                        opt: ThermoOptions = ORIGINAL, ops=SCALAR):
+                        opt: ThermoOptions = ORIGINAL, ops=SCALAR, guess=None):
     """(HRmax, HRmin, extras) in W m-2 for start-of-day weight ``bw`` (kg) and the day's weather.
 
     ``lib``: dict of reflc, lc, af, cbsmax, rbcsf, sa, sb, sc (floats or arrays over animals).
     Wind must already be capped (WINDMAX) and the housing transform applied. With ``ops=ARRAY``
     all inputs broadcast over animals. Spec 4.1-4.5; HP0/steps 170/0.1 (max), 80/0.05 (min).
+    ``guess``: (HRmax, HRmin) start values for the Newton solver (e.g. yesterday's); the damped
+    original iteration always starts at 170/80.
     """
     with np.errstate(all="ignore"):
         dd, extras = _prepare(bw, tair, vpr, wind, rad, rain, okta, aha, housing, lib, opt, ops)
@@ -256,14 +260,13 @@ def heat_release_limits(bw, tair, vpr, wind, rad, rain, okta, aha, housing, lib:
             hrmin = _solve_scalar(dd, False)
         else:
             n = np.broadcast(np.asarray(bw), np.asarray(tair)).size
-            dd = _Day(**{f: (np.broadcast_to(np.asarray(v, float), (n,)) if not isinstance(v, float)
-                             else v) for f, v in dd.__dict__.items()})
             if opt.solver == "damped":
                 hrmax = _solve_array_damped(dd, True, n)
                 hrmin = _solve_array_damped(dd, False, n)
             elif opt.solver == "newton":
-                hrmax = _solve_array_newton(dd, True, n, opt.newton_tol)
-                hrmin = _solve_array_newton(dd, False, n, opt.newton_tol)
+                g = guess if guess is not None else (None, None)
+                hrmax = _solve_array_newton(dd, True, n, opt.newton_tol, g[0])
+                hrmin = _solve_array_newton(dd, False, n, opt.newton_tol, g[1])
             else:
                 raise ValueError(f"unknown solver {opt.solver!r}")
     return hrmax, hrmin, extras
@@ -273,3 +276,42 @@ def lib_thermo_params(lib) -> dict:
     """The thermoregulation elements of a breed library (spec 4: LIB[1-4], [23-26])."""
     return dict(reflc=lib[1], lc=lib[2], af=lib[3], cbsmax=lib[4], rbcsf=lib[23], sa=lib[24],
                 sb=lib[25], sc=lib[26])
+
+
+def critical_temperatures(hp_wm2, bw, vpr, wind, lib: dict, opt: ThermoOptions = ORIGINAL,
+                          lo_c: float = -40.0, hi_c: float = 50.0, tol_c: float = 0.01,
+                          housing=0, t_start_c=15.0, max_iter: int = 30, which: str = "both"):
+    """(LCT, UCT) in degC for a given heat production (W m-2) at fixed vapour pressure and air speed,
+    housed (no sun, no rain): LCT solves HRmin(T) = HP, UCT solves HRmax(T) = HP (spec 4.5 balance
+    with T as the unknown: BAL(HP; T) = 0). Vectorised over animals; clipped to [lo_c, hi_c].
+
+    Below LCT the animal must raise heat production (cold thermogenesis); above UCT it cannot lose
+    its heat at this intake and LiGAPS cuts NE for growth (heat stress). Not in the original.
+    Solved by the secant method from ``t_start_c`` (BAL rises smoothly with air temperature).
+    """
+    hp = np.atleast_1d(np.asarray(hp_wm2, float))
+    out = []
+    with np.errstate(all="ignore"):
+        for maxcase in (False, True):
+            if (which == "lct" and maxcase) or (which == "uct" and not maxcase):
+                out.append(np.full(hp.shape, np.nan))
+                continue
+
+            def f(t):
+                dd, _ = _prepare(bw, t, vpr, wind, 0.0, 0.0, 0.0, 0.0, housing, lib, opt, ARRAY)
+                return _balance(hp, dd, maxcase, ARRAY)
+            x0 = np.broadcast_to(np.asarray(t_start_c, float), hp.shape).copy()
+            f0 = f(x0)
+            x1 = np.clip(x0 - f0 / 6.0, lo_c, hi_c)
+            f1 = f(x1)
+            for _ in range(max_iter):
+                den = f1 - f0
+                x2 = np.where(den != 0, x1 - f1 * (x1 - x0) / den, x1)
+                x2 = np.clip(np.where(np.isfinite(x2), x2, x1), lo_c, hi_c)
+                done = np.abs(x2 - x1) < tol_c
+                x0, f0, x1 = x1, f1, x2
+                if done.all():
+                    break
+                f1 = f(x1)
+            out.append(x1)
+    return out[0], out[1]

@@ -60,8 +60,9 @@ _T[60] = (
     _HOL_WAD + _HOL_E,  # 6 Gompertz MAXW = Wad + E (consistency rule of 11.3)
     43.0,    # 7 Gompertz birth weight = element 5 (as in every library of 11.3)
     1.6,     # 8 Gompertz C: B. taurus libraries of 11.3
-    1.20,    # 9 Gompertz D (yr-1): [C] so that the potential passes 12 mo ~480 kg (top of the
-             #   380-480 kg envelope: potential >= fed performance), 15 mo ~590 kg
+    0.90,    # 9 Gompertz D (yr-1): [C] so that the potential passes 6 mo 252, 12 mo 466, 15 mo 563,
+             #   24 mo 792 kg: at or just above the sec. 7 envelope (6 mo 180-230, 12 mo 380-480,
+             #   15 mo 500-600, 24 mo 810-820 kg for steers), as a potential must be
     _HOL_E,  # 10 Gompertz E = Wad * E/Wad of Charolais (11.3)
     0,       # 11 cow lactation A: 0 for male libraries (11.3)
     0.068,   # 12 lactation B: B. taurus dairy-type curve of libraries 10/40 (11.3)
@@ -85,7 +86,7 @@ _T[60] = (
     35.3,    # 26 sweating c: B. taurus (11.3)
     0.00338,  # 27 lactation C: dairy-type curve of libraries 10/40 (11.3)
 )
-_T[61] = _T[60][:4] + (40.0, 850.0 + round(850.0 * _HOL_E_FRAC, 1), 40.0, 1.6, 1.20,
+_T[61] = _T[60][:4] + (40.0, 850.0 + round(850.0 * _HOL_E_FRAC, 1), 40.0, 1.6, 0.90,
                        round(850.0 * _HOL_E_FRAC, 1), 8.0, 0.068, 850.0, 1, 6.0, 0.068, 0.60, 1.10,
                        0.32, 11.8, 0.56, 3.6) + _T[60][22:]
 # Holstein heifer (61): adult cow ~650-750 kg would be typical; only used if asked, values [C].

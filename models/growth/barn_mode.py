@@ -1,0 +1,471 @@
+"""BARN MODE: the growth model the twin uses (clearly separate from the original mode).
+
+Differences from original mode (docs/growth-model.md, "Barn mode"), all explicit in ``HerdConfig``:
+the indoor daily climate comes from the barn simulator (mean temperature, vapour pressure or RH,
+air speed at the animals; no sun, no rain), housed all year (H = 0), site air pressure instead of
+101325 Pa, named corrections of the original's apparent bugs (``CORRECTIONS``), a Holstein herd
+with seeded individual variation, a barn diet program by phase, optional restocking, and the
+outputs the twin needs (heat split, CO2, moisture, thermoneutral zone, limiting factor).
+
+API (models/growth/API.md)::
+
+    state = BarnGrowthModel.init(herd_cfg, n_head=120, seed=0)          # HerdState
+    state, out = BarnGrowthModel.step_day(state, indoor_day)             # DayOutputs
+    herd_daily, animals = BarnGrowthModel.run(herd_cfg, indoor_df, n_head, seed)
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from pydantic import BaseModel, ConfigDict, Field, field_validator
+
+from .constants import physics as C
+from .constants.breeds import library
+from .feeds import FEED_INDEX, Diet, register_blend
+from .herd import (DietProgram, HerdParams, Variation, herd_day, initial_state,
+                   make_herd_params)
+from .simulate import FLAG_NAMES, TISSUES, LoopOptions
+from .thermoregulation import ThermoOptions, critical_temperatures
+
+#: named corrections of section-14 quirks applied in barn mode (id -> what changes)
+CORRECTIONS = {
+    "Q3": "relative humidity clipped at 100 % before the exhaled-air temperature",
+    "Q4": "site air pressure (altitude) instead of 101325 Pa",
+    "Q5": "humidity ratio rho_v/rho (quotient) instead of rho_v*rho in air and exhaled air",
+    "Q11": "potential misc-fat NE uses dMF (not dIMF) in its protein term",
+    "Q12": "panting NE enters the heat sums in MJ (no second division by 1000)",
+    "Q15": "slot-3 maximum subtracts the fill of the slot-2 maximum A2, not the offer Q2",
+    "Q16": "initial fill class with half-open bounds (exact boundaries no longer fall to class 4)",
+    "Q17": "slot-4 crude protein read from slot 4's feed (not slot 1's HIF)",
+    "Q18": "REDMAINT accumulated over the loop iterations (converges instead of alternating)",
+    "Q19": "mobilised non-carcass tissue also leaves the non-carcass lipid and protein pools",
+    "Q20": "beef at slaughter taken from end-of-day tissues",
+    "Q27": "Grashof number with kinematic viscosity nu = mu/rho (not dynamic mu)",
+}
+R_GAS = 8.314462618
+CO2_M3_H_PER_HPU = 0.185       # CIGR 2002; Pedersen et al. 2008 (barn-physics sheet 1.3)
+CO2_MOL_H_PER_HPU = 101325.0 * CO2_M3_H_PER_HPU / (R_GAS * 293.15)   # 20 degC, 101.325 kPa
+M_CO2 = 0.04401                # kg mol-1
+LATENT_WH_PER_G = 0.68         # W h g-1 (2450 kJ kg-1), barn-physics sheet 1.4
+
+
+def site_pressure_pa(altitude_m: float) -> float:
+    """ICAO standard atmosphere: 101325 (1 - 2.25577e-5 h)^5.25588 Pa (1280 m -> 86.9 kPa)."""
+    return 101325.0 * (1.0 - 2.25577e-5 * altitude_m) ** 5.25588
+
+
+class SlotCfg(BaseModel):
+    """One diet slot: a feed of the table, or a named blend of them (``blend``: feed -> DM share,
+    defined like the original's MIX)."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+    feed: str
+    blend: dict[str, float] | None = None
+    q_kg: float = Field(20.0, ge=0, description="available kg DM d-1")
+    fr: float = Field(1.0, ge=0, le=1, description="target fraction of the diet")
+
+    def model_post_init(self, _ctx) -> None:
+        if self.blend:
+            register_blend(self.feed, dict(self.blend))
+        elif self.feed not in FEED_INDEX:
+            raise ValueError(f"unknown feed {self.feed!r} (give 'blend' to define it)")
+
+
+class DietPhaseCfg(BaseModel):
+    """One phase of the diet program: up to 4 slots; applies from an age and/or a weight on."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+    name: str
+    from_age_d: int = 1
+    from_bw_kg: float | None = None
+    slots: list[SlotCfg]
+
+    def diet(self) -> Diet:
+        sl = list(self.slots) + [SlotCfg(feed="HAY", q_kg=0.0, fr=1.0)] * (4 - len(self.slots))
+        if len(sl) != 4:
+            raise ValueError(f"diet phase {self.name!r}: at most 4 slots")
+        return Diet(self.name, tuple(s.feed for s in sl), tuple(s.q_kg for s in sl),
+                    tuple(s.fr for s in sl[:2]) + (1.0, 1.0))
+
+
+class HerdConfig(BaseModel):
+    """The barn herd: breed, entry, slaughter, diet program, variation, barn-mode switches."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+    breed: str = "holstein"
+    sex: str = "male"
+    n_head: int = 120
+    entry_age_d: int = 1
+    entry_bw_kg: float | None = None
+    slaughter_kg: float = 650.0
+    restock: bool = True
+    altitude_m: float = 1280.0
+    site_pressure_pa: float | None = None
+    milk_end_d: int = 70
+    birth_weight_cv: float = 0.08
+    potential_cv: float = 0.05
+    corrections: tuple[str, ...] = tuple(CORRECTIONS)
+    thermo_solver: str = "newton"
+    tnz: str = "per_animal"           # per_animal | herd_mean | off
+    heat_split: str = "animal"        # animal | house (CIGR 2002)
+    horizon_days: int = 1500
+    diet_program: tuple[DietPhaseCfg, ...] = ()
+
+    @field_validator("corrections")
+    @classmethod
+    def _known_corr(cls, v):
+        bad = [c for c in v if c not in CORRECTIONS]
+        if bad:
+            raise ValueError(f"unknown corrections {bad}; known: {list(CORRECTIONS)}")
+        return tuple(v)
+
+    @field_validator("tnz")
+    @classmethod
+    def _tnz(cls, v):
+        if v not in ("per_animal", "herd_mean", "off"):
+            raise ValueError("tnz must be per_animal, herd_mean or off")
+        return v
+
+    def pressure_pa(self) -> float:
+        if "Q4" not in self.corrections:
+            return C.P_SEA_PA
+        return self.site_pressure_pa or site_pressure_pa(self.altitude_m)
+
+    def thermo_options(self) -> ThermoOptions:
+        c = set(self.corrections)
+        return ThermoOptions(pressure_pa=self.pressure_pa(), humidity_ratio_quotient="Q5" in c,
+                             clip_rh="Q3" in c, solver=self.thermo_solver,
+                             grashof_kinematic="Q27" in c)
+
+    def loop_options(self) -> LoopOptions:
+        c = set(self.corrections)
+        return LoopOptions(neresp_double_division="Q12" not in c,
+                           redmaint_accumulate="Q18" in c, q17_cp_bug="Q17" not in c,
+                           q15_fix="Q15" in c, q16_fix="Q16" in c, q19_fix="Q19" in c,
+                           milk_end_d=self.milk_end_d)
+
+    def program(self) -> DietProgram:
+        if not self.diet_program:
+            raise ValueError("herd config has no diet_program")
+        return DietProgram(tuple((p.name, p.diet(), p.from_age_d, p.from_bw_kg)
+                                 for p in self.diet_program))
+
+
+def load_herd_config(path: str | Path) -> HerdConfig:
+    """Read a herd config YAML (e.g. config/herd_default.yaml)."""
+    import yaml
+    path = Path(path)
+    data = yaml.safe_load(path.read_text())
+    try:
+        return HerdConfig(**(data.get("herd", data)))
+    except Exception as e:  # pydantic names the field
+        raise ValueError(f"{path}: {e}") from e
+
+
+@dataclass(frozen=True)
+class HerdState:
+    """State of the herd at the start of a day: per-slot arrays (n,) plus the parameters.
+
+    ``s``: tissues b, m, imf, mf, nc (kg), lipnc, protnc (kg), engrhigh (MJ d-1), age (d);
+    ``cum_dmi_kg``, ``batch`` (restock count per slot), ``day`` (days simulated), ``hp``
+    (HerdParams of the animals in the slots), ``cfg``, ``seed``. Use ``to_dict``/``from_dict``
+    for JSON-able checkpoints.
+    """
+
+    s: dict
+    cum_dmi_kg: np.ndarray
+    batch: np.ndarray
+    day: int
+    hp: HerdParams
+    cfg: HerdConfig
+    seed: int
+    warm: dict = field(default_factory=dict)   # solver start values (yesterday's HRmax/HRmin/LCT/UCT)
+
+    @property
+    def n_head(self) -> int:
+        return self.hp.n
+
+    @property
+    def bw_kg(self) -> np.ndarray:
+        return (self.s["b"] + self.s["m"] + self.s["imf"] + self.s["mf"] + self.s["nc"]) / 0.9
+
+    def to_dict(self) -> dict:
+        """JSON-able checkpoint (floats as lists; parameters rebuilt from cfg, seed and batch)."""
+        return dict(s={k: v.tolist() for k, v in self.s.items()},
+                    cum_dmi_kg=self.cum_dmi_kg.tolist(), batch=self.batch.tolist(),
+                    day=self.day, seed=self.seed, cfg=self.cfg.model_dump(mode="json"),
+                    warm={k: np.asarray(v).tolist() for k, v in self.warm.items()})
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "HerdState":
+        cfg = HerdConfig(**d["cfg"])
+        batch = np.asarray(d["batch"], dtype=int)
+        hp = _params_for(cfg, len(batch), d["seed"], batch)
+        s = {k: np.asarray(v, dtype=int if k == "age" else float) for k, v in d["s"].items()}
+        warm = {k: np.asarray(v, float) for k, v in d.get("warm", {}).items()}
+        return cls(s, np.asarray(d["cum_dmi_kg"], float), batch, int(d["day"]), hp, cfg,
+                   int(d["seed"]), warm)
+
+
+@dataclass(frozen=True)
+class DayOutputs:
+    """One day of the herd: ``animals`` (dict of (n,) arrays, per slot) and ``herd`` (dict of
+    floats: totals and means over the animals in the barn)."""
+
+    animals: dict
+    herd: dict
+
+
+def _params_for(cfg: HerdConfig, n: int, seed: int, batch: np.ndarray, slots=None) -> HerdParams:
+    """Parameters of each slot's current animal: variation seeded by (seed, slot, batch).
+
+    ``slots``: compute only these slot indices (restocking); default all ``n`` slots.
+    """
+    slots = np.arange(n) if slots is None else np.asarray(slots)
+    n = len(slots)
+    lib = library(cfg.breed, cfg.sex)
+    var = Variation(cfg.birth_weight_cv, cfg.potential_cv)
+    kw = dict(thermo=cfg.thermo_options(), loop=cfg.loop_options(), q11_fix="Q11" in cfg.corrections,
+              need_milk_c=False)
+    if not (var.birth_weight_cv or var.potential_cv):
+        return make_herd_params(lib, n, cfg.horizon_days, seed, var, **kw)
+    # one seeded draw per (slot, batch): reproducible independent of restock order
+    z = np.array([np.clip(np.random.default_rng([seed, int(i), int(batch[i])]).standard_normal(2),
+                          -3, 3) for i in slots])
+    base = make_herd_params(lib, n, 1, seed, Variation(), **kw)
+    p = dict(base.p)
+    fb = 1.0 + var.birth_weight_cv * z[:, 0]
+    fp = 1.0 + var.potential_cv * z[:, 1]
+    e_frac = p["e"] / p["wad"]
+    p["w0"] = p["w0"] * fb
+    p["bw0g"] = p["bw0g"] * fb
+    p["wad"] = p["wad"] * fp
+    p["e"] = p["wad"] * e_frac
+    p["maxw"] = p["wad"] + p["e"]
+    if np.isnan(p["cm"]).any():
+        raise ValueError(f"breed {cfg.breed!r} lacks lactation C (element 27); barn mode needs it "
+                         "for the calf milk unless entry is after milk_end_d")
+    from .potential import potential_path
+    from .herd import _POT_KEYS
+    pot = potential_path({k: p[k] for k in _POT_KEYS}, cfg.horizon_days, q11_fix=kw["q11_fix"])
+    return HerdParams(p, pot, cfg.horizon_days, kw["thermo"], kw["loop"], kw["q11_fix"])
+
+
+def indoor_day_arrays(indoor_day: dict, n: int) -> dict:
+    """Validate one indoor day (dict of scalars or (n,) arrays) into the model's weather inputs.
+
+    Keys: ``t_mean_c`` (or ``t_min_c`` and ``t_max_c``), ``vp_kpa`` or ``rh_pct``,
+    ``air_speed_ms``. Radiation and rain are zero indoors (closed barn).
+    """
+    def get(k):
+        v = np.asarray(indoor_day[k], float)
+        if not np.all(np.isfinite(v)):
+            raise ValueError(f"indoor day: field {k} is not finite ({indoor_day[k]!r})")
+        return v
+    if "t_mean_c" in indoor_day:
+        t = get("t_mean_c")
+    elif "t_min_c" in indoor_day and "t_max_c" in indoor_day:
+        t = (get("t_min_c") + get("t_max_c")) / 2.0
+    else:
+        raise ValueError("indoor day needs t_mean_c (or t_min_c and t_max_c)")
+    if "vp_kpa" in indoor_day:
+        vp = get("vp_kpa")
+    elif "rh_pct" in indoor_day:
+        rh = get("rh_pct")
+        if np.any((rh < 0) | (rh > 100)):
+            raise ValueError(f"indoor day: field rh_pct outside 0..100 ({indoor_day['rh_pct']!r})")
+        vp = rh / 100.0 * 0.61078 * 10 ** (7.5 * t / (t + 237.3))
+    else:
+        raise ValueError("indoor day needs vp_kpa or rh_pct")
+    if "air_speed_ms" not in indoor_day:
+        raise ValueError("indoor day needs air_speed_ms (air speed at the animals)")
+    v = get("air_speed_ms")
+    if np.any(v < 0):
+        raise ValueError("indoor day: air_speed_ms must be >= 0")
+    return dict(tair=t, vpr=vp, wind=np.minimum(v, C.WINDMAX), rad=0.0, rain=0.0, okta=0.0,
+                aha=0.0)
+
+
+def _sensible_fraction(t_c, split):
+    """CIGR 2002 sensible-heat fraction for cattle at the actual indoor temperature.
+
+    animal level: 0.8 - 1.85e-7 (t + 10)^4; house level: 0.8 - 0.38e-3 t^2 (t >= 0); in [0, 0.8].
+    """
+    t = np.asarray(t_c, float)
+    if split == "house":
+        f = 0.8 - 0.38e-3 * np.maximum(t, 0.0) ** 2
+    else:
+        f = 0.8 - 1.85e-7 * np.maximum(t + 10.0, 0.0) ** 4
+    return np.clip(f, 0.0, 0.8)
+
+
+#: priority rule for one label per day (a project decision, not the original's; docs)
+LABEL_PRIORITY = ("heat_stress", "cold_thermogenesis", "digestion_capacity",
+                  "protein_deficiency", "energy_deficiency", "genotype")
+
+
+class BarnGrowthModel:
+    """Barn-mode herd growth model: ``init`` -> ``step_day`` per day, or ``run`` for a horizon."""
+
+    @staticmethod
+    def init(herd_cfg: HerdConfig, n_head: int | None = None, seed: int = 0) -> HerdState:
+        """A herd of ``n_head`` animals (default cfg.n_head) entering at cfg.entry_age_d."""
+        n = herd_cfg.n_head if n_head is None else int(n_head)
+        if n < 1:
+            raise ValueError("n_head must be >= 1")
+        herd_cfg.program()
+        batch = np.zeros(n, dtype=int)
+        hp = _params_for(herd_cfg, n, seed, batch)
+        bw = herd_cfg.entry_bw_kg
+        s = initial_state(hp, herd_cfg.entry_age_d, bw)
+        return HerdState(s, np.zeros(n), batch, 0, hp, herd_cfg, seed)
+
+    @staticmethod
+    def step_day(state: HerdState, indoor_day: dict) -> tuple[HerdState, DayOutputs]:
+        """Advance every animal one day under the day's indoor climate (dict, see
+        ``indoor_day_arrays``). Animals reaching cfg.slaughter_kg leave at the end of the day and,
+        with cfg.restock, their slot gets a new calf the next day."""
+        cfg = state.cfg
+        hp = state.hp
+        n = hp.n
+        wx = indoor_day_arrays(indoor_day, n)
+        w = state.warm
+        guess = (w["hrmax"], w["hrmin"]) if "hrmax" in w else None
+        new, o = herd_day(hp, state.s, wx, 0, cfg.program(), guess)
+        t_in = wx["tair"]
+        hp_w = o["hp_total_mj_d"] * 1e6 / 86400.0
+        fs = _sensible_fraction(t_in, cfg.heat_split)
+        sens = hp_w * fs
+        lat = hp_w - sens
+        kA = o["area_m2"] * 0.0864
+        # thermoneutral zone at today's intake: heat production without extra cold thermogenesis
+        if cfg.tnz != "off":
+            hp0_wm2 = (o["hp_total_mj_d"] - o["coldx_mj_d"] / C.DISSEFF) / kA
+            lib = {k: hp.p[k] for k in ("reflc", "lc", "af", "cbsmax", "rbcsf", "sa", "sb", "sc")}
+            bw0 = o["bw_start_kg"]
+            if cfg.tnz == "herd_mean":
+                lib = {k: np.array([np.mean(v)]) for k, v in lib.items()}
+                t0 = np.mean(w["lct"]) if "lct" in w else np.mean(t_in)
+                lct, uct = critical_temperatures(np.array([hp0_wm2.mean()]), np.array([bw0.mean()]),
+                                                 np.mean(wx["vpr"]), np.mean(wx["wind"]), lib,
+                                                 hp.thermo, t_start_c=t0)
+                lct, uct = np.full(n, lct[0]), np.full(n, uct[0])
+            else:
+                lct, uct = _tnz_warm(hp0_wm2, bw0, wx, lib, hp.thermo, w, t_in)
+        else:
+            lct = uct = np.full(n, np.nan)
+        cold_th = o["coldx_mj_d"] > 0
+        fl = {FLAG_NAMES[k]: o[k].astype(bool) for k in FLAG_NAMES}
+        fl["cold_thermogenesis"] = cold_th
+        label = np.full(n, "none", dtype=object)
+        for name in reversed(LABEL_PRIORITY):
+            label = np.where(fl[name], name, label)
+        slaughter = o["bw_end_kg"] > cfg.slaughter_kg
+        beef = np.where(slaughter, o["beef_end_kg"] if "Q20" in cfg.corrections
+                        else o["beef_start_kg"], 0.0)
+        dmi = o["dmi_kg"]
+        animals = dict(
+            age_d=o["age_d"], bw_start_kg=o["bw_start_kg"], bw_kg=o["bw_end_kg"], adg_kg=o["adg_kg"],
+            dmi_kg=dmi, fe_kg_kg=np.where(dmi > 0, o["adg_kg"] / np.where(dmi > 0, dmi, 1), np.nan),
+            hp_total_mj_d=o["hp_total_mj_d"], hp_total_w=hp_w, hp_sensible_w=sens,
+            hp_latent_w=lat, moisture_g_h=lat / LATENT_WH_PER_G,
+            co2_mol_h=hp_w / 1000.0 * CO2_MOL_H_PER_HPU,
+            co2_kg_d=hp_w / 1000.0 * CO2_MOL_H_PER_HPU * M_CO2 * 24.0,
+            me_intake_mj_d=o["me_intake_mj_d"], milk_ne_mj_d=o["milk_ne_mj_d"],
+            hr_max_wm2=o["hr_max_wm2"], hr_min_wm2=o["hr_min_wm2"], area_m2=o["area_m2"],
+            hp_total_wm2=o["hp_total_mj_d"] / kA, lct_c=lct, uct_c=uct,
+            redhp_mj_d=o["redhp_mj_d"], coldx_mj_d=o["coldx_mj_d"], fillgit=o["fillgit"],
+            prot_bal_g=o["prot_bal_g"], reps=o["reps"], limiting=label, slaughtered=slaughter,
+            beef_kg=beef, batch=state.batch.copy(), **{f"lim_{k}": v for k, v in fl.items()})
+        cum = state.cum_dmi_kg + dmi
+        batch = state.batch
+        s_next = new
+        if slaughter.any():
+            cum = np.where(slaughter, 0.0, cum)
+            if cfg.restock:
+                batch = batch + slaughter.astype(int)
+                idx = np.flatnonzero(slaughter)
+                hp_new = _params_for(cfg, n, state.seed, batch, idx)
+                fresh = initial_state(hp_new, cfg.entry_age_d, cfg.entry_bw_kg)
+                s_next = {k: v.copy() for k, v in new.items()}
+                for k in s_next:
+                    s_next[k][idx] = fresh[k]
+                pmix = {k: v.copy() for k, v in hp.p.items()}
+                potmix = {k: v.copy() for k, v in hp.pot.items()}
+                for k in pmix:
+                    pmix[k][idx] = hp_new.p[k]
+                for k in potmix:
+                    potmix[k][idx] = hp_new.pot[k]
+                hp = replace(hp, p=pmix, pot=potmix)
+            else:
+                raise NotImplementedError("restock=False: slaughtered slots stay empty (not yet)")
+        herd = _herd_summary(animals, t_in)
+        warm = dict(hrmax=o["hr_max_wm2"], hrmin=o["hr_min_wm2"], lct=lct, uct=uct)
+        return HerdState(s_next, cum, batch, state.day + 1, hp, cfg, state.seed, warm), DayOutputs(
+            animals, herd)
+
+    @staticmethod
+    def run(herd_cfg: HerdConfig, indoor: pd.DataFrame, n_head: int | None = None, seed: int = 0,
+            keep_animals: bool = False):
+        """Run the whole horizon of ``indoor`` (one row per day, columns as ``indoor_day_arrays``).
+
+        Returns (herd_daily DataFrame, per-animal dict of (days, n) arrays or None).
+        """
+        state = BarnGrowthModel.init(herd_cfg, n_head, seed)
+        cols = [c for c in ("t_mean_c", "t_min_c", "t_max_c", "vp_kpa", "rh_pct", "air_speed_ms")
+                if c in indoor.columns]
+        recs = indoor[cols].to_dict("list")
+        rows, keep = [], {}
+        for i in range(len(indoor)):
+            try:
+                state, out = BarnGrowthModel.step_day(state, {k: recs[k][i] for k in cols})
+            except ValueError as e:
+                raise ValueError(f"indoor climate row {i + 1}: {e}") from e
+            rows.append(dict(day=i + 1, **out.herd))
+            if keep_animals:
+                for k, v in out.animals.items():
+                    keep.setdefault(k, []).append(v)
+        animals = {k: np.stack(v) for k, v in keep.items()} if keep_animals else None
+        return pd.DataFrame(rows), animals
+
+
+def _tnz_warm(hp0_wm2, bw0, wx, lib, thermo, w, t_in):
+    """LCT and UCT per animal; the secant starts from yesterday's values (or the indoor T)."""
+    lct = np.empty_like(hp0_wm2)
+    uct = np.empty_like(hp0_wm2)
+    lo = critical_temperatures  # noqa: keep the name short below
+    s_l = w["lct"] if "lct" in w else np.full_like(hp0_wm2, float(np.mean(t_in)))
+    s_u = w["uct"] if "uct" in w else np.full_like(hp0_wm2, float(np.mean(t_in)))
+    l1, _ = lo(hp0_wm2, bw0, wx["vpr"], wx["wind"], lib, thermo, t_start_c=s_l, which="lct")
+    _, u1 = lo(hp0_wm2, bw0, wx["vpr"], wx["wind"], lib, thermo, t_start_c=s_u, which="uct")
+    lct[:] = l1
+    uct[:] = u1
+    return lct, uct
+
+
+def _herd_summary(a: dict, t_in) -> dict:
+    n = len(a["bw_kg"])
+    lab = a["limiting"]
+    out = dict(
+        t_in_c=float(np.mean(t_in)), n_head=n, bw_mean_kg=float(a["bw_kg"].mean()),
+        bw_total_kg=float(a["bw_kg"].sum()), adg_mean_kg=float(a["adg_kg"].mean()),
+        dmi_mean_kg=float(a["dmi_kg"].mean()), dmi_total_kg=float(a["dmi_kg"].sum()),
+        fe_herd_kg_kg=float(a["adg_kg"].sum() / a["dmi_kg"].sum()) if a["dmi_kg"].sum() > 0
+        else float("nan"),
+        hp_total_kw=float(a["hp_total_w"].sum() / 1000), hp_sensible_kw=float(a["hp_sensible_w"].sum() / 1000),
+        hp_latent_kw=float(a["hp_latent_w"].sum() / 1000), hp_mean_w_head=float(a["hp_total_w"].mean()),
+        moisture_kg_h=float(a["moisture_g_h"].sum() / 1000), co2_mol_h=float(a["co2_mol_h"].sum()),
+        co2_kg_d=float(a["co2_kg_d"].sum()), lct_mean_c=float(np.mean(a["lct_c"])),
+        lct_max_c=float(np.max(a["lct_c"])), uct_mean_c=float(np.mean(a["uct_c"])),
+        uct_min_c=float(np.min(a["uct_c"])), n_slaughtered=int(a["slaughtered"].sum()),
+        beef_kg=float(a["beef_kg"].sum()),
+        limiting=max(set(lab), key=lambda x: (np.sum(lab == x), -LABEL_PRIORITY.index(x)
+                                             if x in LABEL_PRIORITY else 0)),
+    )
+    for k in ("heat_stress", "cold_stress", "cold_thermogenesis", "digestion_capacity",
+              "energy_deficiency", "protein_deficiency", "genotype"):
+        out[f"frac_{k}"] = float(np.mean(a[f"lim_{k}"]))
+    return out
