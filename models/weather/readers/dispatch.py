@@ -11,6 +11,7 @@ import pandas as pd
 from models.weather.readers import _common as c
 from models.weather.readers.epw import read_epw
 from models.weather.readers.meteomanz import read_meteomanz_raw, read_meteomanz_synop
+from models.weather.readers.normalized import read_normalized_csv
 from models.weather.readers.owm import read_owm_bulk_csv, read_owm_json
 from models.weather.schema import WeatherFormatError
 
@@ -21,6 +22,8 @@ FORMATS = {
     "owm_bulk": (read_owm_bulk_csv, "CSV header with dt, temp, humidity, clouds_all (OpenWeather History Bulk)"),
     "owm_json": (read_owm_json, "JSON object with 'list' (History API) or 'hourly'/'data' (One Call)"),
     "epw": (read_epw, "first line 'LOCATION,...' (EnergyPlus EPW)"),
+    "normalized_csv": (read_normalized_csv, "CSV header with time_utc, temp_c, rh_pct, wind_ms "
+                       "(normalized names; needs lat, lon, altitude_m)"),
 }
 #: site keyword -> per-reader parameter name
 SITE_ALIASES = {"altitude_m": {"read_meteomanz_synop": "station_elevation_m",
@@ -62,6 +65,8 @@ def detect_format(path) -> str:
         return "meteomanz_raw"
     if {"dt", "temp", "humidity"} <= cols:
         return "owm_bulk"
+    if {"time_utc", "temp_c", "rh_pct", "wind_ms"} <= cols:
+        return "normalized_csv"
     raise WeatherFormatError(str(path), f"unknown weather format (header {first[:120]!r}). "
                              f"Known formats: {known_formats_text()}", row=0)
 
@@ -80,6 +85,10 @@ def read_weather(path, format: str = "auto", **site) -> pd.DataFrame:  # noqa: A
         raise ValueError(f"unknown format {format!r}; known: {sorted(FORMATS)}")
     reader = FORMATS[format][0]
     params = inspect.signature(reader).parameters
+    need = [k for k, p in params.items() if k != "path" and p.default is inspect.Parameter.empty]
+    lacking = [k for k in need if k not in site]
+    if lacking:
+        raise TypeError(f"{reader.__name__} ({format}) needs {lacking} (site keywords)")
     kw = {}
     for k, v in site.items():
         name = SITE_ALIASES.get(k, {}).get(reader.__name__, k)
