@@ -13,6 +13,12 @@ Rules (docs/weather-pipeline.md):
   day-of-year x hour-of-day climatology of the same record (:func:`climatology_doy_hour`), plus
   the anomaly of the bracketing observations relaxed towards 0 with e-folding time
   ``anomaly_tau_h`` so the fill joins the observations without a jump.
+* GHI: with ``lat_deg``/``lon_deg`` given, the observed (or reader-estimated) GHI is turned into
+  a clear-sky index k = GHI / GHI_clear at the daytime observations (Haurwitz 1945 clear sky,
+  GHI_clear = 1098 cos z exp(-0.059 / cos z), on the analytical zenith of Spencer 1971
+  declination and equation of time), k is interpolated linearly and multiplied by the 5-min clear
+  sky, so the 5-min curve follows the sun (zero before sunrise, peak at solar noon) instead of a
+  3-hourly polyline. Without coordinates GHI is interpolated like the other fields.
 * Rain: each report ``rain_mm`` over (t - rain_period_h, t] is spread evenly over the slots in
   that interval (slot g holds the rain of [g, g + 5 min)), so totals are conserved. Slots not
   covered by any known interval get the climatological rain rate.
@@ -28,6 +34,11 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
+from pvlib.solarposition import (
+    declination_spencer71,
+    equation_of_time_spencer71,
+    solar_zenith_analytical,
+)
 
 STEP_S = 300
 #: continuous fields interpolated (in this order; bit i of ``clim_fields``), then rain, wind_dir
@@ -150,31 +161,31 @@ def _interp_with_gaps(to: np.ndarray, vo: np.ndarray, g: np.ndarray, max_gap_s: 
     j = np.searchsorted(to, g, side="right") - 1
     jp = np.clip(j, 0, n - 1)
     jn = np.clip(j + 1, 0, n - 1)
+    tp, tn = to[jp], to[jn]
     has_p = j >= 0
     has_n = (j + 1) < n
-    exact = has_p & (to[jp] == g)
-    gap = (to[jn] - to[jp]).astype(float)
-    inter = has_p & has_n & ~exact & (gap <= max_gap_s + 1e-6)
-    w = np.where(inter, (g - to[jp]) / np.where(gap > 0, gap, 1.0), 0.0)
-    lin = vo[jp] + (vo[jn] - vo[jp]) * w
-    val = np.where(inter, lin, val)
-    val = np.where(exact, vo[jp], val)
-    st[inter] = 1
-    st[exact] = 0
-    # climatology + relaxed anomaly of the bracketing observations
-    cl = st == 2
-    if cl.any():
-        # climatology at the observation times is approximated by clim_g at the nearest slots
-        a_p = np.where(has_p, vo[jp] - _nearest(clim_g, g, to[jp]), 0.0)
-        a_n = np.where(has_n, vo[jn] - _nearest(clim_g, g, to[jn]), 0.0)
-        dp = np.where(has_p, g - to[jp], np.inf)
-        dn = np.where(has_n, to[jn] - g, np.inf)
-        wp, wn = np.exp(-dp / tau_s), np.exp(-dn / tau_s)
-        s = np.where(has_p & has_n, dp / np.where(has_p & has_n, dp + dn, 1.0),
-                     np.where(has_p, 0.0, 1.0))
-        anom = a_p * wp * (1 - s) + a_n * wn * s
-        anom = np.where(np.isfinite(anom), anom, 0.0)
-        val = np.where(cl, clim_g + anom, val)
+    exact = has_p & (tp == g)
+    inter = has_p & has_n & ~exact & ((tn - tp) <= max_gap_s + 1e-6)
+    ii = np.flatnonzero(inter)
+    a, b = jp[ii], jn[ii]
+    val[ii] = vo[a] + (vo[b] - vo[a]) * (g[ii] - to[a]) / (to[b] - to[a])
+    ee = np.flatnonzero(exact)
+    val[ee] = vo[jp[ee]]
+    st[ii] = 1
+    st[ee] = 0
+    # climatology + the bracketing observations' anomalies, relaxed with e-folding time tau
+    cc = np.flatnonzero(st == 2)
+    if cc.size:
+        gc, pc, nc = g[cc], jp[cc], jn[cc]
+        hp, hn = has_p[cc], has_n[cc]
+        a_p = np.where(hp, vo[pc] - _nearest(clim_g, g, to[pc]), 0.0)
+        a_n = np.where(hn, vo[nc] - _nearest(clim_g, g, to[nc]), 0.0)
+        dp = np.where(hp, gc - to[pc], 0).astype(float)
+        dn = np.where(hn, to[nc] - gc, 0).astype(float)
+        both = hp & hn
+        s = np.where(both, dp / np.where(both, dp + dn, 1.0), np.where(hp, 0.0, 1.0))
+        anom = a_p * np.exp(-dp / tau_s) * (1 - s) + a_n * np.exp(-dn / tau_s) * s
+        val[cc] = clim_g[cc] + np.where(np.isfinite(anom), anom, 0.0)
     return val, st
 
 
@@ -198,14 +209,47 @@ def _grid(df: pd.DataFrame) -> tuple[np.ndarray, object]:
     return np.arange(g0, g1, STEP_S, dtype=np.int64), tz
 
 
+def clearsky_haurwitz_wm2(t_s: np.ndarray, lat_deg: float, lon_deg: float) -> np.ndarray:
+    """Clear-sky GHI, W/m2 (Haurwitz 1945: 1098 cos z exp(-0.059/cos z)) at UTC seconds ``t_s``.
+
+    Zenith from ``pvlib.solarposition.solar_zenith_analytical`` with Spencer (1971) declination and
+    equation of time; hour angle 15 deg/h from apparent solar noon. Cheap (numpy only), meant to
+    shape the diurnal curve, not to be an irradiance model.
+    """
+    t = pd.DatetimeIndex(pd.to_datetime(t_s, unit="s", utc=True))
+    doy = t.day_of_year.to_numpy().astype(float)
+    h_utc = (t_s % 86400) / 3600.0
+    doy_f = doy + h_utc / 24.0
+    solar_h = h_utc + lon_deg / 15.0 + np.asarray(equation_of_time_spencer71(doy_f)) / 60.0
+    ha = np.deg2rad(15.0 * (solar_h - 12.0))
+    z = solar_zenith_analytical(np.deg2rad(lat_deg), ha, np.asarray(declination_spencer71(doy_f)))
+    cz = np.cos(np.asarray(z, dtype=float))
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        g = 1098.0 * cz * np.exp(-0.059 / cz)
+    return np.where(cz > 0.0, g, 0.0)
+
+
+def _ghi_shaped(t, ghi_obs, g, lat_deg, lon_deg) -> np.ndarray:
+    """5-min GHI = interpolated clear-sky index x 5-min clear sky (see module docstring)."""
+    cs_o = clearsky_haurwitz_wm2(t, lat_deg, lon_deg)
+    day = np.isfinite(ghi_obs) & (cs_o > 50.0)
+    cs_g = clearsky_haurwitz_wm2(g, lat_deg, lon_deg)
+    if not day.any():
+        return np.zeros(g.size)
+    k = np.clip(ghi_obs[day] / cs_o[day], 0.0, 1.5)
+    return np.interp(g, t[day], k) * cs_g
+
+
 def to_5min(df: pd.DataFrame, max_interp_gap_h: float = 3.0, climatology: pd.DataFrame | None = None,
-            anomaly_tau_h: float = 6.0) -> pd.DataFrame:
+            anomaly_tau_h: float = 6.0, lat_deg: float | None = None,
+            lon_deg: float | None = None) -> pd.DataFrame:
     """Resample a synced frame to the 5-minute grid (rules in the module docstring).
 
     Output columns: ``time_utc`` (UTC), ``time_local`` (if the input has it), ``temp_c, rh_pct,
     wind_ms, wind_dir_deg, pressure_hpa, rain_mm`` (mm in the 5-min slot), ``cloud_frac,
     ghi_wm2``, ``fill`` (str), ``obs_backed`` (bool), ``clim_fields`` (int16 bitmask over
     ``FIELDS``). ``max_interp_gap_h`` must be at least the median spacing of the observations.
+    ``lat_deg``/``lon_deg`` (site, degrees N/E) switch GHI to the clear-sky-index shaping.
     """
     if len(df) == 0:
         raise ValueError("to_5min: empty frame")
@@ -232,6 +276,9 @@ def to_5min(df: pd.DataFrame, max_interp_gap_h: float = 3.0, climatology: pd.Dat
         out["rh_pct"] = np.clip(out["rh_pct"], 0.0, 100.0)
     for c in ("wind_ms", "cloud_frac", "ghi_wm2"):
         out[c] = np.clip(out[c], 0.0, 1.0 if c == "cloud_frac" else None)
+    if lat_deg is not None and lon_deg is not None and "ghi_wm2" in df:
+        out["ghi_wm2"] = _ghi_shaped(t, df["ghi_wm2"].to_numpy(float, na_value=np.nan), g,
+                                     lat_deg, lon_deg)
     u, v = _wind_uv(df)
     ug, su = _interp_with_gaps(t, u, g, max_gap_s, _clim_at(clim, "u_ms", g, doy, hour, frac), tau_s)
     vg, _ = _interp_with_gaps(t, v, g, max_gap_s, _clim_at(clim, "v_ms", g, doy, hour, frac), tau_s)

@@ -125,3 +125,27 @@ def test_qazvin_2015_2024_mostly_observation_backed(qazvin_5min):
     assert out.rain_mm[known].sum() == pytest.approx(s.rain_mm[inside].sum(), rel=1e-9)
     for c in ("temp_c", "rh_pct", "wind_ms", "pressure_hpa"):
         assert out[c].notna().all(), c
+
+
+@pytest.mark.parametrize("day", ["2021-06-21", "2021-12-21"])
+def test_ghi_follows_the_sun_when_site_is_given(day):
+    """3-hourly clear-sky GHI (pvlib Ineichen, as the readers estimate it) resampled to 5 min:
+    the clear-sky-index shaping tracks the 5-min Ineichen curve (measured RMSE 11 / 3 W/m2 in
+    June / December) far better than a polyline (40 / 43 W/m2), with no light before sunrise."""
+    from models.weather.solar import estimate_ghi_wm2
+
+    lat, lon, alt = 36.27, 50.0, 1280.0
+    t = pd.date_range(f"{day} 00:00", periods=9, freq="3h", tz="UTC")
+    f = _frame(t, ghi_wm2=estimate_ghi_wm2(t, lat, lon, alt, 0.0), cloud_frac=0.0)
+    lin = to_5min(f)
+    shaped = to_5min(f, lat_deg=lat, lon_deg=lon)
+    g = pd.DatetimeIndex(lin.time_utc)
+    truth = estimate_ghi_wm2(g, lat, lon, alt, 0.0)
+    sel = (g >= t[0]) & (g < t[-1])
+    rmse = lambda x: float(np.sqrt(np.mean((x[sel] - truth[sel]) ** 2)))
+    assert rmse(shaped.ghi_wm2.to_numpy()) < 15.0
+    assert rmse(shaped.ghi_wm2.to_numpy()) < 0.5 * rmse(lin.ghi_wm2.to_numpy())
+    dark = sel & (truth == 0)
+    assert (shaped.ghi_wm2.to_numpy()[dark] < 5.0).all()
+    day_sum = shaped.ghi_wm2.to_numpy()[sel].sum() * 300 / 3.6e6
+    assert day_sum == pytest.approx(truth[sel].sum() * 300 / 3.6e6, rel=0.03)
