@@ -230,11 +230,13 @@ def _entry_record(growth, state) -> dict:
 def run_episode(weather_5min: pd.DataFrame, ccll_daily: pd.DataFrame | None,
                 sarg_ref: pd.DataFrame | None, config: EpisodeConfig,
                 on_day: Callable | None = None, resume: dict | None = None,
-                progress: Callable | None = None, growth=None, spec=None) -> EpisodeResult:
+                progress: Callable | None = None, growth=None, spec=None,
+                controller=None) -> EpisodeResult:
     """Run (or continue) one coupled episode; see the module docstring and docs/episode.md.
 
     growth: a GrowthModel (models/guidance/growth_port.py); default models.growth barn mode with
     ``config.growth`` as HerdConfig fields. spec: BarnSpec (default ``default_barn()``).
+    controller: overrides the scenario's controller (tests, benches: e.g. a fixed command).
     resume: a dict from a previous run's ``checkpoint_fn()``; the run continues with the day
     after it and produces exactly the records an uninterrupted run would.
     """
@@ -249,6 +251,10 @@ def run_episode(weather_5min: pd.DataFrame, ccll_daily: pd.DataFrame | None,
         sarg_ref = sarg_reference(_fresh_growth_like(growth, cfg), cfg.n_days)
     ref = _ref_map(sarg_ref) if cfg.use_sarg else {}
     ctrl, base_params = _build_controller(cfg, spec)
+    if controller is not None:
+        ctrl = controller
+        p = getattr(ctrl, "params", None)
+        base_params = p if hasattr(p, "weights") else None
     rl, tuner = _learners(cfg)
     fc = make_forecast(cfg.forecast, cfg.seed)
     H = cfg.horizon_steps
