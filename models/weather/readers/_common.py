@@ -102,10 +102,12 @@ def split_csv(path, text: str, required: list[str]) -> pd.DataFrame:
             raise WeatherFormatError(
                 str(path), f"garbled line: {len(r)} fields, header has {n}: {','.join(r)[:80]!r}",
                 row=i, field=fld)
-    keep = [(i, r) for i, r in enumerate(data, start=1) if len(r) == n]
-    cols = {h: [r[j].strip() for _, r in keep] for j, h in enumerate(header)}
+    rownum = [i for i, r in enumerate(data, start=1) if len(r) == n]
+    keep = data if len(rownum) == len(data) else [data[i - 1] for i in rownum]
+    columns = list(zip(*keep))
+    cols = {h: [x.strip() for x in columns[j]] for j, h in enumerate(header)}
     df = pd.DataFrame(cols, dtype=object)
-    df["_row"] = np.array([i for i, _ in keep], dtype=np.int64)
+    df["_row"] = np.array(rownum, dtype=np.int64)
     return df
 
 
