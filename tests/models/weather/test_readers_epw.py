@@ -53,3 +53,16 @@ def test_nominal_year_none_on_a_typical_year_is_rejected_as_non_monotonic(epw_pa
     from models.weather.schema import WeatherFormatError
     with pytest.raises(WeatherFormatError, match="monotonic"):
         read_epw(epw_path, nominal_year=None)
+
+
+def test_missing_codes_become_nan(epw_path, tmp_path):
+    lines = epw_path.read_text().splitlines()
+    f = lines[8 + 12].split(",")  # 1 Jan hour 13: daylight
+    f[6], f[8], f[9], f[13], f[20], f[21], f[22] = "99.9", "999", "999999", "9999", "999", "999", "99"
+    p = tmp_path / "m.epw"
+    p.write_text("\n".join(lines[:20] + [",".join(f)] + lines[21:]) + "\n")
+    d = read_epw(p)
+    r = d.iloc[12]
+    for col in ["temp_c", "rh_pct", "pressure_hpa", "ghi_wm2", "wind_dir_deg", "wind_ms", "cloud_frac"]:
+        assert np.isnan(r[col]), col
+    assert d.iloc[11].ghi_wm2 == float(lines[8 + 11].split(",")[13])
