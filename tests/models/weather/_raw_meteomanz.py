@@ -45,12 +45,19 @@ def station_daily() -> pd.DataFrame:
 
 
 @lru_cache(maxsize=2)
-def pipeline_daily(start: str = "2015-01-01") -> pd.DataFrame:
-    """raw -> clean -> sync -> 5 min -> daily on the real record from ``start`` (cached)."""
+def pipeline_5min(start: str = "2015-01-01"):
+    """(synced frame, 5-min frame) of raw -> clean -> sync -> 5 min on the real record (cached)."""
     from models.weather.clean import clean_weather
-    from models.weather.daily import aggregate_daily
     from models.weather.resample import to_5min
     from models.weather.timeaxis import sync_time
 
     s = sync_time(clean_weather(normalized(start)).clean)
-    return aggregate_daily(to_5min(s))
+    return s, to_5min(s)
+
+
+@lru_cache(maxsize=2)
+def pipeline_daily(start: str = "2015-01-01") -> pd.DataFrame:
+    """raw -> clean -> sync -> 5 min -> daily on the real record from ``start`` (cached)."""
+    from models.weather.daily import aggregate_daily
+
+    return aggregate_daily(pipeline_5min(start)[1])

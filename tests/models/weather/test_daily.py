@@ -10,13 +10,10 @@ import pandas as pd
 import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _raw_meteomanz import normalized, station_daily
+from _raw_meteomanz import pipeline_daily, station_daily
 
-from models.weather.clean import clean_weather
 from models.weather.daily import DAILY_COLUMNS, aggregate_daily
 from models.weather.indices import dew_point_c, saturation_vapour_pressure_kpa, thi_nrc1971, vpd_kpa
-from models.weather.resample import to_5min
-from models.weather.timeaxis import sync_time
 
 
 def test_thi_nrc1971_by_hand_and_published_table():
@@ -86,8 +83,7 @@ def test_seasons_are_meteorological():
 def test_daily_mean_temperature_tracks_the_station_daily_file():
     """Measured 2015-2024 (days without climatology fill, 3217): r = 0.996, bias -0.39 K,
     MAE 0.71 K. The station's tavg is a UTC-day value, ours a local-day mean of 5-min values."""
-    s = sync_time(clean_weather(normalized("2015-01-01")).clean)
-    d = aggregate_daily(to_5min(s)).set_index("date")
+    d = pipeline_daily("2015-01-01").set_index("date")
     ref = station_daily().set_index("date")["tavg_c"]
     j = d.join(ref).query("frac_clim == 0").dropna(subset=["tavg_c"])
     j = j[(j.tavg_c > -35) & (j.tavg_c < 48)]

@@ -10,9 +10,8 @@ import pandas as pd
 import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _raw_meteomanz import normalized
+from _raw_meteomanz import pipeline_5min
 
-from models.weather.clean import clean_weather
 from models.weather.resample import FIELDS, climatology_doy_hour, to_5min
 from models.weather.timeaxis import sync_time
 
@@ -108,8 +107,7 @@ def test_climatology_recovers_a_known_cycle_at_unsampled_hours():
 
 @pytest.fixture(scope="module")
 def qazvin_5min():
-    s = sync_time(clean_weather(normalized("2015-01-01")).clean)
-    return s, to_5min(s)
+    return pipeline_5min("2015-01-01")
 
 
 def test_qazvin_2015_2024_mostly_observation_backed(qazvin_5min):
