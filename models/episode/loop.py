@@ -308,6 +308,7 @@ def run_episode(weather_5min: pd.DataFrame, ccll_daily: pd.DataFrame | None,
     kept_steps: list[pd.DataFrame] = []
     t_wall0 = time.perf_counter()
     steps_run = 0
+    decide_s = 0.0
     state_box: dict = {}
 
     def checkpoint_fn() -> dict:
@@ -394,7 +395,7 @@ def run_episode(weather_5min: pd.DataFrame, ccll_daily: pd.DataFrame | None,
             row[IDX["e_cool_kwh"]] = fl.e_cool_kwh
             row[IDX["e_light_kwh"]] = fl.e_light_kwh
             row[IDX["water_l"]] = fl.water_l
-            row[IDX["decide_ms"]] = dec * 1e3
+            decide_s += dec
             x = np.asarray(x_next, float)
             u_cmd = cmd
         steps_run += spd
@@ -474,7 +475,6 @@ def run_episode(weather_5min: pd.DataFrame, ccll_daily: pd.DataFrame | None,
             bio_ok=bool(bio_ok), bio_flags=bio_flags,
             weather_obs_backed_frac=float(obs_backed[k0:k0 + spd].mean()),
             failsafe_steps=int(sum("failsafe" in t for t in inter_txt)),
-            decide_ms_mean=float(np.mean(buf[:, IDX["decide_ms"]])),
         )
         rec_prev = rec
         guidance = guidance_next
@@ -510,7 +510,8 @@ def run_episode(weather_5min: pd.DataFrame, ccll_daily: pd.DataFrame | None,
         days=pd.DataFrame(day_rows), steps=pd.concat(kept_steps, ignore_index=True) if kept_steps else None,
         days_done=int(final.get("day", day0)), wall_s=wall,
         steps_per_s=steps_run / wall if wall > 0 else math.nan, final_state=final,
-        meta={"scenario": cfg.scenario, "config_hash": cfg.config_hash(), "steps_run": steps_run})
+        meta={"scenario": cfg.scenario, "config_hash": cfg.config_hash(), "steps_run": steps_run,
+              "decide_s": decide_s})
 
 
 def _phase(ref: dict, day: int) -> str:

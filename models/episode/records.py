@@ -31,7 +31,7 @@ STEP_FLOAT_COLS: tuple[str, ...] = (
     # energy and water over the step
     "e_fan_kwh", "e_heat_kwh", "fuel_kwh", "e_cool_kwh", "e_light_kwh", "water_l",
     # indicators and reward
-    "comfort", "comfort_fixed", "unsafe", "reward", "decide_ms",
+    "comfort", "comfort_fixed", "unsafe", "reward",
 )
 IDX = {c: i for i, c in enumerate(STEP_FLOAT_COLS)}
 INT_COLS = ("n_candidates", "n_feasible", "n_interventions")

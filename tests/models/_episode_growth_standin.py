@@ -58,12 +58,14 @@ class StandinGrowth:
 
 
 def synthetic_weather(start_date: str = "2016-01-10", n_days: int = 3, t_mean_c: float = 0.0,
-                      amp_k: float = 6.0, rh_pct: float = 60.0, utc_offset_h: float = 3.5) -> pd.DataFrame:
-    """5-min weather from local midnight of start_date: diurnal sine (min 05:00, max 17:00 local)."""
+                      amp_k: float = 6.0, rh_pct: float = 60.0, utc_offset_h: float = 3.5,
+                      steps_per_day: int = 288) -> pd.DataFrame:
+    """Weather from local midnight of start_date: diurnal sine (min 05:00, max 17:00 local)."""
     start = pd.Timestamp(start_date, tz="UTC") - pd.Timedelta(hours=utc_offset_h)
-    n = n_days * 288 + 24
-    t = pd.date_range(start, periods=n, freq="5min")
-    h = (np.arange(n) * 5 / 60.0) % 24.0
+    n = n_days * steps_per_day + 24
+    dt_s = 86400 // steps_per_day
+    t = pd.date_range(start, periods=n, freq=f"{dt_s}s")
+    h = (np.arange(n) * dt_s / 3600.0) % 24.0
     temp = t_mean_c - amp_k * np.cos(2 * np.pi * (h - 5.0) / 24.0)
     ghi = np.maximum(0.0, 700.0 * np.sin(np.pi * (h - 6.0) / 12.0))
     return pd.DataFrame({"time_utc": t, "temp_c": temp, "rh_pct": np.full(n, rh_pct),

@@ -1,0 +1,244 @@
+"""The coupled episode: exact resume, coupling checks that pass and fail, herd-load physics,
+guidance by scenario. Growth is the test-only stand-in (tests/models/_episode_growth_standin.py);
+the climate simulator and controllers are the real ones."""
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _episode_growth_standin import StandinGrowth, synthetic_weather  # noqa: E402
+
+from models.climate import simulator as sim  # noqa: E402
+from models.climate.herd_load import HerdLoad  # noqa: E402
+from models.climate.spec import default_barn  # noqa: E402
+from models.control.baselines import ConstantController  # noqa: E402
+from models.control.command import Command  # noqa: E402
+from models.episode import EpisodeConfig, run_episode  # noqa: E402
+from models.episode.checks import ALL_CHECKS, run_all  # noqa: E402
+from models.guidance.sarg import sarg_reference  # noqa: E402
+
+SMALL_MPC = dict(n_vent_levels=3, n_heat_levels=2, n_cool_levels=1, horizon_steps=3)
+START = "2016-01-10"
+
+
+def _ccll(start, n):
+    d = pd.date_range(start, periods=n)
+    return pd.DataFrame({"date": d, "context_id": [f"C{i % 3:02d}" for i in range(n)],
+                         "confidence": 0.8, "vent_bias": np.linspace(-0.2, 0.2, n), "heat_bias": 0.1,
+                         "comfort_weight_adj": 1.05})
+
+
+class Collect:
+    def __init__(self):
+        self.steps, self.days, self.cks = [], [], {}
+
+    def __call__(self, day, steps_df, day_row, checkpoint_fn):
+        self.steps.append(steps_df)
+        self.days.append(day_row)
+        self.cks[day] = json.loads(json.dumps(checkpoint_fn()))   # must survive JSON
+
+    def frames(self):
+        return pd.concat(self.steps, ignore_index=True), pd.DataFrame(self.days)
+
+
+def test_resume_from_checkpoint_is_bit_identical_to_an_uninterrupted_run():
+    n = 6
+    # 30-min steps keep the test fast; the loop does not depend on the step length
+    cfg = EpisodeConfig(n_days=n, n_head=40, start_date=START, scenario="B3", seed=3,
+                        forecast="noisy", tuner_period_days=2, steps_per_day=48, **SMALL_MPC)
+    w = synthetic_weather(START, n, t_mean_c=2.0, steps_per_day=48)
+    ccll = _ccll(START, n)
+    ref = sarg_reference(StandinGrowth(40), n)
+    a = Collect()
+    run_episode(w, ccll, ref, cfg, on_day=a, growth=StandinGrowth(40))
+    # first part: days 1..3 of a run, then a fresh process-like resume from the JSON checkpoint
+    part = Collect()
+    with pytest.raises(_Stop):
+        run_episode(w, ccll, ref, cfg, on_day=_stop_after(part, 3), growth=StandinGrowth(40))
+    rest = Collect()
+    res = run_episode(w, ccll, ref, cfg, on_day=rest, resume=part.cks[3], growth=StandinGrowth(40))
+    assert res.days_done == n
+    s_all, d_all = a.frames()
+    s_cut = pd.concat(part.steps + rest.steps, ignore_index=True)
+    d_cut = pd.DataFrame(part.days + rest.days)
+    pd.testing.assert_frame_equal(s_all, s_cut, check_exact=True)
+    pd.testing.assert_frame_equal(d_all, d_cut, check_exact=True)
+    # the learners really were active (so the resume carried real state)
+    assert d_all["phase"].ne("").all() and s_all["context_id"].ne("").all()
+    assert a.cks[n]["rl"]["steps"] == n and len(a.cks[n]["tuner"]["y"]) == n // 2
+
+
+class _Stop(Exception):
+    pass
+
+
+def _stop_after(col, day):
+    def f(d, s, r, ck):
+        col(d, s, r, ck)
+        if d == day:
+            raise _Stop
+    return f
+
+
+def test_resume_with_another_config_is_refused():
+    n = 2
+    w = synthetic_weather(START, n)
+    cfg = EpisodeConfig(n_days=n, n_head=10, start_date=START, scenario="B0")
+    c = Collect()
+    run_episode(w, None, None, cfg, on_day=c, growth=StandinGrowth(10))
+    with pytest.raises(ValueError, match="config"):
+        run_episode(w, None, None, cfg.model_copy(update={"seed": 9}), resume=c.cks[1],
+                    growth=StandinGrowth(10))
+
+
+@pytest.fixture(scope="module")
+def b0_run():
+    n = 3
+    cfg = EpisodeConfig(n_days=n, n_head=60, start_date=START, scenario="B0")
+    g = StandinGrowth(60)
+    c = Collect()
+    res = run_episode(synthetic_weather(START, n), None, None, cfg, on_day=c, growth=g)
+    return c, res, g
+
+
+def test_records_have_288_steps_per_day_one_growth_update_and_all_checks_pass(b0_run):
+    c, res, g = b0_run
+    steps, days = c.frames()
+    assert g.calls == 3 and len(days) == 3 and len(steps) == 3 * 288
+    assert steps.groupby("day").size().tolist() == [288, 288, 288]
+    for name, (ok, det) in run_all(steps, days).items():
+        assert ok, (name, det)
+    need = {"time_utc", "day", "t_in_c", "rh_in_pct", "thi_in", "co2_ppm", "context_id", "phase",
+            "u_vent", "u_heat", "u_cool", "u_damper", "u_light", "cost_total", "n_candidates",
+            "guidance_day", "reward", "n_interventions", "e_fan_kwh", "e_heat_kwh", "e_cool_kwh",
+            "e_light_kwh", "water_l", "t_out_c", "rh_out_pct", "lambda_comfort", "w_a_c"}
+    assert need <= set(steps.columns)
+    dneed = {"day", "date", "bw_kg", "adg_kg", "dmi_kg", "fe", "hp_w_head", "limiting_factor",
+             "t_low_c", "t_high_c", "context_id", "phase", "energy_kwh", "t_in_mean_c", "bio_ok"}
+    assert dneed <= set(days.columns)
+    # energy of the day is the sum of its steps (final energy: fan + fuel + pad + lights)
+    e = steps.groupby("day")[["e_fan_kwh", "fuel_kwh", "e_cool_kwh", "e_light_kwh"]].sum().sum(axis=1)
+    np.testing.assert_allclose(days["energy_kwh"], e.to_numpy(), rtol=1e-12)
+
+
+def _corruptions():
+    def drop_step(s, d):
+        return s.drop(index=300), d
+
+    def shift_guidance(s, d):
+        s = s.copy()
+        s.loc[s["day"] == 2, "guidance_day"] = 2
+        return s, d
+
+    def wrong_load(s, d):
+        s = s.copy()
+        s.loc[s["day"] == 3, "hp_load_w_head"] *= 1.01
+        return s, d
+
+    def swap_time(s, d):
+        s = s.copy()
+        t = s["time_utc"].to_numpy().copy()
+        t[[10, 11]] = t[[11, 10]]
+        s["time_utc"] = t
+        return s, d
+
+    def double_growth(s, d):
+        d = d.copy()
+        d.loc[1, "growth_updates"] = 2
+        return s, d
+
+    def lost_guidance(s, d):
+        s = s.copy()
+        s.loc[s["day"] == 3, "t_high_c"] += 0.5
+        return s, d
+
+    return [("steps_per_day", drop_step), ("guidance_version", shift_guidance),
+            ("herd_load_lag", wrong_load), ("time_ordered", swap_time),
+            ("one_growth_update_per_day", double_growth), ("guidance_reaches_mpc", lost_guidance)]
+
+
+@pytest.mark.parametrize("name, corrupt", _corruptions())
+def test_each_check_fails_on_a_corrupted_frame(b0_run, name, corrupt):
+    steps, days = b0_run[0].frames()
+    s, d = corrupt(steps, days)
+    ok, det = ALL_CHECKS[name](s, d)
+    assert not ok, det
+
+
+def test_heavier_herd_heats_the_winter_barn_as_the_steady_state_predicts():
+    """Fixed commands, constant cold outdoor air: the herd heat of day d-1 drives day d. The
+    daily mean indoor temperature must approach the simulator's closed-form steady state for
+    that load, and rise with the herd's heat (CIGR heat grows with mass)."""
+    n = 3
+    spec = default_barn()
+    u = Command(0.15, 0.0, 0.0, 0.25, 0.0)
+    w = synthetic_weather(START, n, t_mean_c=-2.0, amp_k=0.0)
+    w["ghi_wm2"] = 0.0
+    out = {}
+    for bw0 in (250.0, 600.0):
+        cfg = EpisodeConfig(n_days=n, n_head=120, start_date=START, scenario="B0")
+        c = Collect()
+        run_episode(w, None, None, cfg, on_day=c, growth=StandinGrowth(120, bw0_kg=bw0),
+                    controller=ConstantController(u))
+        s, d = c.frames()
+        out[bw0] = (s, d)
+        # day 3: load = growth output of day 2; compare its mean with the steady state
+        load = HerdLoad(120, float(d["bw_kg"].iloc[1]), float(d["adg_kg"].iloc[1]),
+                        float(d["hp_w_head"].iloc[1]))
+        w0 = w[["temp_c", "rh_pct", "wind_ms", "ghi_wm2", "pressure_hpa"]].iloc[0].to_numpy(float)
+        x_ss = sim.steady_state(u.as_array(), w0, load, spec)
+        t3 = s.loc[s["day"] == 3, "t_in_c"].mean()
+        assert abs(t3 - float(x_ss[0])) < 0.5, (bw0, t3, float(x_ss[0]))
+    s_l, d_l = out[250.0]
+    s_h, d_h = out[600.0]
+    assert (d_h["hp_w_head"] > 1.4 * d_l["hp_w_head"]).all()
+    assert s_h.loc[s_h["day"] == 3, "t_in_c"].mean() > s_l.loc[s_l["day"] == 3, "t_in_c"].mean() + 1.0
+    # the growing herd: day-to-day load rises, and so does the day-3 vs day-2 indoor mean
+    assert d_l["hp_w_head"].is_monotonic_increasing
+
+
+def test_guidance_by_scenario_b1_fixed_b2_follows_tnz_b3_adds_reference_and_phase():
+    n = 2
+    w = synthetic_weather(START, n, t_mean_c=4.0, steps_per_day=48)
+    res = {}
+    for sc, bw0 in (("B1", 200.0), ("B2", 200.0), ("B2", 600.0), ("B3", 200.0)):
+        cfg = EpisodeConfig(n_days=n, n_head=30, start_date=START, scenario=sc, steps_per_day=48,
+                            **SMALL_MPC)
+        # B3 reference: a lighter herd, so the real herd's heat is >10 % above reference
+        ref = sarg_reference(StandinGrowth(30, bw0_kg=150.0), n) if sc == "B3" else None
+        c = Collect()
+        run_episode(w, None, ref, cfg, on_day=c, growth=StandinGrowth(30, bw0_kg=bw0))
+        res[(sc, bw0)] = c.frames()
+    s1, d1 = res[("B1", 200.0)]
+    assert (s1["t_low_c"] == 10.0).all() and (s1["t_high_c"] == 20.0).all()
+    _, d2l = res[("B2", 200.0)]
+    _, d2h = res[("B2", 600.0)]
+    # light herd (LCT about 5 degC) gets the 10 degC lower limit, heavy (LCT -5) the 5 degC one
+    assert d2l["t_low_c"].iloc[-1] == pytest.approx(10.0, abs=0.2)
+    assert d2h["t_low_c"].iloc[-1] == 5.0
+    assert (d2l["phase"] == "").all()
+    s3, d3 = res[("B3", 200.0)]
+    assert (d3["hp_ratio"] > 1.1).all()
+    # B3: heat above reference lowers the upper bound by 1 K and raises comfort priority
+    assert (d3["t_high_c"] == d2l["t_high_c"] - 1.0).all()
+    assert (d3["lambda_comfort"] > d2l["lambda_comfort"]).all()
+    assert (d3["phase"] == "P1").all()
+    # and it is what the MPC had in force the next day
+    day2 = s3[s3["day"] == 2]
+    assert (day2["t_high_c"] == d3["t_high_c"].iloc[0]).all()
+
+
+def test_weather_that_does_not_cover_the_horizon_is_refused_with_its_row():
+    w = synthetic_weather(START, 1)
+    with pytest.raises(ValueError, match="rows"):
+        run_episode(w, None, None, EpisodeConfig(n_days=5, start_date=START, scenario="B0"),
+                    growth=StandinGrowth(2))
+    w2 = synthetic_weather(START, 2).drop(index=100).reset_index(drop=True)
+    with pytest.raises(ValueError, match="row 101"):
+        run_episode(w2, None, None, EpisodeConfig(n_days=1, start_date=START, scenario="B0"),
+                    growth=StandinGrowth(2))
