@@ -20,7 +20,7 @@ def store_table(context, twin, table: str, df: pd.DataFrame, inputs, details=Non
         record_lineage(
             con,
             asset=context.asset_key.to_user_string(),
-            run_id=context.run_id,
+            run_id=context.run.run_id,
             config_hash=settings.config_hash(),
             inputs=inputs,
             row_count=len(df),
@@ -31,7 +31,7 @@ def store_table(context, twin, table: str, df: pd.DataFrame, inputs, details=Non
 def log_lineage(context, twin, inputs, row_count: int, details=None) -> None:
     """Record one lineage row for an asset that stores its value outside the KStore."""
     with twin.kstore().writer() as con:
-        record_lineage(con, asset=context.asset_key.to_user_string(), run_id=context.run_id,
+        record_lineage(con, asset=context.asset_key.to_user_string(), run_id=context.run.run_id,
                        config_hash=twin.settings().config_hash(), inputs=inputs,
                        row_count=row_count, details=details)
 

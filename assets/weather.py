@@ -74,12 +74,12 @@ def weather_clean(context: dg.AssetExecutionContext, raw_weather: pd.DataFrame) 
     """Duplicates, invalid times, impossible values, spikes and inconsistencies removed to quarantine."""
     twin = context.resources.twin
     res = clean_weather(raw_weather, CleaningLimits(altitude_m=twin.settings().site.altitude_m))
-    q = res.quarantine.assign(run_id=context.run_id)
+    q = res.quarantine.assign(run_id=context.run.run_id)
     with twin.kstore().writer() as con:
         # quarantine is an append-only history: each run adds its own rejected values
         append_rows(con, "quarantine", q)
         record_lineage(
-            con, "weather_clean", context.run_id, twin.settings().config_hash(),
+            con, "weather_clean", context.run.run_id, twin.settings().config_hash(),
             inputs={"raw_weather_rows": len(raw_weather)}, row_count=len(res.clean),
             details={"quarantined_values": len(q), "counts": res.counts},
         )

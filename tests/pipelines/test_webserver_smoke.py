@@ -85,7 +85,9 @@ def test_webserver_lists_assets_and_daemon_runs_job(tmp_path, short_config):
         start_new_session=True,
     )
     try:
+        t_start = time.time()
         _wait_up(port, proc)
+        print(f"dagster dev up in {time.time() - t_start:.0f} s")
         nodes = _gql(port, ASSETS_QUERY)["assetNodes"]
         keys = {"/".join(n["assetKey"]["path"]) for n in nodes}
         assert {"raw_weather", "weather_clean", "weather_5min", "weather_daily", "ccll_contexts", "ccll_daily"} <= keys
@@ -95,7 +97,9 @@ def test_webserver_lists_assets_and_daemon_runs_job(tmp_path, short_config):
         repo = _gql(port, "{ repositoriesOrError { ... on RepositoryConnection { nodes { name location { name } } } } }")
         node = repo["repositoriesOrError"]["nodes"][0]
         params = {"selector": {"repositoryLocationName": node["location"]["name"],
-                               "repositoryName": node["name"], "jobName": "weather_ccll_job"}}
+                               "repositoryName": node["name"], "jobName": "weather_ccll_job"},
+                  # one process for the whole run: the daemon still dequeues and launches it
+                  "runConfigData": {"execution": {"config": {"in_process": {}}}}}
         launched = _gql(port, LAUNCH, {"sel": params})["launchRun"]
         assert launched["__typename"] == "LaunchRunSuccess", launched
         run_id = launched["run"]["runId"]
@@ -105,6 +109,7 @@ def test_webserver_lists_assets_and_daemon_runs_job(tmp_path, short_config):
             if status in {"SUCCESS", "FAILURE", "CANCELED"}:
                 break
             time.sleep(3)
+        print(f"run finished in {time.time() - t0:.0f} s")
         assert status == "SUCCESS", (tmp_path / "dev.log").read_text()[-3000:]
         assert (tmp_path / "kstore.snapshot.duckdb").exists()
     finally:
