@@ -34,8 +34,7 @@ shirazipooya/meteomanz, with the QC limits of the normals); see ``QAZVIN_VARIABI
 
 from __future__ import annotations
 
-import calendar
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
@@ -192,7 +191,7 @@ def _sunrise_solar_h(doy: np.ndarray, lat: float) -> np.ndarray:
 
 
 def _rh(t_c, td_c):
-    es = lambda x: np.exp(MAGNUS_A * x / (MAGNUS_B + x))  # noqa: E731
+    es = lambda x: np.exp(MAGNUS_A * x / (MAGNUS_B + x))
     return 100.0 * es(td_c) / es(t_c)
 
 
@@ -290,7 +289,7 @@ def generate_synthetic(normals: pd.DataFrame, years: int, start_year: int = 2030
     solar_minus_local_h = lon / 15.0 - timezone_s / 3600.0 + eot_h
     h0 = (days - start_local) / pd.Timedelta(hours=1)  # local midnight, hours from start
     off = (hours_local[0] - start_local) / pd.Timedelta(hours=1)  # first sample, h after start
-    snap = lambda x: np.round(x - off) + off  # noqa: E731  anchors on sample times: max/min hit
+    snap = lambda x: np.round(x - off) + off
     t_rise = snap(h0 + _sunrise_solar_h(doy, lat) - solar_minus_local_h)
     t_peak = snap(h0 + TMAX_SOLAR_H - solar_minus_local_h)
     at = np.empty(2 * n_d)
@@ -303,7 +302,7 @@ def generate_synthetic(normals: pd.DataFrame, years: int, start_year: int = 2030
     temp = av[k] + (av[k + 1] - av[k]) * (1 - np.cos(np.pi * u)) / 2
     day_of_h = np.clip(np.floor((th - h0[0]) / 24).astype(int), 0, n_d - 1)
     day_pos = (th - h0[0]) / 24 - 0.5  # position in day-centre units for interpolation
-    interp_daily = lambda x: np.interp(day_pos, np.arange(n_d), x)  # noqa: E731
+    interp_daily = lambda x: np.interp(day_pos, np.arange(n_d), x)
 
     # ---- dew point and RH, calibrated to rh_mean_pct --------------------------------------
     hm = hclk.month
@@ -336,7 +335,7 @@ def generate_synthetic(normals: pd.DataFrame, years: int, start_year: int = 2030
     for m in range(1, 13):
         sel = np.flatnonzero(hm == m)
         if len(sel):
-            n_calm = int(round(calm_frac[m - 1] * len(sel)))
+            n_calm = round(calm_frac[m - 1] * len(sel))
             calm[sel[np.argsort(w_raw[sel], kind="stable")[:n_calm]]] = True
     w_raw = np.where(calm, 0.0, w_raw)
     wind, _ = _solve_monthly(lambda nodes: w_raw * mean_preserving_curve(nodes, 10)(hclk.tau),
@@ -359,7 +358,7 @@ def generate_synthetic(normals: pd.DataFrame, years: int, start_year: int = 2030
         if not len(dsel) or total_target[m - 1] <= 0:
             continue
         n_months = len(np.unique(days[dsel].year))
-        n_wet = int(round(wet_target[m - 1] * n_months))
+        n_wet = round(wet_target[m - 1] * n_months)
         if n_wet == 0:
             n_wet = 1 if rng.random() < wet_target[m - 1] * n_months else 0
         if n_wet == 0:

@@ -8,8 +8,20 @@ from models.weather.readers.meteomanz import SYNOP_EXTRA, read_meteomanz_raw, re
 from models.weather.readers.normalized import NORMALIZED_EXTRA, read_normalized_csv
 from models.weather.readers.owm import OWM_EXTRA, detect_units, read_owm_bulk_csv, read_owm_json
 
-__all__ = ["read_weather", "detect_format", "FORMATS",
-           "read_meteomanz_synop", "read_meteomanz_raw", "SYNOP_EXTRA",
-           "read_owm_bulk_csv", "read_owm_json", "detect_units", "OWM_EXTRA",
-           "read_epw", "read_epw_location", "EPW_EXTRA",
-           "read_normalized_csv", "NORMALIZED_EXTRA"]
+__all__ = [
+           "EPW_EXTRA",
+           "FORMATS",
+           "NORMALIZED_EXTRA",
+           "OWM_EXTRA",
+           "SYNOP_EXTRA",
+           "detect_format",
+           "detect_units",
+           "read_epw",
+           "read_epw_location",
+           "read_meteomanz_raw",
+           "read_meteomanz_synop",
+           "read_normalized_csv",
+           "read_owm_bulk_csv",
+           "read_owm_json",
+           "read_weather",
+]

@@ -22,8 +22,8 @@ FORMATS = {
     "owm_bulk": (read_owm_bulk_csv, "CSV header with dt, temp, humidity, clouds_all (OpenWeather History Bulk)"),
     "owm_json": (read_owm_json, "JSON object with 'list' (History API) or 'hourly'/'data' (One Call)"),
     "epw": (read_epw, "first line 'LOCATION,...' (EnergyPlus EPW)"),
-    "normalized_csv": (read_normalized_csv, "CSV header with time_utc, temp_c, rh_pct, wind_ms "
-                       "(normalized names; needs lat, lon, altitude_m)"),
+    "normalized_csv": (read_normalized_csv, ("CSV header with time_utc, temp_c, rh_pct, wind_ms "
+                                             "(normalized names; needs lat, lon, altitude_m)")),
 }
 #: site keyword -> per-reader parameter name
 SITE_ALIASES = {"altitude_m": {"read_meteomanz_synop": "station_elevation_m",
@@ -71,7 +71,7 @@ def detect_format(path) -> str:
                              f"Known formats: {known_formats_text()}", row=0)
 
 
-def read_weather(path, format: str = "auto", **site) -> pd.DataFrame:  # noqa: A002
+def read_weather(path, format: str = "auto", **site) -> pd.DataFrame:
     """Read any supported weather file into the normalized frame.
 
     ``format``: "auto" (detect by content) or one of ``FORMATS``. ``site`` keywords: ``lat``,
@@ -80,7 +80,7 @@ def read_weather(path, format: str = "auto", **site) -> pd.DataFrame:  # noqa: A
     .gz files are read transparently.
     """
     if format == "auto":
-        format = detect_format(path)  # noqa: A001
+        format = detect_format(path)
     if format not in FORMATS:
         raise ValueError(f"unknown format {format!r}; known: {sorted(FORMATS)}")
     reader = FORMATS[format][0]

@@ -127,7 +127,7 @@ def read_epw(path, nominal_year: int | None = 2021) -> pd.DataFrame:
         "pressure_hpa": arr["pressure_pa"] / 100.0, "rain_mm": rain,
         "cloud_frac": arr["total_sky_tenths"] / 10.0, "ghi_wm2": arr["ghi_wm2"],
         "ghi_estimated": False, "pressure_estimated": False, "source": f"epw:{Path(path).name}",
-        "source_row": np.arange(1, n + 1), "utc_offset_s": int(round(loc["tz_h"] * 3600)),
+        "source_row": np.arange(1, n + 1), "utc_offset_s": round(loc["tz_h"] * 3600),
         "dew_point_c": arr["dew_point_c"], "dni_wm2": arr["dni_wm2"], "dhi_wm2": arr["dhi_wm2"],
         "opaque_cloud_frac": arr["opaque_sky_tenths"] / 10.0, "source_year": yr.astype(np.int64),
     })

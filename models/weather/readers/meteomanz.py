@@ -79,7 +79,7 @@ def read_meteomanz_synop(path, station_elevation_m: float = QAZVIN_ELEV_M, lat: 
         else:
             wmo_id = uniq[0] if uniq else None
     f = {k: c.to_float(path, raw, k) for k in TIDY_REQUIRED if k != "time_utc"}
-    opt = lambda k: c.to_float(path, raw, k) if k in raw.columns else np.zeros(len(raw))  # noqa: E731
+    opt = lambda k: c.to_float(path, raw, k) if k in raw.columns else np.zeros(len(raw))
     d = {
         "time_utc": c.parse_time_utc(path, raw["time_utc"].to_numpy(), raw["_row"].to_numpy(),
                                      "time_utc"),
@@ -98,8 +98,8 @@ def read_meteomanz_synop(path, station_elevation_m: float = QAZVIN_ELEV_M, lat: 
 
 _NUM = r"(-?\d+(?:\.\d+)?)"
 _RE_PCT = re.compile(rf"^{_NUM}\s*%$")
-_RE_HPA = re.compile(rf"^{_NUM}\s*Hpa$", re.I)
-_RE_GEOPOT = re.compile(rf"^{_NUM}\s*m\s*\(\s*{_NUM}\s*Hpa\s*\)$", re.I)
+_RE_HPA = re.compile(rf"^{_NUM}\s*Hpa$", re.IGNORECASE)
+_RE_GEOPOT = re.compile(rf"^{_NUM}\s*m\s*\(\s*{_NUM}\s*Hpa\s*\)$", re.IGNORECASE)
 _RE_DIR = re.compile(r"^(\d+(?:\.\d+)?)\s*º")
 _RE_OKTA = re.compile(r"^(\d+)\s*/\s*8$")
 _RE_PREC = re.compile(rf"^(?:{_NUM}|(Tr))\s*(?:\((\d+)h\))?$")

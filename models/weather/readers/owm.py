@@ -47,7 +47,7 @@ NUMERIC = ["temp", "dew_point", "pressure", "grnd_level", "sea_level", "humidity
 
 
 def _rh_magnus(t_c, td_c):
-    es = lambda x: np.exp(MAGNUS_A * x / (MAGNUS_B + x))  # noqa: E731
+    es = lambda x: np.exp(MAGNUS_A * x / (MAGNUS_B + x))
     return 100.0 * es(td_c) / es(t_c)
 
 
@@ -108,7 +108,7 @@ def _normalize(path, flat: pd.DataFrame, source: str, lat, lon, altitude_m: floa
     # merge the rows one hour with several weather conditions produces (identical measurements)
     first = ~pd.Series(num_dt).duplicated().to_numpy()
     g = flat.groupby("_dt", sort=False)
-    join = lambda s: ", ".join(dict.fromkeys(x for x in s if x))  # noqa: E731
+    join = lambda s: ", ".join(dict.fromkeys(x for x in s if x))
     desc = g["weather_description"].agg(join)
     main = g["weather_main"].agg(join)
     ncond = g.size()

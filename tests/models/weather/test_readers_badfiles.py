@@ -5,8 +5,14 @@ import json
 
 import pytest
 
-from models.weather.readers import (read_epw, read_meteomanz_raw, read_meteomanz_synop,
-                                    read_owm_bulk_csv, read_owm_json, read_weather)
+from models.weather.readers import (
+    read_epw,
+    read_meteomanz_raw,
+    read_meteomanz_synop,
+    read_owm_bulk_csv,
+    read_owm_json,
+    read_weather,
+)
 from models.weather.schema import WeatherFormatError
 
 TIDY_HEADER = ("time_utc,wmo_id,temp_c,rh_pct,mslp_hpa,geopot_m,geopot_level_hpa,wind_calm,"
@@ -50,7 +56,7 @@ def test_missing_column_names_it(tmp_path):
     p = write(tmp_path, "nocol.csv", body)
     with pytest.raises(WeatherFormatError) as ei:
         read_meteomanz_synop(p)
-    msg, path, row, field = parts(ei)
+    msg, _, _, field = parts(ei)
     assert "nocol.csv" in msg and field == "rh_pct" and "'rh_pct'" in msg and "missing" in msg
 
 

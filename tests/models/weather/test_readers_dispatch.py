@@ -3,12 +3,17 @@
 import shutil
 
 import numpy as np
-
 import pandas as pd
 import pytest
 
-from models.weather.readers import (detect_format, read_epw, read_meteomanz_raw,
-                                    read_owm_bulk_csv, read_owm_json, read_weather)
+from models.weather.readers import (
+    detect_format,
+    read_epw,
+    read_meteomanz_raw,
+    read_owm_bulk_csv,
+    read_owm_json,
+    read_weather,
+)
 
 CASES = [
     ("meteomanz/qazvin_40731_meteomanz_raw_3h_2015-2024.csv", "meteomanz_raw", read_meteomanz_raw, {}),

@@ -5,7 +5,7 @@ import pandas as pd
 import pytest
 
 from models.weather import schema
-from models.weather.readers import SYNOP_EXTRA, read_meteomanz_raw, read_meteomanz_synop
+from models.weather.readers import SYNOP_EXTRA, read_meteomanz_raw
 
 
 def test_embedded_default_has_the_published_2015_2024_row_count(embedded_frame):
