@@ -155,3 +155,22 @@ def test_dew_point_consistency_resolves_degc_vs_degf(jfk):
     assert detect_units("x", jan.temp_c, rows, jan.dew_point_c, jan.rh_pct) == "metric"
     with pytest.raises(schema.WeatherFormatError, match="ambiguous"):
         detect_units("x", jan.temp_c, rows)
+
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+
+@settings(max_examples=60, deadline=None)
+@given(t_c=st.lists(st.floats(-40, 45), min_size=5, max_size=40),
+       spread=st.lists(st.floats(0.5, 25), min_size=5, max_size=40),
+       system=st.sampled_from(["standard", "metric", "imperial"]))
+def test_detect_units_recovers_the_unit_system_of_consistent_data(t_c, spread, system):
+    """Any Earth-plausible temperatures with a consistent dew point and RH: the system is found."""
+    n = min(len(t_c), len(spread))
+    t = np.array(t_c[:n])
+    td = t - np.array(spread[:n])
+    rh = 100 * np.exp(17.625 * td / (243.04 + td)) / np.exp(17.625 * t / (243.04 + t))
+    conv = {"standard": lambda x: x + 273.15, "metric": lambda x: x,
+            "imperial": lambda x: x * 1.8 + 32}[system]
+    assert detect_units("f", conv(t), np.arange(1, n + 1), conv(td), rh) == system
