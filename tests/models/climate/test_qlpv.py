@@ -1,0 +1,93 @@
+"""QLPV surrogate: stored as data, same rollout contract, and its error bounds vs the mechanistic model.
+
+The bounds were set after measuring the shipped model on held-out weather (see
+data/climate/qlpv_default.json) with a margin of about 2x; here the errors are recomputed on a
+fresh, differently seeded draw and must stay below them.
+"""
+
+import hashlib
+import json
+
+import numpy as np
+import pytest
+
+from models.climate import qlpv
+from models.climate.simulator import HerdLoad, initial_state
+from models.climate.spec import default_barn_path
+
+
+@pytest.fixture(scope="module")
+def model():
+    return qlpv.default_model()
+
+
+@pytest.fixture(scope="module")
+def errors(model, spec, qazvin_W_heldout):
+    data = qlpv.simulate_dataset(spec, qazvin_W_heldout, seed=777, n_windows=8)
+    return qlpv.prediction_errors(model, spec, data)
+
+
+def test_coefficients_are_plain_arrays_with_provenance(model):
+    path = qlpv.default_model_path()
+    with np.load(path, allow_pickle=False) as z:  # would raise if anything were pickled
+        assert z["theta"].shape == (qlpv.N_CELLS, qlpv.N_FEAT, 4)
+        assert np.all(np.isfinite(z["theta"]))
+    meta = json.loads(path.with_suffix(".json").read_text())
+    for key in ("weather", "train_period_utc", "seed", "barn_spec_sha256", "errors_vs_mechanistic_test"):
+        assert key in meta
+
+
+def test_shipped_model_was_identified_for_the_current_default_barn(model):
+    sha = hashlib.sha256(default_barn_path().read_bytes()).hexdigest()
+    assert model.meta["barn_spec_sha256"] == sha, "config/barn_default.yaml changed: run data/climate/build_qlpv.py"
+
+
+def test_one_step_and_one_hour_errors_overall(errors):
+    a = errors["all"]
+    assert a["n_1h"] > 500
+    assert a["rmse_1step_t_in_k"] < 0.08
+    assert a["rmse_1h_t_in_k"] < 0.25
+    assert a["p95_1h_t_in_k"] < 0.3
+    assert a["rmse_1h_w_gkg"] < 0.4
+    assert a["rmse_1h_co2_ppm"] < 80.0
+    assert a["rmse_1step_co2_ppm"] < 20.0
+
+
+def test_one_hour_error_bound_in_every_rho_cell(errors):
+    cells = {k: v for k, v in errors.items() if k != "all" and v["n_1h"] >= 20}
+    assert len(cells) >= 12
+    for label, v in cells.items():
+        assert v["p95_1h_t_in_k"] < 0.6, label
+        assert v["rmse_1step_t_in_k"] < 0.15, label
+
+
+def test_same_rollout_contract_as_mechanistic(model, spec):
+    load = HerdLoad(120, 450.0, 1.3)
+    rng = np.random.default_rng(0)
+    U = rng.random((16, 12, 5))
+    W = np.tile([31.0, 25.0, 2.0, 600.0, 866.0], (12, 1))
+    x0 = initial_state(W[0], spec, load, U[0, 0])
+    X, flows = qlpv.rollout(x0, U, W, load, spec)
+    assert X.shape == (16, 13, 4) and flows is None
+    assert np.allclose(X[:, 0], x0)
+    X2, _ = model.rollout(x0, U, np.broadcast_to(W, (16, 12, 5)), load, spec)
+    assert np.allclose(X, X2, atol=1e-9)
+    with pytest.raises(ValueError, match="dt_s"):
+        model.rollout(x0, U, W, load, spec, dt_s=60.0)
+
+
+def test_qlpv_follows_the_mechanistic_response_to_ventilation(model, spec):
+    """Direction check: more ventilation on a hot afternoon cools the barn and lowers CO2 in both."""
+    from models.climate.simulator import rollout
+
+    load = HerdLoad(120, 550.0, 1.2)
+    W = np.tile([30.0, 25.0, 2.0, 700.0, 866.0], (12, 1))
+    U = np.zeros((2, 12, 5))
+    U[:, :, 3] = 1.0
+    U[0, :, 0], U[1, :, 0] = 0.3, 1.0
+    x0 = initial_state(W[0], spec, load, U[0, 0])
+    Xm, _ = rollout(x0, U, W, load, spec)
+    Xq, _ = model.rollout(x0, U, W, load, spec)
+    for X in (Xm, Xq):
+        assert X[1, -1, 0] < X[0, -1, 0] and X[1, -1, 3] < X[0, -1, 3]
+    assert np.abs(Xq[:, -1, 0] - Xm[:, -1, 0]).max() < 0.5
