@@ -74,6 +74,9 @@ class CleaningLimits:
       inconsistent (saturation caps it; 0.5 K covers rounding of reported values).
     * ``rain_consistency_tol_mm`` = 0.15 mm: a 24-h total smaller than the sum of its own 6-h
       parts by more than this (rounding of four 0.1-mm values) is inconsistent.
+    * ``rain_mode``: ``'synop'`` applies :func:`derive_rain_3h` (6-h / 24-h SYNOP groups),
+      ``'interval'`` takes each amount over (t - rain_period_h, t] (hourly OpenWeather, EPW),
+      ``'auto'`` (default) picks 'synop' when rows are >= 2.5 h apart and 6-h or 24-h periods occur.
     """
 
     temp_min_c: float = -35.0
@@ -95,6 +98,7 @@ class CleaningLimits:
     spike_window_h: float = 3.0
     dewpoint_tol_k: float = 0.5
     rain_consistency_tol_mm: float = 0.15
+    rain_mode: str = "auto"
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -382,7 +386,7 @@ def clean_weather(df: pd.DataFrame, limits: CleaningLimits | None = None) -> Cle
 
     # --- precipitation: one amount per interval -----------------------------------------------
     if raw_rain is not None:
-        _clean_rain(work, q, raw_rain, lim)
+        _clean_rain(work, q, raw_rain, lim, counts)
 
     quarantine = q.frame()
     code = reason_code(quarantine)
@@ -421,19 +425,32 @@ def _check_pressure(work, q, lim: CleaningLimits, rng) -> None:
 
 
 def _clean_rain(work: pd.DataFrame, q: _Quarantine, raw_rain: np.ndarray,
-                lim: CleaningLimits) -> None:
+                lim: CleaningLimits, counts: dict) -> None:
     rain_now = _num(work, "rain_mm")  # after range checks
-    if "rain_period_h" not in work.columns:
-        # hourly-style sources: the amount covers the step since the previous row
-        t = _ns(work["time_utc"]) / 3.6e12
-        step = np.diff(t, prepend=np.nan)
-        if step.size > 1:
-            step[0] = np.nanmedian(step[1:])
-        work["rain_period_h"] = step
+    t_h = _ns(work["time_utc"]) / 3.6e12
+    step = np.diff(t_h, prepend=np.nan)
+    if step.size > 1:
+        step[0] = np.nanmedian(step[1:])
+    elif step.size == 1:
+        step[0] = 1.0
+    per = _num(work, "rain_period_h") if "rain_period_h" in work.columns else np.full(len(work), np.nan)
+    mode = lim.rain_mode
+    if mode == "auto":
+        synop_like = step.size > 1 and np.nanmedian(step) >= 2.5 and bool(np.isin(per, (6.0, 24.0)).any())
+        mode = "synop" if synop_like else "interval"
+    if mode == "interval":
+        # each amount covers (t - period, t]; no period -> the step since the previous row; a
+        # period reaching back past the previous row is shortened to that step (the amount is
+        # kept) so intervals never overlap and nothing is counted twice
+        p = np.where(np.isfinite(per) & (per > 0), per, step)
+        clip = p > step + 1e-9
+        counts["rain_period_clipped"] = int(np.sum(clip & np.isfinite(rain_now)))
+        work["rain_period_h"] = np.where(clip, step, p)
         return
+    if mode != "synop":
+        raise ValueError(f"CleaningLimits.rain_mode must be 'auto', 'synop' or 'interval', not {mode!r}")
     usable = ~np.isnan(rain_now)
-    r = derive_rain_3h(work["time_utc"], raw_rain, _num(work, "rain_period_h"), usable,
-                       lim.rain_consistency_tol_mm)
+    r = derive_rain_3h(work["time_utc"], raw_rain, per, usable, lim.rain_consistency_tol_mm)
     q.add(r["odd_period"], "rain_mm", "rain_period",
           lambda s: f"rain_mm {s} has an unexpected accumulation period or hour (not used)")
     q.add(r["redundant"], "rain_mm", "rain_redundant",

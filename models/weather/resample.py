@@ -306,7 +306,7 @@ def _rain_to_grid(df, t, g, clim, doy, hour, frac) -> tuple[np.ndarray, np.ndarr
     n = g.size
     if "rain_mm" not in df:
         rate = _clim_at(clim, "rain_rate_mm_h", g, doy, hour, frac)
-        return np.nan_to_num(rate) * STEP_S / 3600.0, np.full(n, 2, np.int8)
+        return rate * STEP_S / 3600.0, np.full(n, 2, np.int8)
     r = df["rain_mm"].to_numpy(float, na_value=np.nan)
     p = (df["rain_period_h"].to_numpy(float, na_value=np.nan) if "rain_period_h" in df
          else np.full(r.size, np.nan))
@@ -326,6 +326,7 @@ def _rain_to_grid(df, t, g, clim, doy, hour, frac) -> tuple[np.ndarray, np.ndarr
     rain = np.cumsum(diff)[:n]
     covered = np.cumsum(cov)[:n] > 0.5
     rate = _clim_at(clim, "rain_rate_mm_h", g, doy, hour, frac)
-    rain = np.where(covered, np.maximum(rain, 0.0), np.nan_to_num(rate) * STEP_S / 3600.0)
+    # uncovered: climatological rate (NaN when the record has no rain data at all, e.g. EPW 999)
+    rain = np.where(covered, np.maximum(rain, 0.0), rate * STEP_S / 3600.0)
     st = np.where(covered, 1, 2).astype(np.int8)
     return rain, st

@@ -211,3 +211,20 @@ def test_daily_rain_from_cleaned_reports_matches_station_daily_file(which, floor
     # 2018-01-03 06Z (1.2) is not added on top
     if which == "recent":
         assert mine.loc[pd.Timestamp("2018-01-02"), "mm"] == pytest.approx(5.0)
+
+
+def test_hourly_openweather_rain_is_kept_as_interval_amounts():
+    """Non-SYNOP sources (OWM rain_1h / rain_3h): every amount is kept over its own interval."""
+    from _raw_meteomanz import SHARED
+
+    from models.weather.readers import read_weather
+
+    path = SHARED / "data" / "weather" / "owm_samples" / "history_bulk_jfk_2023-07_2024-07_28col_imperial.csv"
+    df = read_weather(path)
+    res = clean_weather(df)
+    assert not reason_code(res.quarantine).str.startswith("rain").any()
+    assert res.clean.rain_mm.sum() == pytest.approx(df.rain_mm.sum())
+    # the intervals never reach back past the previous row, so nothing is counted twice
+    t_h = pd.DatetimeIndex(res.clean.time_utc).as_unit("ns").asi8 / 3.6e12
+    step = np.diff(t_h)
+    assert (res.clean.rain_period_h.to_numpy()[1:] <= step + 1e-6).all()
