@@ -6,6 +6,8 @@ import json
 import numpy as np
 import pandas as pd
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from models.weather import schema
 from models.weather.readers import OWM_EXTRA, detect_units, read_owm_bulk_csv, read_owm_json
@@ -155,10 +157,6 @@ def test_dew_point_consistency_resolves_degc_vs_degf(jfk):
     assert detect_units("x", jan.temp_c, rows, jan.dew_point_c, jan.rh_pct) == "metric"
     with pytest.raises(schema.WeatherFormatError, match="ambiguous"):
         detect_units("x", jan.temp_c, rows)
-
-
-from hypothesis import given, settings  # noqa: E402
-from hypothesis import strategies as st  # noqa: E402
 
 
 @settings(max_examples=60, deadline=None)
