@@ -44,6 +44,12 @@ class EpisodeConfig(BaseModel):
     # herd / growth
     entry_bw_kg: float | None = Field(None, gt=20, lt=1200)
     growth: dict | None = None          # HerdConfig fields for models.growth barn mode
+    #: the paper's case is one batch fattened over the whole horizon (final BW ~917 kg at
+    #: 1000 d): no slaughter/restock inside the episode (HerdConfig.slaughter_kg lifted)
+    single_batch: bool = True
+    #: thermoneutral zone of the herd-mean animal (8 ms/day) instead of per animal (125 ms/day);
+    #: it only changes the reported LCT/UCT, not the growth (models/growth/API.md)
+    growth_tnz: Literal["per_animal", "herd_mean", "off"] = "herd_mean"
     # learning cadence
     tuner_period_days: int = Field(7, ge=1, le=365)
     # records

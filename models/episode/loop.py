@@ -110,8 +110,12 @@ def _ccll_map(ccll_daily: pd.DataFrame | None) -> dict:
         raise ValueError(f"ccll_daily lacks columns {miss}")
     d = pd.to_datetime(ccll_daily["date"]).dt.strftime("%Y-%m-%d")
     recs = ccll_daily[need[1:]].to_dict("records")
-    return {k: {kk: (str(v) if kk == "context_id" else float(v)) for kk, v in r.items()}
-            for k, r in zip(d, recs)}
+    def conv(kk, v):
+        if v is None or v is pd.NA or (isinstance(v, float) and math.isnan(v)):
+            return "" if kk == "context_id" else math.nan
+        return str(v) if kk == "context_id" else float(v)
+
+    return {k: {kk: conv(kk, v) for kk, v in r.items()} for k, r in zip(d, recs)}
 
 
 def _ref_map(sarg_ref: pd.DataFrame | None) -> dict:
@@ -213,10 +217,19 @@ def daily_reward(step_rewards: np.ndarray, adg_kg: float, adg_ref_kg: float) -> 
 def _default_growth(cfg: EpisodeConfig):
     from models.guidance.growth_port import BarnGrowthAdapter
 
-    g = dict(cfg.growth or {})
+    if not cfg.growth:
+        raise ValueError("EpisodeConfig.growth is empty: pass the herd config (the 'herd' mapping of "
+                         "config/herd_default.yaml) or a growth model to run_episode(growth=...)")
+    g = dict(cfg.growth)
     if cfg.entry_bw_kg is not None:
         g["entry_bw_kg"] = cfg.entry_bw_kg
-    return BarnGrowthAdapter(g or None, n_head=cfg.n_head, seed=cfg.seed)
+    if cfg.single_batch:
+        g["slaughter_kg"] = 1.0e6
+    g["tnz"] = cfg.growth_tnz
+    g["n_head"] = cfg.n_head
+    need = int(g.get("entry_age_d", 1) or 1) + cfg.n_days + 10
+    g["horizon_days"] = max(int(g.get("horizon_days", 1500) or 1500), need)
+    return BarnGrowthAdapter(g, n_head=cfg.n_head, seed=cfg.seed)
 
 
 def _entry_record(growth, state) -> dict:
@@ -246,7 +259,8 @@ def run_episode(weather_5min: pd.DataFrame, ccll_daily: pd.DataFrame | None,
     spd, dt_s = cfg.steps_per_day, cfg.dt_s
     W, times, obs_backed = _weather_array(weather_5min, cfg, spec)
     P_pa = W[:, 4] * 100.0
-    ccll = _ccll_map(ccll_daily) if cfg.use_ccll else {}
+    ccll = _ccll_map(ccll_daily)          # context labels are recorded in every scenario;
+    use_prior = cfg.use_ccll              # the soft priors reach the MPC only in B3
     if cfg.use_sarg and sarg_ref is None:
         sarg_ref = sarg_reference(_fresh_growth_like(growth, cfg), cfg.n_days)
     ref = _ref_map(sarg_ref) if cfg.use_sarg else {}
@@ -277,7 +291,8 @@ def run_episode(weather_5min: pd.DataFrame, ccll_daily: pd.DataFrame | None,
         day0 = 0
         feat0 = None
         phase_next = _phase(ref, 1)
-        guidance = _make_guidance(cfg, rec_prev, feat0, phase_next, {}, ccll.get(dates[0]))
+        guidance = _make_guidance(cfg, rec_prev, feat0, phase_next, {},
+                                  ccll.get(dates[0]) if use_prior else None)
         tuner_m = {n: 1.0 for n in tuner.names}
         tuner_acc: list[float] = []
         totals = {"steps": 0, "comfort_fixed": 0, "unsafe": 0}
@@ -430,10 +445,11 @@ def run_episode(weather_5min: pd.DataFrame, ccll_daily: pd.DataFrame | None,
         ref_d = ref.get(day)
         feat = feature_bio_row({**rec, "heat_frac": agg["heat_frac"], "cold_frac": agg["cold_frac"]},
                                ref_d, float(rec_prev.get("bw_kg", math.nan)) if day > 1 else math.nan)
+        cconf = float(ctx.get("confidence", math.nan)) if ccll else 1.0
         ctx_sarg = context_sarg_row(feat, phase, (ref_d or {}).get("diet", ""), bio_ok,
-                                    float(ctx.get("confidence", 1.0 if not ccll else 0.0)))
+                                    cconf if math.isfinite(cconf) else 0.0)
         next_date = dates[day] if day < cfg.n_days else None
-        prior = ccll.get(next_date) if next_date else None
+        prior = ccll.get(next_date) if (next_date and use_prior) else None
         guidance_next = _make_guidance(cfg, rec, feat, _phase(ref, day + 1), agg, prior)
         r_d = daily_reward(r_t, rec["adg_kg"], float((ref_d or {}).get("adg_ref_kg", math.nan)))
         if cfg.use_rl:

@@ -104,7 +104,7 @@ def sync_bio_climate(bio: pd.DataFrame, ccll_daily: pd.DataFrame | None) -> pd.D
         out["ccll_confidence"] = 0.0
         for c in ("vent_bias", "heat_bias"):
             out[c] = 0.0
-        out["comfort_weight_adj"] = 1.0
+        out["comfort_weight_adj"] = 0.0
         return out
     c = ccll_daily[["date", *cols]].copy()
     c["date"] = pd.to_datetime(c["date"]).dt.date
@@ -114,7 +114,7 @@ def sync_bio_climate(bio: pd.DataFrame, ccll_daily: pd.DataFrame | None) -> pd.D
     out["ccll_confidence"] = m["confidence"].fillna(0.0).to_numpy(float)
     out["vent_bias"] = m["vent_bias"].fillna(0.0).to_numpy(float)
     out["heat_bias"] = m["heat_bias"].fillna(0.0).to_numpy(float)
-    out["comfort_weight_adj"] = m["comfort_weight_adj"].fillna(1.0).to_numpy(float)
+    out["comfort_weight_adj"] = m["comfort_weight_adj"].fillna(0.0).to_numpy(float)
     return out
 
 
@@ -259,10 +259,20 @@ def guidance_for_day(rec: dict, feat: dict | None, phase: str | None, climate: d
         phase=phase or "",
     )
     if prior:
-        changes.update(vent_bias=_clip(float(prior.get("vent_bias", 0.0)), -1, 1),
-                       heat_bias=_clip(float(prior.get("heat_bias", 0.0)), -1, 1),
-                       comfort_weight_adj=max(0.0, float(prior.get("comfort_weight_adj", 1.0))),
-                       context=str(prior.get("context_id", "")))
+        # CCLL soft prior (models/guidance/ccll.py): biases in [-1, 1] and a RELATIVE comfort
+        # increase in [0, 0.3], all scaled by the context confidence q_d (a day on the boundary
+        # of two contexts gets little prior); NaN (day without a context) -> no prior
+        q = float(prior.get("confidence", 1.0))
+        q = min(1.0, max(0.0, q)) if math.isfinite(q) else 0.0
+
+        def val(k: str) -> float:
+            v = float(prior.get(k, 0.0))
+            return v if math.isfinite(v) else 0.0
+
+        changes.update(vent_bias=_clip(q * val("vent_bias"), -1, 1),
+                       heat_bias=_clip(q * val("heat_bias"), -1, 1),
+                       comfort_weight_adj=max(0.0, 1.0 + q * val("comfort_weight_adj")),
+                       context=str(prior.get("context_id", "") or ""))
     return base.with_(**changes)
 
 

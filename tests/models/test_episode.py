@@ -30,7 +30,7 @@ def _ccll(start, n):
     d = pd.date_range(start, periods=n)
     return pd.DataFrame({"date": d, "context_id": [f"C{i % 3:02d}" for i in range(n)],
                          "confidence": 0.8, "vent_bias": np.linspace(-0.2, 0.2, n), "heat_bias": 0.1,
-                         "comfort_weight_adj": 1.05})
+                         "comfort_weight_adj": 0.05})
 
 
 class Collect:

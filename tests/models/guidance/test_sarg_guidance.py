@@ -129,10 +129,15 @@ def test_phase_effects_follow_the_paper_table():
     assert g["P1"].lambda_energy > g["P3"].lambda_energy
 
 
-def test_ccll_prior_is_carried_into_the_package():
-    g = guidance_for_day(_g(), None, "P2", None, {"vent_bias": 0.3, "heat_bias": -0.2,
-                                                  "comfort_weight_adj": 1.1, "context_id": "C10"})
+def test_ccll_prior_is_carried_into_the_package_scaled_by_confidence():
+    p = {"vent_bias": 0.3, "heat_bias": -0.2, "comfort_weight_adj": 0.1, "context_id": "C10",
+         "confidence": 1.0}
+    g = guidance_for_day(_g(), None, "P2", None, p)
     assert (g.vent_bias, g.heat_bias, g.comfort_weight_adj, g.context) == (0.3, -0.2, 1.1, "C10")
+    half = guidance_for_day(_g(), None, "P2", None, {**p, "confidence": 0.5})
+    assert half.vent_bias == pytest.approx(0.15) and half.comfort_weight_adj == pytest.approx(1.05)
+    none = guidance_for_day(_g(), None, "P2", None, {**p, "confidence": float("nan")})
+    assert none.vent_bias == 0.0 and none.comfort_weight_adj == 1.0
 
 
 @settings(max_examples=150, deadline=None)
@@ -173,11 +178,11 @@ def test_featurebio_without_reference_gives_nan_deviation_and_lower_confidence()
 def test_syncbioclimate_joins_context_by_date_and_marks_missing_days():
     bio = pd.DataFrame({"day": [1, 2], "date": ["2016-03-01", "2016-03-02"]})
     ccll = pd.DataFrame({"date": pd.to_datetime(["2016-03-01"]), "context_id": ["C05"], "confidence": [0.7],
-                         "vent_bias": [0.1], "heat_bias": [0.0], "comfort_weight_adj": [1.05]})
+                         "vent_bias": [0.1], "heat_bias": [0.0], "comfort_weight_adj": [0.05]})
     out = sync_bio_climate(bio, ccll)
     assert out["context_id"].tolist() == ["C05", ""]
     assert out["ccll_confidence"].tolist() == [0.7, 0.0]
-    assert out["comfort_weight_adj"].tolist() == [1.05, 1.0]
+    assert out["comfort_weight_adj"].tolist() == [0.05, 0.0]
 
 
 def test_timemap_puts_guidance_of_day_d_on_every_step_of_day_d_plus_1():
