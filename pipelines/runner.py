@@ -30,6 +30,8 @@ class RunSummary:
 
 
 def _plain(v) -> object:
+    if isinstance(v, (dg.MarkdownMetadataValue, dg.JsonMetadataValue, dg.PathMetadataValue)):
+        return None
     val = getattr(v, "value", v)
     if isinstance(val, (int, float, str, bool)):
         return val
@@ -42,6 +44,7 @@ def materialize_graph(
     selection: str | None = None,
     instance: dg.DagsterInstance | None = None,
     tags: dict[str, str] | None = None,
+    console_log_level: str = "WARNING",
 ) -> RunSummary:
     """Materialise ``selection`` (Dagster selection syntax; default all) with the given settings."""
     from assets import ALL_ASSETS, ALL_CHECKS
@@ -56,6 +59,8 @@ def materialize_graph(
         instance=instance,
         resources=build_resources(config_path, json.dumps(overrides or {})),
         raise_on_error=False,
+        # the terminal shows warnings and the summary; every event is in DAGSTER_HOME's event log
+        run_config={"loggers": {"console": {"config": {"log_level": console_log_level}}}},
         tags=tags or {"barntwin/source": "cli"},
     )
     materialized: dict[str, dict] = {}

@@ -39,6 +39,7 @@ def write_partitioned(df: pd.DataFrame, folder: Path, by: str) -> Path:
         partitioning=ds.partitioning(pa.schema([(by, pa.int32())]), flavor="hive"),
         basename_template="part-{i}.parquet",
         file_options=ds.ParquetFileFormat().make_write_options(compression="zstd"),
+        preserve_order=True,  # threaded writes otherwise shuffle row batches within a partition
     )
     old = folder.with_name(folder.name + f".old{os.getpid()}")
     if folder.exists():
@@ -52,8 +53,11 @@ def write_partitioned(df: pd.DataFrame, folder: Path, by: str) -> Path:
 def read_parquet(path: Path) -> pd.DataFrame:
     """A Parquet file or Hive-partitioned dataset as a DataFrame (partition column restored)."""
     if path.is_dir():
-        table = ds.dataset(path, format="parquet", partitioning="hive").to_table()
-        return table.to_pandas()
+        # fragments in path order (year=2015 < year=2016 ...), rows in file order
+        dataset = ds.dataset(path, format="parquet", partitioning="hive")
+        frags = sorted(dataset.get_fragments(), key=lambda f: f.path)
+        tables = [f.to_table(schema=dataset.schema, use_threads=False) for f in frags]
+        return pa.concat_tables(tables).to_pandas()
     return pq.read_table(path).to_pandas()
 
 

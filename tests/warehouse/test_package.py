@@ -83,3 +83,17 @@ def test_not_a_package(tmp_path):
     f.write_text("hello")
     with pytest.raises(PackageError, match="not a barn-twin package"):
         read_package(f)
+
+
+def test_partitioned_artefact_keeps_row_order(tmp_path):
+    """Regression: threaded dataset writes shuffled 5-min rows inside a year partition."""
+    import numpy as np
+
+    from warehouse.artefacts import read_parquet, write_partitioned
+
+    t = pd.date_range("2015-01-01", "2017-12-31 23:55", freq="5min", tz="UTC")
+    df = pd.DataFrame({"time_utc": t, "x": np.arange(len(t), dtype=float)})
+    df["year"] = df["time_utc"].dt.year.astype("int32")
+    back = read_parquet(write_partitioned(df, tmp_path / "w5", by="year"))
+    assert back["time_utc"].is_monotonic_increasing and len(back) == len(df)
+    assert (back["x"].to_numpy() == df["x"].to_numpy()).all()
