@@ -333,28 +333,34 @@ class BarnGrowthModel:
         n = hp.n
         wx = indoor_day_arrays(indoor_day, n)
         w = state.warm
+        t_in = wx["tair"]
+        lib = {k: hp.p[k] for k in ("reflc", "lc", "af", "cbsmax", "rbcsf", "sa", "sb", "sc")}
+        bw0 = state.bw_kg
         guess = (w["hrmax"], w["hrmin"]) if "hrmax" in w else None
         new, o = herd_day(hp, state.s, wx, 0, cfg.program(), guess)
-        t_in = wx["tair"]
         hp_w = o["hp_total_mj_d"] * 1e6 / 86400.0
         fs = _sensible_fraction(t_in, cfg.heat_split)
         sens = hp_w * fs
         lat = hp_w - sens
         kA = o["area_m2"] * 0.0864
         # thermoneutral zone at today's intake: heat production without extra cold thermogenesis
+        w_tnz = {}
         if cfg.tnz != "off":
             hp0_wm2 = (o["hp_total_mj_d"] - o["coldx_mj_d"] / C.DISSEFF) / kA
-            lib = {k: hp.p[k] for k in ("reflc", "lc", "af", "cbsmax", "rbcsf", "sa", "sb", "sc")}
-            bw0 = o["bw_start_kg"]
-            if cfg.tnz == "herd_mean":
+            if cfg.tnz == "per_animal":
+                tm = float(np.mean(t_in))
+                lct, uct, slope = critical_temperatures(
+                    hp0_wm2, bw0, wx["vpr"], wx["wind"], lib, hp.thermo,
+                    t_start_c=(w.get("lct", tm), w.get("uct", tm)), slope0=w.get("tnz_slope", 6.0))
+                w_tnz = dict(tnz_slope=np.clip(slope, 0.5, 50.0))
+            else:
                 lib = {k: np.array([np.mean(v)]) for k, v in lib.items()}
                 t0 = np.mean(w["lct"]) if "lct" in w else np.mean(t_in)
-                lct, uct = critical_temperatures(np.array([hp0_wm2.mean()]), np.array([bw0.mean()]),
-                                                 np.mean(wx["vpr"]), np.mean(wx["wind"]), lib,
-                                                 hp.thermo, t_start_c=t0)
+                lct, uct, _ = critical_temperatures(np.array([hp0_wm2.mean()]),
+                                                    np.array([bw0.mean()]), np.mean(wx["vpr"]),
+                                                    np.mean(wx["wind"]), lib, hp.thermo,
+                                                    t_start_c=t0)
                 lct, uct = np.full(n, lct[0]), np.full(n, uct[0])
-            else:
-                lct, uct = _tnz_warm(hp0_wm2, bw0, wx, lib, hp.thermo, w, t_in)
         else:
             lct = uct = np.full(n, np.nan)
         cold_th = o["coldx_mj_d"] > 0
@@ -403,7 +409,7 @@ class BarnGrowthModel:
             else:
                 raise NotImplementedError("restock=False: slaughtered slots stay empty (not yet)")
         herd = _herd_summary(animals, t_in)
-        warm = dict(hrmax=o["hr_max_wm2"], hrmin=o["hr_min_wm2"], lct=lct, uct=uct)
+        warm = dict(hrmax=o["hr_max_wm2"], hrmin=o["hr_min_wm2"], lct=lct, uct=uct, **w_tnz)
         return HerdState(s_next, cum, batch, state.day + 1, hp, cfg, state.seed, warm), DayOutputs(
             animals, herd)
 
@@ -430,20 +436,6 @@ class BarnGrowthModel:
                     keep.setdefault(k, []).append(v)
         animals = {k: np.stack(v) for k, v in keep.items()} if keep_animals else None
         return pd.DataFrame(rows), animals
-
-
-def _tnz_warm(hp0_wm2, bw0, wx, lib, thermo, w, t_in):
-    """LCT and UCT per animal; the secant starts from yesterday's values (or the indoor T)."""
-    lct = np.empty_like(hp0_wm2)
-    uct = np.empty_like(hp0_wm2)
-    lo = critical_temperatures  # noqa: keep the name short below
-    s_l = w["lct"] if "lct" in w else np.full_like(hp0_wm2, float(np.mean(t_in)))
-    s_u = w["uct"] if "uct" in w else np.full_like(hp0_wm2, float(np.mean(t_in)))
-    l1, _ = lo(hp0_wm2, bw0, wx["vpr"], wx["wind"], lib, thermo, t_start_c=s_l, which="lct")
-    _, u1 = lo(hp0_wm2, bw0, wx["vpr"], wx["wind"], lib, thermo, t_start_c=s_u, which="uct")
-    lct[:] = l1
-    uct[:] = u1
-    return lct, uct
 
 
 def _herd_summary(a: dict, t_in) -> dict:

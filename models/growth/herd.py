@@ -159,7 +159,7 @@ def diet_arrays(program: DietProgram, age, bw):
 
 
 def herd_day(hp: HerdParams, s: dict, wx: dict, housing, program: DietProgram,
-             thermo_guess=None):
+             thermo_guess=None, limits=None):
     """Advance all animals one day (the original's day, spec 9.1, for each animal).
 
     wx: tair, vpr, wind, rad, rain, okta, aha (scalars or (n,) arrays; wind capped already).
@@ -180,7 +180,7 @@ def herd_day(hp: HerdParams, s: dict, wx: dict, housing, program: DietProgram,
     rows, q, fr, per_bw = diet_arrays(program, t, bw)
     with np.errstate(all="ignore"):
         d = day_pre(t, s, pot_t, hp.p, wx, housing, (rows, q, fr, False), hp.thermo, ARRAY,
-                    hp.loop, thermo_guess)
+                    hp.loop, thermo_guess, limits)
         if per_bw.any():   # diet-5 style availabilities (% of BW) for the animals that have them
             qq = list(d["q"])
             qq[0] = np.where(per_bw, q[0] * bw / 100.0, q[0])

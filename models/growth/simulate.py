@@ -73,13 +73,13 @@ def initial_actual(pot, p, ops=SCALAR, index=0):
 
 
 def day_pre(t, s, pot_t, p, wx, housing, diet_day, thermo_opt, ops, lopt=ORIGINAL_LOOP,
-            thermo_guess=None):
+            thermo_guess=None, limits=None):
     """Steps 1-4 of a day (spec 9.1): thermoregulation, potential and compensatory growth,
     maintenance, milk, capacity and slot maxima. Returns the day-constant dict ``d``."""
     bw = (s["b"] + s["m"] + s["imf"] + s["mf"] + s["nc"]) / 0.9
     hrmax, hrmin, tx = heat_release_limits(bw, wx["tair"], wx["vpr"], wx["wind"], wx["rad"],
                                            wx["rain"], wx["okta"], wx["aha"], housing, p,
-                                           thermo_opt, ops, thermo_guess)
+                                           thermo_opt, ops, thermo_guess, limits)
     area = tx["area_m2"]
     engr, engrhigh = compensatory_engr(t, pot_t["engr_pot"], s["engrhigh"], bw, pot_t["tbw"], ops)
     act = [s[x] for x in TISSUES]
@@ -217,34 +217,30 @@ def run_loop_scalar(d, lopt=ORIGINAL_LOOP, max_reps=10000):
     raise RuntimeError(f"integration loop did not stop on day {d['t']}")
 
 
+_CARRIED = ("fi", "redhp", "coldx", "redmaint", "cls", "reps")
+
+
 def run_loop_array(d, lopt=ORIGINAL_LOOP, max_reps=10000):
-    """All animals iterate together; an animal's values freeze once its stop test holds."""
+    """All animals iterate together, each exactly as it would alone.
+
+    ``iterate`` is a pure function of the day constants and the carried values, so an animal
+    whose stop test holds keeps being fed the carried values *of its last pass*: every later pass
+    recomputes that same last pass for it. The outputs of the final pass are then the outputs of
+    each animal's own last pass (only the six carried arrays are masked per pass).
+    """
     s = loop_start(d, ARRAY)
-    active = None
-    out = None
+    done = None
     for _ in range(max_reps):
         new = iterate(d, s, ARRAY, lopt)
-        if out is None:
-            out = new
-            active = ~new["stop"]
+        stop = new["stop"]
+        if done is None:
+            done = stop.copy()
         else:
-            out = _merge(out, new, active)
-            active = active & ~new["stop"]
-        s = out
-        if not active.any():
-            return out
+            done = done | stop
+        if done.all():
+            return new
+        s = {k: np.where(done, s[k], new[k]) for k in _CARRIED}
     raise RuntimeError(f"integration loop did not stop on day {d['t']}")
-
-
-def _merge(old, new, active):
-    res = {}
-    for k, v in new.items():
-        o = old[k]
-        if isinstance(v, (list, tuple)):
-            res[k] = type(v)(np.where(active, vi, oi) for vi, oi in zip(v, o))
-        else:
-            res[k] = np.where(active, v, o)
-    return res
 
 
 def day_post(d, s, L, ops, lopt=ORIGINAL_LOOP):

@@ -192,7 +192,91 @@ def _balance(hp, dd: _Day, maxcase: bool, ops, parts=False):
     return bal
 
 
-_MAX_ITER = 200000
+class _Joint:
+    """Both cases of the balance stacked along one axis (first half max, second half min),
+    with the HP-independent factors precomputed (fast vectorised path of barn mode)."""
+
+    __slots__ = ("mc", "tn", "inv_condbs", "tair", "lc_eff", "diffc", "k154", "sa_l", "sb", "sc",
+                 "rhocp_g", "vpair", "inv_csc", "ea", "lwr_in", "one_m_rainf", "gd3p", "inv_den",
+                 "reh", "rel", "nu_forced", "ka_d", "inv_1mr", "swr_net")
+
+
+def _joint(dd: _Day, mc: np.ndarray, n2: int) -> _Joint:
+    def b(v):
+        return np.broadcast_to(np.asarray(v, float), (n2,))
+    j = _Joint()
+    j.mc = mc
+    j.tn = np.where(mc, b(dd.tn_max), b(dd.tn_min))
+    j.inv_condbs = 1.0 / np.where(mc, b(dd.condbs_max), b(dd.condbs_min))
+    j.tair = dd.tair
+    j.lc_eff = dd.lc_eff
+    j.diffc = dd.diffc
+    j.k154 = 1.54 * (dd.lc_eff / dd.d)
+    j.sa_l = dd.sa * C.L_VAP / 3600.0
+    j.sb, j.sc = dd.sb, dd.sc
+    j.rhocp_g = dd.rho * C.CP_AIR * 1000.0 / C.GAMMA
+    j.vpair = dd.vpair
+    j.inv_csc = 1.0 / dd.csc
+    j.ea = dd.ea
+    j.lwr_in = dd.lwr_in
+    j.one_m_rainf = 1.0 - dd.rainf
+    j.gd3p = C.GRAV * dd.d ** 3 * dd.p_hpa
+    j.inv_den = 1.0 / (273.0 * dd.p_hpa * dd.visc2)
+    j.reh = 16.0 * dd.re ** 2
+    j.rel = 0.1 * dd.re ** 2
+    j.nu_forced = 0.0112 * np.power(dd.re, 0.875)
+    j.ka_d = dd.ka / dd.d
+    j.inv_1mr = 1.0 / (1.0 - dd.rainf)
+    j.swr_net = dd.swr_net
+    return j
+
+
+def _balance_joint(hp, j: _Joint):
+    """BAL(HP) of spec 4.5 for stacked max/min cases (same equations as ``_balance``)."""
+    qskin = hp - j.tn
+    tskin = C.TBODY_C - qskin * j.inv_condbs
+    dt = np.maximum(tskin - j.tair, 0.0)
+    rv = j.lc_eff / (j.diffc * (1.0 + j.k154 * dt ** 0.7))
+    vps = 610.78 * np.power(10.0, 7.5 * tskin / (tskin + 237.3))
+    las_phys = C.LASMIN + j.sa_l * np.exp(j.sb * (tskin - j.sc))
+    las_env = j.rhocp_g * (vps - j.vpair) / rv
+    actsw = np.where(j.mc, np.minimum(las_phys, las_env), C.LASMIN)
+    qcoat = qskin - actsw
+    tcoat = tskin - qcoat * j.inv_csc
+    vpc = 610.78 * np.power(10.0, 7.5 * tcoat / (tcoat + 237.3))
+    ec = (np.where(j.mc, vps, vpc) / 100.0 + j.ea) / 2.0             # [Q9]
+    lwr = (j.lwr_in - C.EMISS * C.SIGMA * (tcoat + C.CTOK) ** 4) * j.one_m_rainf
+    gr = (j.gd3p * (tcoat - j.tair) + C.SCHMIDT * (ec * tcoat - j.ea * j.tair)) * j.inv_den
+    nu_free = 0.48 * np.power(gr, 0.25)
+    nu = np.where(gr > j.reh, nu_free, np.where(gr < j.rel, j.nu_forced,
+                                                np.maximum(nu_free, j.nu_forced)))
+    conv = j.ka_d * nu * (tcoat - j.tair) * j.inv_1mr
+    return qcoat + j.swr_net + lwr - conv
+
+
+def _newton_joint(j: _Joint, hp0, tol, h=1e-3, max_iter=80):
+    """Newton solve of both limits at once (derivative refreshed every 3rd iteration) inside a
+    bisection bracket. An element is done when |BAL| < tol or its bracket is narrower than 1e-6
+    W m-2: BAL(HP) jumps where the Nusselt regime switches (spec 4.4), so the balance can have a
+    jump instead of a root; the jump point is then returned (the original's damped iteration would
+    oscillate around it)."""
+    hp = np.array(hp0, float)
+    lo = np.full(hp.shape, -2000.0)
+    hi = np.full(hp.shape, 3000.0)
+    der = None
+    for it in range(max_iter):
+        bal = _balance_joint(hp, j)
+        hi = np.where(bal > 0, np.minimum(hi, hp), hi)
+        lo = np.where(bal < 0, np.maximum(lo, hp), lo)
+        done = (np.abs(bal) < tol) | ((hi - lo) < 1e-6)
+        if done.all():
+            return hp
+        if der is None or it % 3 == 0:
+            der = (_balance_joint(hp + h, j) - bal) / h
+        new = hp - bal / der
+        bad = ~np.isfinite(new) | (new <= lo) | (new >= hi)
+        hp = np.where(done, hp, np.where(bad, 0.5 * (lo + hi), new))
+    return hp
 
 
 def _solve_scalar(dd, maxcase):
@@ -244,17 +328,20 @@ def _solve_array_newton(dd, maxcase, n, tol, hp0=None):
 
 
 def heat_release_limits(bw, tair, vpr, wind, rad, rain, okta, aha, housing, lib: dict,
-                        opt: ThermoOptions = ORIGINAL, ops=SCALAR, guess=None):
+                        opt: ThermoOptions = ORIGINAL, ops=SCALAR, guess=None, limits=None):
     """(HRmax, HRmin, extras) in W m-2 for start-of-day weight ``bw`` (kg) and the day's weather.
 
     ``lib``: dict of reflc, lc, af, cbsmax, rbcsf, sa, sb, sc (floats or arrays over animals).
     Wind must already be capped (WINDMAX) and the housing transform applied. With ``ops=ARRAY``
     all inputs broadcast over animals. Spec 4.1-4.5; HP0/steps 170/0.1 (max), 80/0.05 (min).
     ``guess``: (HRmax, HRmin) start values for the Newton solver (e.g. yesterday's); the damped
-    original iteration always starts at 170/80.
+    original iteration always starts at 170/80. ``limits``: (HRmax, HRmin) already solved (e.g.
+    by ``limit_curves``); only the day's geometry extras are computed then.
     """
     with np.errstate(all="ignore"):
         dd, extras = _prepare(bw, tair, vpr, wind, rad, rain, okta, aha, housing, lib, opt, ops)
+        if limits is not None:
+            return limits[0], limits[1], extras
         if ops is SCALAR:
             hrmax = _solve_scalar(dd, True)
             hrmin = _solve_scalar(dd, False)
@@ -264,12 +351,25 @@ def heat_release_limits(bw, tair, vpr, wind, rad, rain, okta, aha, housing, lib:
                 hrmax = _solve_array_damped(dd, True, n)
                 hrmin = _solve_array_damped(dd, False, n)
             elif opt.solver == "newton":
-                g = guess if guess is not None else (None, None)
-                hrmax = _solve_array_newton(dd, True, n, opt.newton_tol, g[0])
-                hrmin = _solve_array_newton(dd, False, n, opt.newton_tol, g[1])
+                mc = np.repeat(np.array([True, False]), n)
+                j = _joint(_stack2(dd, n), mc, 2 * n)
+                if guess is None:
+                    hp0 = np.where(mc, C.HRMAX_START, C.HRMIN_START)
+                else:
+                    hp0 = np.concatenate([np.broadcast_to(guess[0], (n,)),
+                                          np.broadcast_to(guess[1], (n,))])
+                sol = _newton_joint(j, hp0, opt.newton_tol)
+                hrmax, hrmin = sol[:n], sol[n:]
             else:
                 raise ValueError(f"unknown solver {opt.solver!r}")
     return hrmax, hrmin, extras
+
+
+def _stack2(dd: _Day, n: int) -> _Day:
+    """The day's terms repeated for the two stacked cases (arrays of shape (2n,))."""
+    return _Day(**{k: (v if isinstance(v, float) else
+                       np.tile(np.broadcast_to(np.asarray(v, float), (n,)), 2))
+                   for k, v in dd.__dict__.items()})
 
 
 def lib_thermo_params(lib) -> dict:
@@ -280,38 +380,89 @@ def lib_thermo_params(lib) -> dict:
 
 def critical_temperatures(hp_wm2, bw, vpr, wind, lib: dict, opt: ThermoOptions = ORIGINAL,
                           lo_c: float = -40.0, hi_c: float = 50.0, tol_c: float = 0.01,
-                          housing=0, t_start_c=15.0, max_iter: int = 30, which: str = "both"):
+                          housing=0, t_start_c=15.0, max_iter: int = 30, slope0=6.0):
     """(LCT, UCT) in degC for a given heat production (W m-2) at fixed vapour pressure and air speed,
     housed (no sun, no rain): LCT solves HRmin(T) = HP, UCT solves HRmax(T) = HP (spec 4.5 balance
     with T as the unknown: BAL(HP; T) = 0). Vectorised over animals; clipped to [lo_c, hi_c].
 
     Below LCT the animal must raise heat production (cold thermogenesis); above UCT it cannot lose
     its heat at this intake and LiGAPS cuts NE for growth (heat stress). Not in the original.
-    Solved by the secant method from ``t_start_c`` (BAL rises smoothly with air temperature).
+    Secant method (BAL rises smoothly with air temperature) from ``t_start_c`` (scalar, (n,) or a
+    pair (LCT start, UCT start)); ``slope0`` (W m-2 K-1) sets the first step. Returns
+    (lct, uct, slopes) where slopes (2n,) can seed tomorrow's first step.
     """
     hp = np.atleast_1d(np.asarray(hp_wm2, float))
-    out = []
+    n = hp.size
+    mc = np.repeat(np.array([False, True]), n)
+    tile = lambda v: np.tile(np.broadcast_to(np.asarray(v, float), (n,)), 2)   # noqa: E731
+    hp2, bw2 = tile(hp), tile(bw)
+    lib2 = {k: tile(v) for k, v in lib.items()}
+    vpr2, wind2 = tile(vpr), tile(wind)
+    if isinstance(t_start_c, tuple):
+        x0 = np.concatenate([np.broadcast_to(np.asarray(t_start_c[0], float), (n,)),
+                             np.broadcast_to(np.asarray(t_start_c[1], float), (n,))])
+    else:
+        x0 = tile(t_start_c)
+    x0 = np.clip(x0, lo_c, hi_c)
     with np.errstate(all="ignore"):
-        for maxcase in (False, True):
-            if (which == "lct" and maxcase) or (which == "uct" and not maxcase):
-                out.append(np.full(hp.shape, np.nan))
-                continue
-
-            def f(t):
-                dd, _ = _prepare(bw, t, vpr, wind, 0.0, 0.0, 0.0, 0.0, housing, lib, opt, ARRAY)
-                return _balance(hp, dd, maxcase, ARRAY)
-            x0 = np.broadcast_to(np.asarray(t_start_c, float), hp.shape).copy()
-            f0 = f(x0)
-            x1 = np.clip(x0 - f0 / 6.0, lo_c, hi_c)
+        def f(t):
+            dd, _ = _prepare(bw2, t, vpr2, wind2, 0.0, 0.0, 0.0, 0.0, housing, lib2, opt, ARRAY)
+            return _balance_joint(hp2, _joint(dd, mc, 2 * n))
+        f0 = f(x0)
+        x1 = np.clip(x0 - f0 / np.broadcast_to(slope0, x0.shape), lo_c, hi_c)
+        f1 = f(x1)
+        slope = np.full(x0.shape, float(np.mean(slope0)))
+        for _ in range(max_iter):
+            den = f1 - f0
+            ok = (den != 0) & np.isfinite(den)
+            slope = np.where(ok & (x1 != x0), den / np.where(x1 != x0, x1 - x0, 1.0), slope)
+            x2 = np.where(ok, x1 - f1 * (x1 - x0) / np.where(ok, den, 1.0), x1)
+            x2 = np.clip(np.where(np.isfinite(x2), x2, x1), lo_c, hi_c)
+            done = np.abs(x2 - x1) < tol_c
+            x0, f0, x1 = x1, f1, x2
+            if done.all():
+                break
             f1 = f(x1)
-            for _ in range(max_iter):
-                den = f1 - f0
-                x2 = np.where(den != 0, x1 - f1 * (x1 - x0) / den, x1)
-                x2 = np.clip(np.where(np.isfinite(x2), x2, x1), lo_c, hi_c)
-                done = np.abs(x2 - x1) < tol_c
-                x0, f0, x1 = x1, f1, x2
-                if done.all():
-                    break
-                f1 = f(x1)
-            out.append(x1)
-    return out[0], out[1]
+    return x1[:n], x1[n:], slope
+
+
+def limit_curves(bw, t_grid_c, vpr, wind, lib: dict, opt: ThermoOptions, guess=None,
+                 housing=0):
+    """HRmax(T) and HRmin(T) (W m-2) of each animal on a temperature grid, housed, no sun or rain,
+    at fixed vapour pressure and air speed: arrays (n_t, n) each, solved in one stacked Newton
+    solve (spec 4.5). ``t_grid_c``: (n_t,) or (n_t, n). ``guess``: (hrmax, hrmin) (n_t, n)."""
+    bw = np.atleast_1d(np.asarray(bw, float))
+    n = bw.size
+    g = np.asarray(t_grid_c, float)
+    g = np.repeat(g[:, None], n, axis=1) if g.ndim == 1 else np.broadcast_to(g, (g.shape[0], n))
+    nt = g.shape[0]
+    tt = g.ravel()
+    bb = np.tile(bw, nt)
+    lb = {k: np.tile(np.broadcast_to(np.asarray(v, float), (n,)), nt) for k, v in lib.items()}
+    m = n * nt
+    with np.errstate(all="ignore"):
+        dd, _ = _prepare(bb, tt, np.tile(np.broadcast_to(np.asarray(vpr, float), (n,)), nt),
+                         np.tile(np.broadcast_to(np.asarray(wind, float), (n,)), nt),
+                         0.0, 0.0, 0.0, 0.0, housing, lb, opt, ARRAY)
+        mc = np.repeat(np.array([True, False]), m)
+        j = _joint(_stack2(dd, m), mc, 2 * m)
+        if guess is None:
+            hp0 = np.where(mc, C.HRMAX_START, C.HRMIN_START)
+        else:
+            hp0 = np.concatenate([np.ravel(guess[0]), np.ravel(guess[1])])
+        sol = _newton_joint(j, hp0, opt.newton_tol)
+    return sol[:m].reshape(nt, n), sol[m:].reshape(nt, n)
+
+
+def crossing_temperature(t_grid_c, curve, hp):
+    """Temperature where a limit curve (n_t, n), decreasing in T, equals hp (n,): linear
+    interpolation between grid nodes; the grid ends where hp is outside the curve's range."""
+    t = np.asarray(t_grid_c, float)
+    above = curve >= hp[None, :]                   # nodes where the limit still exceeds HP
+    k = np.clip(above.sum(axis=0) - 1, 0, len(t) - 2)     # last node above (monotone curve)
+    idx = np.arange(curve.shape[1])
+    c0, c1 = curve[k, idx], curve[k + 1, idx]
+    with np.errstate(all="ignore"):
+        x = t[k] + (c0 - hp) * (t[k + 1] - t[k]) / (c0 - c1)
+    x = np.where(above.all(axis=0), t[-1], np.where(~above.any(axis=0), t[0], x))
+    return np.clip(x, t[0], t[-1])
