@@ -279,6 +279,9 @@ def _newton_joint(j: _Joint, hp0, tol, h=1e-3, max_iter=80):
     return hp
 
 
+_MAX_ITER = 200000
+
+
 def _solve_scalar(dd, maxcase):
     hp = C.HRMAX_START if maxcase else C.HRMIN_START
     step = C.HRMAX_STEP if maxcase else C.HRMIN_STEP
