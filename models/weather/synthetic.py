@@ -13,10 +13,11 @@ Model (all random draws from one ``numpy.random.Generator(seed)``):
 * Diurnal cycle: Tmin at sunrise, Tmax at 14:30 apparent solar time, cosine interpolation between
   consecutive anchors (each half-cosine segment averages to the mean of its end points, so the daily
   mean stays (Tmax + Tmin) / 2, the definition of the normals' tmean).
-* Humidity: dew point = monthly dew-point curve + AR(1) anomaly, smooth through the day; RH from
-  Magnus (a = 17.625, b = 243.04 degC, Alduchov & Eskridge 1996) so RH is anti-correlated with T;
-  dew point capped at T (RH <= 100). A smooth dew-point offset is solved so each month's mean RH
-  equals ``rh_mean_pct``.
+* Humidity: dew point = monthly dew-point curve + AR(1) anomaly + beta x (diurnal T departure);
+  RH from Magnus (a = 17.625, b = 243.04 degC, Alduchov & Eskridge 1996), so RH is
+  anti-correlated with T; dew point capped at T (RH <= 100). A smooth dew-point offset is solved
+  so each month's mean RH equals ``rh_mean_pct`` and, if the normals have ``rh_00utc_pct`` and
+  ``rh_12utc_pct``, a smooth beta so the 00-12 UTC RH contrast matches them.
 * Wind: monthly mean x lognormal AR(1) daily factor x diurnal factor x hourly lognormal noise; the
   lowest ``calm_frac`` of each month's hours are calm (0 m/s); a smooth scale factor is solved so
   each month's mean (calm = 0) equals ``wind_mean_ms``. Direction from the Qazvin 10-degree
@@ -136,6 +137,20 @@ def mean_preserving_curve(monthly: np.ndarray, iterations: int = 30):
     return lambda tau: sp(np.mod(tau, 12.0))
 
 
+class _FastCurve:
+    """mean_preserving_curve(v)(tau) for many v at fixed tau: the map v -> curve is linear, so
+    it is tabulated once on a 1/200-month grid (12 unit vectors) and interpolated linearly."""
+
+    def __init__(self, tau: np.ndarray):
+        self.grid = np.linspace(0.0, 12.0, 2401)
+        eye = np.eye(12)
+        self.m = np.column_stack([mean_preserving_curve(eye[k])(self.grid) for k in range(12)])
+        self.tau = np.mod(tau, 12.0)
+
+    def __matmul__(self, nodes) -> np.ndarray:  # curve @ nodes -> values at tau
+        return np.interp(self.tau, self.grid, self.m @ np.asarray(nodes, float))
+
+
 def _ar1(rng, n: int, phi: float) -> np.ndarray:
     """Stationary unit-variance AR(1) series."""
     e = rng.standard_normal(n)
@@ -253,6 +268,7 @@ def generate_synthetic(normals: pd.DataFrame, years: int, start_year: int = 2030
     n_d = len(days)
     dclk = _clock(days + pd.Timedelta(hours=12))
     hclk = _clock(hours_local)
+    m_hour = _FastCurve(hclk.tau)  # smooth monthly adjustment curves at each hour
     dm = dclk.month
 
     curve = {k: mean_preserving_curve(nm[k].to_numpy()) for k in
@@ -306,17 +322,45 @@ def generate_synthetic(normals: pd.DataFrame, years: int, start_year: int = 2030
 
     # ---- dew point and RH, calibrated to rh_mean_pct --------------------------------------
     hm = hclk.month
-    # dew point follows a fraction of the diurnal T departure (lower at night: dew/stable layer);
-    # 0.2 brings the 00/12 UTC RH within ~5 % of the normals' rh_00utc/rh_12utc (0 gives +9 % at 00)
-    td_base = (curve["tdew_mean_c"](hclk.tau) + interp_daily(var.td_sd_c * z_td)
-               + var.td_diurnal_frac * (temp - interp_daily(tmid)))
+    # dew point follows a fraction beta of the diurnal T departure (lower at night: dew, stable
+    # layer). With the normals' rh_00utc_pct / rh_12utc_pct, a smooth beta(month) is solved so the
+    # 00-12 UTC RH contrast matches them (constant Td gives too wide a contrast); else beta = 0.2.
+    td_clim = curve["tdew_mean_c"](hclk.tau) + interp_daily(var.td_sd_c * z_td)
+    d_temp = temp - interp_daily(tmid)
+    rh_target = nm["rh_mean_pct"].to_numpy(float)
 
-    def make_rh(nodes, return_td=False):
-        td = np.minimum(td_base + mean_preserving_curve(nodes, 10)(hclk.tau), temp)
-        return td if return_td else np.minimum(_rh(temp, td), 100.0)
+    def solve_rh(beta_nodes):
+        beta = (m_hour @ beta_nodes)
 
-    rh, td_nodes = _solve_monthly(make_rh, hm, nm["rh_mean_pct"].to_numpy(float), "add")
-    dew = make_rh(td_nodes, return_td=True)
+        def make_rh(nodes, return_td=False):
+            td = np.minimum(td_clim + beta * d_temp + (m_hour @ nodes),
+                            temp)
+            return td if return_td else np.minimum(_rh(temp, td), 100.0)
+
+        rh_, nodes_ = _solve_monthly(make_rh, hm, rh_target, "add")
+        return rh_, make_rh(nodes_, return_td=True)
+
+    beta_nodes = np.full(12, var.td_diurnal_frac)
+    if {"rh_00utc_pct", "rh_12utc_pct"} <= set(nm.columns):
+        hour_utc = time_utc.hour.to_numpy()
+        at0, at12 = hour_utc == 0, hour_utc == 12
+        want = (nm["rh_00utc_pct"] - nm["rh_12utc_pct"]).to_numpy(float)
+        cnt0 = np.maximum(np.bincount(hm[at0], None, 13)[1:], 1)
+        cnt12 = np.maximum(np.bincount(hm[at12], None, 13)[1:], 1)
+
+        def contrast(rh_):
+            return (np.bincount(hm[at0], rh_[at0], 13)[1:] / cnt0
+                    - np.bincount(hm[at12], rh_[at12], 13)[1:] / cnt12)
+
+        for _ in range(4):
+            rh_a, _ = solve_rh(beta_nodes)
+            rh_b, _ = solve_rh(beta_nodes + 0.1)
+            ca, cb = contrast(rh_a), contrast(rh_b)
+            slope = (cb - ca) / 0.1
+            ok = slope < -1e-6  # more beta -> smaller night/day RH contrast
+            step = np.where(ok, (want - ca) / np.where(ok, slope, -1.0), 0.0)
+            beta_nodes = np.clip(beta_nodes + np.clip(step, -0.3, 0.3), -0.3, 0.9)
+    rh, dew = solve_rh(beta_nodes)
 
     # ---- wind -------------------------------------------------------------------------------
     w_mean = nm["wind_mean_ms"].to_numpy(float)
@@ -338,7 +382,7 @@ def generate_synthetic(normals: pd.DataFrame, years: int, start_year: int = 2030
             n_calm = round(calm_frac[m - 1] * len(sel))
             calm[sel[np.argsort(w_raw[sel], kind="stable")[:n_calm]]] = True
     w_raw = np.where(calm, 0.0, w_raw)
-    wind, _ = _solve_monthly(lambda nodes: w_raw * mean_preserving_curve(nodes, 10)(hclk.tau),
+    wind, _ = _solve_monthly(lambda nodes: w_raw * (m_hour @ nodes),
                              hm, w_mean, "mul")
     centres = np.arange(10, 361, 10, dtype=float)
     p_dir = np.array(var.dir_freq) / np.sum(var.dir_freq)

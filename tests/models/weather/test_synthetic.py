@@ -53,6 +53,16 @@ def test_ten_year_monthly_means_match_qazvin_normals(normals, synth):
     check_against(normals, monthly_stats(synth))
 
 
+def test_00_and_12_utc_humidity_match_the_normals(normals, synth):
+    """Diurnal RH: mean RH at 00 UTC (~night max) and 12 UTC (~afternoon min) within 4 %."""
+    m = synth.time_utc.dt.month.to_numpy()
+    for hour, col in [(0, "rh_00utc_pct"), (12, "rh_12utc_pct")]:
+        sel = (synth.time_utc.dt.hour == hour).to_numpy()
+        got = synth.rh_pct[sel].groupby(m[sel]).mean().to_numpy()
+        err = np.abs(got - normals[col].to_numpy())
+        assert err.max() <= 4.0, (col, err.round(2))
+
+
 def test_also_calibrates_to_another_stations_normals(shared_weather):
     tehran = pd.read_csv(shared_weather / "tehran-mehrabad_normals_2011-2023.csv")
     df = generate_synthetic(tehran, years=YEARS, seed=3, lat=35.69, lon=51.31, altitude_m=1190.8)
