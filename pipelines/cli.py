@@ -130,5 +130,11 @@ def ui(
     raise typer.Exit(subprocess.call(cmd, cwd=PROJECT_ROOT))
 
 
+# commands whose logic lives with their domain (pipelines/commands/)
+from pipelines.commands.simulate import simulate_command  # noqa: E402
+
+app.command("simulate")(simulate_command)
+
+
 if __name__ == "__main__":
     app()
