@@ -38,7 +38,7 @@ MAGNUS_A, MAGNUS_B = 17.625, 243.04
 
 #: extra columns of the OpenWeather readers, after the normalized ones
 OWM_EXTRA = ["rain_period_h", "snow_mm", "dew_point_c", "wind_gust_ms", "weather_id",
-             "weather_main", "weather_description", "n_conditions", "units"]
+             "weather_main", "weather_description", "n_conditions", "merged_differs", "units"]
 
 BULK_REQUIRED = ["dt", "temp", "pressure", "humidity", "wind_speed", "wind_deg", "clouds_all"]
 NUMERIC = ["temp", "dew_point", "pressure", "grnd_level", "sea_level", "humidity", "wind_speed",
@@ -112,6 +112,11 @@ def _normalize(path, flat: pd.DataFrame, source: str, lat, lon, altitude_m: floa
     desc = g["weather_description"].agg(join)
     main = g["weather_main"].agg(join)
     ncond = g.size()
+    # rows of one dt that disagree on a measurement (not just the condition) are flagged, not hidden
+    meas = [k for k in NUMERIC if k in flat.columns and k not in ("weather_id",)]
+    differs = (pd.DataFrame({k: num[k] for k in meas}).assign(_dt=num_dt)
+               .groupby("_dt", sort=False).nunique(dropna=False).max(axis=1) > 1
+               if meas else pd.Series(False, index=ncond.index))
     rows = flat["_row"].to_numpy()[first]
     num = {k: v[first] for k, v in num.items()}
     dts = num_dt[first]
@@ -156,7 +161,8 @@ def _normalize(path, flat: pd.DataFrame, source: str, lat, lon, altitude_m: floa
         "weather_id": num["weather_id"],
         "weather_main": main.reindex(keys).to_numpy(),
         "weather_description": desc.reindex(keys).to_numpy(),
-        "n_conditions": ncond.reindex(keys).to_numpy().astype(np.int64), "units": units,
+        "n_conditions": ncond.reindex(keys).to_numpy().astype(np.int64),
+        "merged_differs": differs.reindex(keys).to_numpy().astype(bool), "units": units,
     })
     df["weather_main"] = df["weather_main"].astype("string")
     df["weather_description"] = df["weather_description"].astype("string")
@@ -170,7 +176,8 @@ def read_owm_bulk_csv(path, altitude_m: float = 0.0, lat: float | None = None,
 
     Columns are mapped by name. One row per ``dt``: the rows of one hour with several weather
     conditions are merged (measurements of the first row; descriptions joined with ", ";
-    ``n_conditions`` counts them). ``utc_offset_s`` from ``timezone`` (else the argument);
+    ``n_conditions`` counts them; ``merged_differs`` is True where those rows disagree on a
+    measurement, i.e. true duplicates with different values, for the cleaning stage to report). ``utc_offset_s`` from ``timezone`` (else the argument);
     ``lat``/``lon`` from the file unless given; ``altitude_m`` is the site height used to derive
     station pressure from sea-level ``pressure`` where ``grnd_level`` is empty.
     """

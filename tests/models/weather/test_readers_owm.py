@@ -44,6 +44,17 @@ def test_jfk_one_row_per_hour_after_merging_conditions(jfk, jfk_path):
     assert got.split(", ") == list(dict.fromkeys(descs))
 
 
+def test_multi_condition_rows_are_identical_but_true_duplicates_are_flagged(jfk, owm, tmp_path):
+    assert not jfk.merged_differs.any()  # PROVENANCE: duplicated dt rows have identical measurements
+    lines = (owm / "history_bulk_london_2020-07-01_25col.csv").read_text().splitlines()
+    dup = lines[1].replace(",289.89,", ",295.00,", 1)  # same dt, different temperature
+    p = tmp_path / "dup.csv"
+    p.write_text("\n".join([lines[0], lines[1], dup] + lines[2:]) + "\n")
+    d = read_owm_bulk_csv(p)
+    assert len(d) == 48 and d.merged_differs.tolist() == [True] + [False] * 47
+    assert d.temp_c.iloc[0] == pytest.approx(289.89 - 273.15)  # first row kept
+
+
 def test_jfk_imperial_units_detected_and_converted_by_hand(jfk):
     assert (jfk.units == "imperial").all()
     r = jfk.iloc[0]  # 72.81 degF, 11.5 mph, dew 64.04 degF, 74 %, 1017 hPa, clouds 75
