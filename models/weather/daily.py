@@ -42,42 +42,68 @@ def aggregate_daily(df5: pd.DataFrame, tz: str = "Asia/Tehran") -> pd.DataFrame:
     """
     if len(df5) == 0:
         return pd.DataFrame({c: pd.Series(dtype=float) for c in DAILY_COLUMNS})
-    t = pd.to_datetime(df5["time_utc"], utc=True)
-    ns = pd.DatetimeIndex(t).as_unit("ns").asi8
+    t = pd.DatetimeIndex(pd.to_datetime(df5["time_utc"], utc=True))
+    order = None
+    if not t.is_monotonic_increasing:
+        order = np.argsort(t.as_unit("ns").asi8, kind="stable")
+        t = t[order]
+    ns = t.as_unit("ns").asi8
     step_s = float(np.median(np.diff(ns))) / 1e9 if len(t) > 1 else 300.0
-    date = t.dt.tz_convert(tz).dt.tz_localize(None).dt.normalize()
-    temp = df5["temp_c"].to_numpy(float)
-    rh = df5["rh_pct"].to_numpy(float)
+    local_day = t.tz_convert(tz).tz_localize(None).normalize()
+    # rows are in time order, so each local day is one contiguous run: reduce over run starts
+    day_ns = local_day.as_unit("ns").asi8
+    starts = np.flatnonzero(np.r_[True, day_ns[1:] != day_ns[:-1]])
+    counts = np.diff(np.r_[starts, len(day_ns)])
+
+    def col(name):
+        if name not in df5:
+            return np.full(len(t), np.nan)
+        v = df5[name].to_numpy(dtype=float, na_value=np.nan)
+        return v[order] if order is not None else v
+
+    def mean(x):
+        ok = np.isfinite(x)
+        n = np.add.reduceat(ok.astype(float), starts)
+        sm = np.add.reduceat(np.where(ok, x, 0.0), starts)
+        return np.divide(sm, n, out=np.full(starts.size, np.nan), where=n > 0)
+
+    def total(x):
+        ok = np.isfinite(x)
+        n = np.add.reduceat(ok.astype(np.int64), starts)
+        return np.where(n > 0, np.add.reduceat(np.where(ok, x, 0.0), starts), np.nan)
+
+    def vmin(x):
+        return np.fmin.reduceat(x, starts)
+
+    def vmax(x):
+        return np.fmax.reduceat(x, starts)
+
+    temp, rh, wind = col("temp_c"), col("rh_pct"), col("wind_ms")
     thi = thi_nrc1971(temp, rh)
-    fill = df5["fill"].astype(str).to_numpy() if "fill" in df5 else np.full(len(df5), "obs")
-    work = pd.DataFrame({
-        "date": date.to_numpy(),
-        "temp": temp, "rh": rh,
-        "wind": df5["wind_ms"].to_numpy(float),
-        "ghi": df5["ghi_wm2"].to_numpy(float) if "ghi_wm2" in df5 else np.nan,
-        "rain": df5["rain_mm"].to_numpy(float) if "rain_mm" in df5 else np.nan,
-        "vpd": vpd_kpa(temp, rh),
-        "thi": thi,
-        "ge72": (thi >= THI_COMFORT).astype(float),
-        "ge79": (thi >= THI_DANGER).astype(float),
-        "interp": (fill == "interp").astype(float),
-        "clim": (fill == "clim").astype(float),
-    })
-    g = work.groupby("date", sort=True)
+    if "fill" in df5:
+        fill = df5["fill"]
+        interp = (fill == "interp").to_numpy(dtype=float)
+        clim = (fill == "clim").to_numpy(dtype=float)
+        if order is not None:
+            interp, clim = interp[order], clim[order]
+    else:
+        interp = clim = np.zeros(len(t))
     h_per_slot = step_s / 3600.0
+    dates = pd.DatetimeIndex(day_ns[starts])
     out = pd.DataFrame({
-        "tmin_c": g["temp"].min(), "tmax_c": g["temp"].max(), "tmean_c": g["temp"].mean(),
-        "rh_mean_pct": g["rh"].mean(), "rh_min_pct": g["rh"].min(), "rh_max_pct": g["rh"].max(),
-        "wind_mean_ms": g["wind"].mean(), "wind_max_ms": g["wind"].max(),
-        "ghi_sum_kwh_m2": g["ghi"].sum(min_count=1) * step_s / 3.6e6,
-        "rain_sum_mm": g["rain"].sum(min_count=1),
-        "vpd_mean_kpa": g["vpd"].mean(),
-        "thi_mean": g["thi"].mean(), "thi_max": g["thi"].max(),
-        "hours_thi_ge_72": g["ge72"].sum() * h_per_slot,
-        "hours_thi_ge_79": g["ge79"].sum() * h_per_slot,
-        "frac_interp": g["interp"].mean(), "frac_clim": g["clim"].mean(),
-        "n_slots": g.size().astype(np.int64),
-    }).reset_index()
-    out["season"] = pd.Series(season_of(out["date"]), dtype="string")
-    out["date"] = pd.to_datetime(out["date"])
+        "date": dates,
+        "tmin_c": vmin(temp), "tmax_c": vmax(temp), "tmean_c": mean(temp),
+        "rh_mean_pct": mean(rh), "rh_min_pct": vmin(rh), "rh_max_pct": vmax(rh),
+        "wind_mean_ms": mean(wind), "wind_max_ms": vmax(wind),
+        "ghi_sum_kwh_m2": total(col("ghi_wm2")) * step_s / 3.6e6,
+        "rain_sum_mm": total(col("rain_mm")),
+        "vpd_mean_kpa": mean(vpd_kpa(temp, rh)),
+        "thi_mean": mean(thi), "thi_max": vmax(thi),
+        "hours_thi_ge_72": np.add.reduceat((thi >= THI_COMFORT).astype(float), starts) * h_per_slot,
+        "hours_thi_ge_79": np.add.reduceat((thi >= THI_DANGER).astype(float), starts) * h_per_slot,
+        "season": pd.Series(season_of(dates), dtype="string"),
+        "frac_interp": np.add.reduceat(interp, starts) / counts,
+        "frac_clim": np.add.reduceat(clim, starts) / counts,
+        "n_slots": counts.astype(np.int64),
+    })
     return out[DAILY_COLUMNS]

@@ -47,7 +47,7 @@ FIELDS = ("temp_c", "rh_pct", "wind_ms", "pressure_hpa", "cloud_frac", "ghi_wm2"
 CONTINUOUS = ("temp_c", "rh_pct", "wind_ms", "pressure_hpa", "cloud_frac", "ghi_wm2")
 CORE = ("temp_c", "rh_pct", "wind_ms")
 CLIM_COLUMNS = CONTINUOUS + ("u_ms", "v_ms", "rain_rate_mm_h")
-FILL_CODES = np.array(["obs", "interp", "clim"], dtype=object)
+FILL_CODES = ("obs", "interp", "clim")
 
 
 def _t_s(t) -> np.ndarray:
@@ -247,7 +247,7 @@ def to_5min(df: pd.DataFrame, max_interp_gap_h: float = 3.0, climatology: pd.Dat
 
     Output columns: ``time_utc`` (UTC), ``time_local`` (if the input has it), ``temp_c, rh_pct,
     wind_ms, wind_dir_deg, pressure_hpa, rain_mm`` (mm in the 5-min slot), ``cloud_frac,
-    ghi_wm2``, ``fill`` (str), ``obs_backed`` (bool), ``clim_fields`` (int16 bitmask over
+    ghi_wm2``, ``fill`` (categorical obs/interp/clim), ``obs_backed`` (bool), ``clim_fields`` (int16 bitmask over
     ``FIELDS``). ``max_interp_gap_h`` must be at least the median spacing of the observations.
     ``lat_deg``/``lon_deg`` (site, degrees N/E) switch GHI to the clear-sky-index shaping.
     """
@@ -285,20 +285,21 @@ def to_5min(df: pd.DataFrame, max_interp_gap_h: float = 3.0, climatology: pd.Dat
     out["wind_dir_deg"], status["wind_dir_deg"] = _dir_from_uv(ug, vg), su
     out["rain_mm"], status["rain_mm"] = _rain_to_grid(df, t, g, clim, doy, hour, frac)
 
-    res = pd.DataFrame({"time_utc": pd.to_datetime(g, unit="s", utc=True).as_unit("ns")})
+    tu = pd.DatetimeIndex(pd.to_datetime(g, unit="s", utc=True)).as_unit("ns")
+    cols: dict = {"time_utc": tu}
     if tz is not None:
-        res["time_local"] = res["time_utc"].dt.tz_convert(tz)
+        cols["time_local"] = tu.tz_convert(tz)
     for c in ("temp_c", "rh_pct", "wind_ms", "wind_dir_deg", "pressure_hpa", "rain_mm",
               "cloud_frac", "ghi_wm2"):
-        res[c] = out[c]
-    core = np.max(np.vstack([status[c] for c in CORE]), axis=0)
-    res["fill"] = pd.Series(FILL_CODES[core], dtype="string")
-    res["obs_backed"] = core < 2
+        cols[c] = out.pop(c)
+    core = np.maximum(np.maximum(status["temp_c"], status["rh_pct"]), status["wind_ms"])
+    cols["fill"] = pd.Categorical.from_codes(core, categories=list(FILL_CODES))
+    cols["obs_backed"] = core < 2
     mask = np.zeros(g.size, dtype=np.int16)
     for i, c in enumerate(FIELDS):
         mask |= (status[c] == 2).astype(np.int16) << i
-    res["clim_fields"] = mask
-    return res
+    cols["clim_fields"] = mask
+    return pd.DataFrame(cols, copy=False)
 
 
 def _rain_to_grid(df, t, g, clim, doy, hour, frac) -> tuple[np.ndarray, np.ndarray]:
