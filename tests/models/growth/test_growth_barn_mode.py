@@ -1,0 +1,232 @@
+"""Barn mode: API, corrections of section-14 quirks (each tested for its effect), heat split,
+CO2, moisture, thermoneutral zone, checkpoints, input errors."""
+import json
+
+import numpy as np
+import pytest
+
+from models.growth import intake
+from models.growth._ops import ARRAY, SCALAR
+from models.growth.barn_mode import (CO2_M3_H_PER_HPU, CORRECTIONS, BarnGrowthModel, HerdState,
+                                     indoor_day_arrays, load_herd_config, site_pressure_pa)
+from models.growth.constants.breeds import library
+from models.growth.digestion import digest
+from models.growth.feeds import feed_row
+from models.growth.potential import gompertz_params, potential_path
+from models.growth.simulate import day_post
+from models.growth.thermoregulation import (ThermoOptions, air_properties, critical_temperatures,
+                                            heat_release_limits, lib_thermo_params)
+
+from pathlib import Path
+
+CFG_PATH = Path(__file__).resolve().parents[3] / "config" / "herd_default.yaml"
+MILD = dict(t_mean_c=15.0, rh_pct=60.0, air_speed_ms=0.5)
+
+
+@pytest.fixture(scope="module")
+def cfg():
+    return load_herd_config(CFG_PATH)
+
+
+@pytest.fixture(scope="module")
+def cfg_adult(cfg):
+    return cfg.model_copy(update=dict(entry_age_d=300, birth_weight_cv=0.0, potential_cv=0.0))
+
+
+def one_day(cfg, indoor, n=2, corrections=None):
+    c = cfg if corrections is None else cfg.model_copy(update=dict(corrections=corrections))
+    st = BarnGrowthModel.init(c, n, 0)
+    return BarnGrowthModel.step_day(st, indoor)
+
+
+def test_site_pressure_at_1280_m():
+    assert site_pressure_pa(1280) == pytest.approx(86900, rel=2e-3)   # spec 2.4: about 86.9 kPa
+
+
+def test_q4_site_pressure_lowers_air_density_and_heat_release():
+    _, _, _, rho_sea, _ = air_properties(20.0, 1.2)
+    _, _, _, rho_site, _ = air_properties(20.0, 1.2, ThermoOptions(pressure_pa=86900))
+    tk = 293.15
+    ideal = lambda p: (p - 1200) / (287.058 * tk) + 1200 / (461.495 * tk)   # noqa: E731
+    assert rho_site == pytest.approx(ideal(86900), rel=1e-12)
+    assert rho_site / rho_sea == pytest.approx(ideal(86900) / ideal(101325), rel=1e-12)
+    lib = lib_thermo_params(library("holstein"))
+    sea = heat_release_limits(400.0, 25.0, 1.5, 0.5, 0, 0, 0, 0, 0, lib)[0]
+    site = heat_release_limits(400.0, 25.0, 1.5, 0.5, 0, 0, 0, 0, 0, lib,
+                               ThermoOptions(pressure_pa=86900))[0]
+    assert site < sea          # thinner air carries less heat away
+
+
+def test_q5_humidity_ratio_is_specific_humidity():
+    """Corrected chi = rho_v/rho equals the psychrometric specific humidity 0.622 e/(p - 0.378 e)."""
+    e, p = 1500.0, 86900.0
+    _, _, _, _, chi = air_properties(20.0, e / 1000, ThermoOptions(pressure_pa=p,
+                                                                  humidity_ratio_quotient=True))
+    eps = 287.058 / 461.495
+    assert chi == pytest.approx(eps * e / (p - (1 - eps) * e), rel=1e-9)
+    _, _, _, rho, chi_orig = air_properties(20.0, e / 1000, ThermoOptions(pressure_pa=p))
+    assert chi_orig / chi == pytest.approx(rho ** 2, rel=1e-12)   # the original's product [Q5]
+
+
+def test_q3_rh_clipped_in_barn_mode():
+    lib = lib_thermo_params(library("holstein"))
+    ex = heat_release_limits(400.0, 10.0, 2.0, 0.5, 0, 0, 0, 0, 0, lib)[2]
+    ex_c = heat_release_limits(400.0, 10.0, 2.0, 0.5, 0, 0, 0, 0, 0, lib,
+                               ThermoOptions(clip_rh=True))[2]
+    assert ex["rh_pct"] > 100 and ex_c["rh_pct"] == 100
+
+
+def test_q11_misc_fat_protein_term():
+    p = gompertz_params(library("holstein"))
+    a = potential_path(p, 400)
+    b = potential_path(p, 400, q11_fix=True)
+    expect = (a["dmf"] - a["dimf"]) * 0.08 * 23.8 / 0.54
+    np.testing.assert_allclose(b["engr_mf"] - a["engr_mf"], expect, rtol=1e-9, atol=1e-12)
+
+
+def test_q15_slot3_uses_slot2_maximum():
+    fu = [1.0, 1.0, 1.0, 1.0]
+    q = [20.0, 20.0, 20.0, 0.0]
+    a_orig = intake.slot_maxima(10.0, q, fu, 0.3, SCALAR)
+    a_fix = intake.slot_maxima(10.0, q, fu, 0.3, SCALAR, q15_fix=True)
+    assert a_orig[2] == 0.0                     # 10 - 3 - 20 < 0 -> 0
+    assert a_fix[2] == pytest.approx(0.0, abs=1e-12)   # 10 - 3 - 7 = 0: slots 1-2 fill capacity
+    a_fix2 = intake.slot_maxima(10.0, [2.0, 3.0, 20.0, 0.0], fu, 0.3, SCALAR, q15_fix=True)
+    a_orig2 = intake.slot_maxima(10.0, [2.0, 3.0, 20.0, 0.0], fu, 0.3, SCALAR)
+    assert a_fix2[2] == pytest.approx(5.0) and a_orig2[2] == pytest.approx(5.0)
+
+
+def test_q16_exact_boundary_fill_class():
+    assert intake.initial_passage_class(0.85, 1.0, SCALAR) == 4          # the original
+    assert intake.initial_passage_class(0.85, 1.0, SCALAR, q16_fix=True) == 2
+
+
+def test_q17_slot4_crude_protein():
+    rows = [feed_row("WHEAT"), feed_row("HAY"), feed_row("HAY"), feed_row("SBM")]
+    q = (1.0, 1.0, 0.0, 2.0)
+    a = digest(q, rows, 1.0, 100, SCALAR, q17_cp_bug=True)
+    b = digest(q, rows, 1.0, 100, SCALAR, q17_cp_bug=False)
+    assert b["protupt"] - a["protupt"] == pytest.approx(0.9 * 2.0 * (507 - 0.234))
+
+
+def test_q18_redmaint_accumulated_caps_heat_production_at_hrmax(cfg_adult):
+    hot = dict(t_mean_c=45.0, rh_pct=80.0, air_speed_ms=0.5)
+    _, fixed = one_day(cfg_adult, hot)
+    _, orig = one_day(cfg_adult, hot, corrections=tuple(c for c in CORRECTIONS if c != "Q18"))
+    a, b = fixed.animals, orig.animals
+    assert abs(a["hp_total_wm2"][0] - a["hr_max_wm2"][0]) < 1.0
+    assert b["hp_total_wm2"][0] > b["hr_max_wm2"][0] + 20      # overwritten REDMAINT alternates
+
+
+def test_q12_panting_cost_counts_in_heat(cfg_adult):
+    hot = dict(t_mean_c=30.0, rh_pct=60.0, air_speed_ms=0.5)
+    _, fixed = one_day(cfg_adult, hot)
+    _, orig = one_day(cfg_adult, hot, corrections=tuple(c for c in CORRECTIONS if c != "Q12"))
+    assert fixed.animals["redhp_mj_d"][0] < 0                  # heat stress: panting is paid
+    assert fixed.animals["adg_kg"][0] < orig.animals["adg_kg"][0]
+
+
+def test_q19_mobilised_noncarcass_leaves_its_pools():
+    from models.growth.simulate import LoopOptions, TISSUES
+    s = dict(b=50.0, m=150.0, imf=5.0, mf=30.0, nc=100.0, lipnc=20.0, protnc=15.0, engrhigh=0.0)
+    d = dict(d_x=[0.1] * 5, lip_nc_bf=0.2, prot_nc_bf=0.15, engrhigh=0.0)
+    L = dict(protredfact=1.0, r=[0.0] * 5, protgross=100.0, protbal=0.0, redmaint=0.0, hif=0.3,
+             enfg=-5.0)
+    new_o, _ = day_post(d, s, L, SCALAR)
+    new_f, _ = day_post(d, s, L, SCALAR, LoopOptions(q19_fix=True))
+    assert new_o["lipnc"] == s["lipnc"] and new_o["nc"] < s["nc"]
+    dnc = new_f["nc"] - s["nc"]
+    assert new_f["lipnc"] - s["lipnc"] == pytest.approx(dnc * 20.0 / 100.0)
+    assert new_f["protnc"] - s["protnc"] == pytest.approx(dnc * 15.0 / 100.0)
+
+
+def test_q27_grashof_with_kinematic_viscosity_changes_free_convection():
+    lib = lib_thermo_params(library("holstein"))
+    a = heat_release_limits(300.0, 10.0, 0.8, 0.0, 0, 0, 0, 0, 0, lib)[1]     # still air: free
+    b = heat_release_limits(300.0, 10.0, 0.8, 0.0, 0, 0, 0, 0, 0, lib,
+                            ThermoOptions(grashof_kinematic=True))[1]
+    assert b != a and abs(b - a) < 5      # Gr x rho^2 (~1.5) -> Nu x rho^0.5: a few W m-2
+
+
+def test_heat_split_co2_and_moisture_closed_forms(cfg_adult):
+    _, out = one_day(cfg_adult, MILD)
+    a = out.animals
+    np.testing.assert_allclose(a["hp_sensible_w"] + a["hp_latent_w"], a["hp_total_w"])
+    frac = 0.8 - 1.85e-7 * (15.0 + 10.0) ** 4            # CIGR 2002 animal level
+    np.testing.assert_allclose(a["hp_sensible_w"] / a["hp_total_w"], frac)
+    np.testing.assert_allclose(a["moisture_g_h"], a["hp_latent_w"] / 0.68)
+    mol_per_hpu = 101325 * CO2_M3_H_PER_HPU / (8.314462618 * 293.15)
+    np.testing.assert_allclose(a["co2_mol_h"], a["hp_total_w"] / 1000 * mol_per_hpu)
+    np.testing.assert_allclose(a["hp_total_w"], a["hp_total_mj_d"] * 1e6 / 86400)
+    assert out.herd["hp_total_kw"] == pytest.approx(a["hp_total_w"].sum() / 1000)
+
+
+def test_sensible_fraction_falls_with_temperature(cfg_adult):
+    f = [one_day(cfg_adult, dict(t_mean_c=t, rh_pct=50.0, air_speed_ms=0.5))[1].animals
+         for t in (5.0, 20.0, 30.0)]
+    fr = [x["hp_sensible_w"][0] / x["hp_total_w"][0] for x in f]
+    assert fr[0] > fr[1] > fr[2]
+
+
+def test_thermoneutral_zone_brackets_heat_production(cfg_adult):
+    _, out = one_day(cfg_adult, MILD)
+    a = out.animals
+    assert (a["lct_c"] < 15.0).all() and (a["uct_c"] > 15.0).all()
+    lib = lib_thermo_params(library("holstein"))
+    opt = cfg_adult.thermo_options()
+    vp = indoor_day_arrays(MILD, 2)["vpr"]
+    hp0 = a["hp_total_wm2"][0] - a["coldx_mj_d"][0] / 0.9 / (a["area_m2"][0] * 0.0864)
+    mx = heat_release_limits(np.array([a["bw_start_kg"][0]]), np.array([a["uct_c"][0]]), vp, 0.5,
+                             0, 0, 0, 0, 0, lib, opt, ARRAY)[0]
+    mn = heat_release_limits(np.array([a["bw_start_kg"][0]]), np.array([a["lct_c"][0]]), vp, 0.5,
+                             0, 0, 0, 0, 0, lib, opt, ARRAY)[1]
+    assert mx[0] == pytest.approx(hp0, abs=0.5) and mn[0] == pytest.approx(hp0, abs=0.5)
+
+
+def test_hot_barn_limits_growth_cold_barn_does_not(cfg_adult):
+    mild = one_day(cfg_adult, MILD)[1].animals
+    hot = one_day(cfg_adult, dict(t_mean_c=34.0, rh_pct=60.0, air_speed_ms=0.5))[1].animals
+    assert hot["lim_heat_stress"].all() and hot["dmi_kg"][0] < mild["dmi_kg"][0]
+    assert hot["limiting"][0] == "heat_stress"
+    more_air = one_day(cfg_adult, dict(t_mean_c=34.0, rh_pct=60.0, air_speed_ms=2.5))[1].animals
+    assert more_air["dmi_kg"][0] > hot["dmi_kg"][0]       # fans relieve heat stress
+
+
+def test_checkpoint_resume_is_bit_identical(cfg):
+    st = BarnGrowthModel.init(cfg, 5, seed=3)
+    days = [dict(t_mean_c=10 + i, rh_pct=55.0, air_speed_ms=0.4) for i in range(6)]
+    for d in days[:3]:
+        st, _ = BarnGrowthModel.step_day(st, d)
+    ck = json.loads(json.dumps(st.to_dict()))
+    st2 = HerdState.from_dict(ck)
+    for d in days[3:]:
+        st, o1 = BarnGrowthModel.step_day(st, d)
+        st2, o2 = BarnGrowthModel.step_day(st2, d)
+        np.testing.assert_array_equal(o1.animals["bw_kg"], o2.animals["bw_kg"])
+        np.testing.assert_array_equal(o1.animals["lct_c"], o2.animals["lct_c"])
+
+
+def test_seeded_variation_reproducible(cfg):
+    a = BarnGrowthModel.init(cfg, 30, seed=7)
+    b = BarnGrowthModel.init(cfg, 30, seed=7)
+    c = BarnGrowthModel.init(cfg, 30, seed=8)
+    np.testing.assert_array_equal(a.bw_kg, b.bw_kg)
+    assert not np.array_equal(a.bw_kg, c.bw_kg)
+    assert 0.03 < np.std(a.bw_kg) / np.mean(a.bw_kg) < 0.14         # cv 0.08 configured
+
+
+def test_bad_indoor_input_names_the_field():
+    with pytest.raises(ValueError, match="air_speed_ms"):
+        indoor_day_arrays(dict(t_mean_c=10.0, rh_pct=50.0), 3)
+    with pytest.raises(ValueError, match="rh_pct"):
+        indoor_day_arrays(dict(t_mean_c=10.0, rh_pct=150.0, air_speed_ms=0.3), 3)
+    with pytest.raises(ValueError, match="t_mean_c"):
+        indoor_day_arrays(dict(t_mean_c=float("nan"), vp_kpa=1.0, air_speed_ms=0.3), 3)
+
+
+def test_unknown_correction_and_feed_refused(cfg):
+    with pytest.raises(ValueError):
+        cfg.model_validate({**cfg.model_dump(), "corrections": ["Q99"]})
+    from models.growth.barn_mode import SlotCfg
+    with pytest.raises(ValueError, match="unknown feed"):
+        SlotCfg(feed="ALFALFA")
