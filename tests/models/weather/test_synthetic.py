@@ -93,11 +93,14 @@ def test_physical_ranges(synth):
     assert (synth.loc[synth.time_utc.dt.hour == 21, "ghi_wm2"] == 0).all()
 
 
-def test_determinism(normals, synth):
-    again = generate_synthetic(normals, years=YEARS, start_year=2030, seed=0)
-    pd.testing.assert_frame_equal(again, synth)
-    other = generate_synthetic(normals, years=1, start_year=2030, seed=1)
-    assert not np.allclose(other.temp_c.to_numpy(), synth.temp_c.to_numpy()[: len(other)])
+def test_determinism(normals):
+    a = generate_synthetic(normals, years=2, start_year=2030, seed=7)
+    b = generate_synthetic(normals, years=2, start_year=2030, seed=7)
+    pd.testing.assert_frame_equal(a, b)
+    assert a.attrs["events"] == b.attrs["events"]
+    other = generate_synthetic(normals, years=2, start_year=2030, seed=8)
+    for col in ["temp_c", "rh_pct", "wind_ms", "cloud_frac"]:
+        assert not np.allclose(other[col].to_numpy(), a[col].to_numpy()), col
 
 
 def test_day_to_day_persistence_matches_the_station_record(shared_weather, synth):
