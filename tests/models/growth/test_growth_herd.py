@@ -1,0 +1,72 @@
+"""The vectorised herd engine: each animal computes exactly as the single-animal original."""
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from models.growth.barn_mode import BarnGrowthModel, load_herd_config
+from models.growth.constants.breeds import library
+from models.growth.feeds import original_diet
+from models.growth.herd import herd_day, initial_state, make_herd_params, single_diet
+from models.growth.weather_input import apply_housing_climate, housing_schedule
+
+REF = Path(__file__).resolve().parents[3] / ".." / "shared" / "data" / "ligaps" / "reference"
+CFG_PATH = Path(__file__).resolve().parents[3] / "config" / "herd_default.yaml"
+
+
+def test_vectorised_herd_reproduces_reference_run(fr_weather):
+    """Three identical Charolais bulls through the array engine (original options, damped
+    thermoregulation) follow the published diet-2 reference run day by day."""
+    ref = pd.read_csv(REF / "b_charolais_diet2_grasshay_housed.csv")
+    nd = 250
+    hp = make_herd_params(library("charolais"), 3, nd + 1)
+    s = initial_state(hp)
+    w = apply_housing_climate(fr_weather.slice(0, nd), housing_schedule("stable", nd), "day1")
+    prog = single_diet(original_diet(2))
+    for i in range(nd):
+        wx = dict(tair=(w.mint_c[i] + w.maxt_c[i]) / 2, vpr=w.vpr_kpa[i], wind=w.wind_ms[i],
+                  rad=w.rad_kjm2d[i], rain=w.rain_mm[i], okta=w.okta[i], aha=w.aha[i])
+        s, out = herd_day(hp, s, wx, 0, prog)
+        r = ref.iloc[i]
+        np.testing.assert_allclose(out["bw_end_kg"], r.bw_end_kg, rtol=1e-9)
+        np.testing.assert_allclose(out["dmi_kg"], r.dmi_kg, rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(out["hr_max_wm2"], r.hr_max_Wm2, rtol=1e-9)
+        assert (out["reps"] == r.reps).all()
+
+
+def test_individual_variation_changes_animals_not_the_mean_much():
+    lib = library("holstein")
+    from models.growth.herd import Variation
+    hp = make_herd_params(lib, 400, 10, seed=5, variation=Variation(0.08, 0.05))
+    w0 = hp.p["w0"]
+    assert np.std(w0) / np.mean(w0) == pytest.approx(0.08, abs=0.015)
+    assert np.mean(w0) == pytest.approx(lib[5], rel=0.02)
+    np.testing.assert_allclose(hp.p["maxw"] - hp.p["e"], hp.p["wad"])
+
+
+def test_restock_replaces_slaughtered_bull_with_a_calf():
+    cfg = load_herd_config(CFG_PATH).model_copy(update=dict(slaughter_kg=55.0, tnz="off"))
+    st = BarnGrowthModel.init(cfg, 3, seed=0)
+    seen = False
+    for _ in range(40):
+        st, out = BarnGrowthModel.step_day(st, dict(t_mean_c=15.0, rh_pct=60.0, air_speed_ms=0.5))
+        k = np.flatnonzero(out.animals["slaughtered"])
+        if k.size:
+            seen = True
+            assert (out.animals["bw_kg"][k] > 55.0).all()
+            assert (st.s["age"][k] == 1).all() and (st.bw_kg[k] < 50).all()
+            assert (st.batch[k] == 1).all() and out.herd["n_slaughtered"] == k.size
+            break
+    assert seen
+
+
+def test_herd_totals_are_sums_of_animals():
+    cfg = load_herd_config(CFG_PATH)
+    st = BarnGrowthModel.init(cfg, 12, seed=1)
+    st, out = BarnGrowthModel.step_day(st, dict(t_mean_c=12.0, vp_kpa=0.9, air_speed_ms=0.3))
+    a, h = out.animals, out.herd
+    assert h["dmi_total_kg"] == pytest.approx(a["dmi_kg"].sum())
+    assert h["bw_mean_kg"] == pytest.approx(a["bw_kg"].mean())
+    assert h["moisture_kg_h"] == pytest.approx(a["moisture_g_h"].sum() / 1000)
+    assert h["n_head"] == 12
