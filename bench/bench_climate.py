@@ -20,13 +20,14 @@ from models.climate.spec import default_barn  # noqa: E402
 
 
 def best_of(fn, repeats: int = 7, number: int = 20) -> float:
-    """Best mean wall time (s) over `repeats` runs of `number` calls."""
+    """Best mean CPU time (s, process_time: robust to other jobs on the machine) over `repeats` runs."""
+    fn()
     best = np.inf
     for _ in range(repeats):
-        t = time.perf_counter()
+        t = time.process_time()
         for _ in range(number):
             fn()
-        best = min(best, (time.perf_counter() - t) / number)
+        best = min(best, (time.process_time() - t) / number)
     return best
 
 
@@ -49,7 +50,9 @@ def main() -> None:
     t_qlpv = best_of(lambda: model.rollout(X0, U, W, load, spec))
     t_q1 = best_of(lambda: model.rollout(x, U[:1, :1], W[:1], load, spec), number=200)
     ss = n * h
-    print(f"climate bench (numpy {np.__version__}; best of 7)")
+    a = rng.random(64)
+    t_op = best_of(lambda: np.exp(a), number=2000)
+    print(f"climate bench (numpy {np.__version__}; CPU time, best of 7); one numpy op on 64 floats: {t_op * 1e6:.2f} us")
     print(f"  mechanistic step, 1 state (pad on)      : {t_step * 1e6:9.1f} us")
     print(f"  mechanistic step, 1 state (pad off)     : {t_step_nocool * 1e6:9.1f} us")
     print(f"  QLPV step, 1 state                      : {t_q1 * 1e6:9.1f} us")

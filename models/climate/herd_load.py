@@ -50,8 +50,8 @@ def temperature_factor(t_in_c) -> np.ndarray:
 
     Clamped to 5..30 degC as the physics sheet recommends (1.3): outside that range it is unvalidated.
     """
-    t = np.clip(np.asarray(t_in_c, dtype=float), 5.0, 30.0)
-    return 1.0 + 4e-5 * (20.0 - t) ** 3
+    d = 20.0 - np.minimum(np.maximum(t_in_c, 5.0), 30.0)
+    return 1.0 + 4e-5 * (d * d * d)
 
 
 def sensible_heat_fraction(t_in_c) -> np.ndarray:
@@ -60,8 +60,8 @@ def sensible_heat_fraction(t_in_c) -> np.ndarray:
     t is clamped to >= 0 degC (the parabola would otherwise fall again in the cold, which has no
     physical basis) and the fraction to [0, 0.8].
     """
-    t = np.maximum(np.asarray(t_in_c, dtype=float), 0.0)
-    return np.clip(0.8 - 0.38e-3 * t * t, 0.0, 0.8)
+    t = np.maximum(t_in_c, 0.0)
+    return np.maximum(0.8 - 0.38e-3 * (t * t), 0.0)
 
 
 def activity_factor(hour_local) -> np.ndarray:

@@ -98,7 +98,7 @@ def dw_sat_dt(t_c, p_pa) -> np.ndarray:
 
 def humidity_ratio(t_c, rh_pct, p_pa) -> np.ndarray:
     """W from dry bulb and relative humidity (RH = p_v / p_ws, ASHRAE 2017 ch. 1, eq. 24), kg/kg."""
-    p_v = np.clip(np.asarray(rh_pct, dtype=float), 0.0, 100.0) / 100.0 * p_ws_pa(t_c)
+    p_v = np.minimum(np.maximum(rh_pct, 0.0), 100.0) * 0.01 * p_ws_pa(t_c)
     return humidity_ratio_from_pv(p_v, p_pa)
 
 
@@ -149,15 +149,22 @@ def wet_bulb(t_c, w_kgkg, p_pa, iterations: int = 6) -> np.ndarray:
     """
     t = np.asarray(t_c, dtype=float)
     w = np.asarray(w_kgkg, dtype=float)
+    p = np.asarray(p_pa, dtype=float)
     ts = t + 0.0 * w
+    den0 = 2501.0 + 1.86 * t
     for _ in range(iterations):
-        ws = w_sat(ts, p_pa)
-        dws = dw_sat_dt(ts, p_pa)
-        num = (2501.0 - 2.326 * ts) * ws - 1.006 * (t - ts)
-        den = 2501.0 + 1.86 * t - 4.186 * ts
-        dnum = -2.326 * ws + (2501.0 - 2.326 * ts) * dws + 1.006
+        tk = ts + T0_K
+        ln_t = np.log(tk)
+        pws = np.exp(_C8 / tk + _C9 + tk * (_C10 + tk * (_C11 + tk * _C12)) + _C13 * ln_t)
+        dln = -_C8 / (tk * tk) + _C10 + tk * (2.0 * _C11 + 3.0 * _C12 * tk) + _C13 / tk
+        q = 1.0 / (p - pws)
+        ws = EPSILON_W * pws * q
+        dws = ws * p * q * dln  # = 0.621945 p p_ws dln / (p - p_ws)^2
+        a = 2501.0 - 2.326 * ts
+        num = a * ws - 1.006 * (t - ts)
+        den = den0 - 4.186 * ts
         f = num / den - w
-        fp = (dnum * den + 4.186 * num) / (den * den)
+        fp = (-2.326 * ws + a * dws + 1.006 + 4.186 * num / den) / den
         ts = ts - f / fp
     return np.minimum(ts, t)
 

@@ -58,8 +58,8 @@ def _q_open(spec: BarnSpec) -> float:
     return float(fan_flow(1.0, 1.0, spec.rho_da_ref_kg_m3, spec)[2])
 
 
-def _exogenous(U: np.ndarray, W: np.ndarray, spec: BarnSpec, q_h_kw):
-    """State-independent features: nu (...), s (..., N_SCHED) multiplying x, rest (..., N_FEAT - N_SCHED N_X)."""
+def _weather_features(W: np.ndarray, spec: BarnSpec):
+    """Disturbance features at W's own shape: t_o, w~ (..., 5), wet-bulb depression, pad dW (g/kg)."""
     p = W[..., IW["pressure_hpa"]] * 100.0
     p = np.where(np.isfinite(p) & (p > 0), p, spec.p_site_pa)
     t_o = W[..., IW["t_out_c"]]
@@ -68,20 +68,29 @@ def _exogenous(U: np.ndarray, W: np.ndarray, spec: BarnSpec, q_h_kw):
     # feature, computed identically at identification and prediction time.
     t_wb = wet_bulb(t_o, w_o, p, iterations=3)
     dep = t_o - t_wb
-    dw_pad = np.maximum(w_sat(t_wb, p) - w_o, 0.0)
-    # effective ventilation fraction from the fan curve at the reference density
-    rho = spec.rho_da_ref_kg_m3
-    _, _, q_full, _ = fan_flow(1.0, U[..., IU["u_damper"]], rho, spec)
-    nu = np.clip(U[..., IU["u_vent"]], 0.0, 1.0) * q_full / _q_open(spec)
+    dw_pad = np.maximum(w_sat(t_wb, p) - w_o, 0.0) * 1000.0
+    wt = np.stack([t_o, w_o * 1000.0, W[..., IW["wind_ms"]], W[..., IW["ghi_wm2"]] / 100.0, dep], axis=-1)
+    return t_o, wt, dep, dw_pad
+
+
+def _nu(U: np.ndarray, spec: BarnSpec) -> np.ndarray:
+    """Effective ventilation fraction u_vent x q_full(damper)/q_full(1) (fan curve, reference density)."""
+    _, _, q_full, _ = fan_flow(1.0, U[..., IU["u_damper"]], spec.rho_da_ref_kg_m3, spec)
+    return np.clip(U[..., IU["u_vent"]], 0.0, 1.0) * q_full / _q_open(spec)
+
+
+def _exogenous(U: np.ndarray, W: np.ndarray, spec: BarnSpec, q_h_kw):
+    """State-independent features: nu (...), s (..., N_SCHED) multiplying x, rest (..., N_FEAT - N_SCHED N_X)."""
+    t_o, wt, dep, dw_pad = _weather_features(W, spec)
+    nu = _nu(U, spec)
     shape = np.broadcast_shapes(U.shape[:-1], W.shape[:-1])
     nu = np.broadcast_to(nu, shape)
     qh = np.broadcast_to(np.asarray(q_h_kw, dtype=float), shape) / 100.0
     s3 = np.stack([np.ones(shape), nu, nu * nu], axis=-1)
     s = np.concatenate([s3, qh[..., None], np.broadcast_to(t_o / 10.0, shape)[..., None]], axis=-1)
-    wt = np.stack(np.broadcast_arrays(t_o, w_o * 1000.0, W[..., IW["wind_ms"]], W[..., IW["ghi_wm2"]] / 100.0, dep), axis=-1)
     base_u = np.concatenate([np.broadcast_to(np.clip(U, 0, 1), shape + (N_U,)), np.broadcast_to(wt, shape + (5,)), np.ones(shape + (1,))], axis=-1)
     ucool = np.clip(U[..., IU["u_cool"]], 0.0, 1.0)
-    pad = np.stack(np.broadcast_arrays(ucool * nu * dep, ucool * nu * dw_pad * 1000.0), axis=-1)
+    pad = np.stack(np.broadcast_arrays(ucool * nu * dep, ucool * nu * dw_pad), axis=-1)
     rest = np.concatenate([(base_u[..., :, None] * s3[..., None, :]).reshape(shape + (-1,)), pad,
                            qh[..., None] * s3], axis=-1)
     return nu, s, rest
@@ -144,6 +153,8 @@ class QLPVModel:
         if W.shape[-1] != N_W or W.shape[-2] != horizon:
             raise ValueError(f"W must have shape (H, {N_W}) or (N, H, {N_W}) with H={horizon}, got {W.shape}")
         x0 = np.broadcast_to(np.asarray(x0, dtype=float), (n, N_X))
+        if W.shape[0] == 1 and np.ndim(herd_prefactor_w(load)) == 0 and np.ndim(load.mass_kg) == 0:
+            return self._rollout_shared(x0, U, W[0], load, spec), None
         q_h = np.asarray(herd_prefactor_w(load) / 1000.0)
         mass = np.asarray(load.mass_kg, dtype=float)
         if q_h.ndim == 1:  # per-candidate herd (N,)
@@ -177,6 +188,44 @@ class QLPVModel:
                 x = x + np.matmul(x[:, None, :], A_eff[:, k])[:, 0] + c_eff[:, k]
                 Xs[:, k + 1] = x
         return Xs * _UNSCALE, None
+
+    def _rollout_shared(self, x0, U, W, load: HerdLoad, spec: BarnSpec) -> np.ndarray:
+        """Fast path for weather (H, 5) and herd shared by all candidates: the W-only parts of the
+        features are contracted with the coefficients once per step instead of once per candidate.
+        Same numbers as the general path (tested)."""
+        n, horizon = U.shape[:2]
+        q_h = float(herd_prefactor_w(load)) / 1000.0 / 100.0
+        t_o, wt, dep, dw_pad = _weather_features(W, spec)  # (H,), (H, 5)
+        th = self.theta[_cells(t_o, load.mass_kg)]  # (H, N_FEAT, N_X)
+        na = N_SCHED * N_X
+        nb = N_BASE - N_X  # u (5) + w~ (5) + 1
+        A = th[:, :na, :].reshape(horizon, N_X, N_SCHED * N_X)
+        tb = th[:, na:na + 3 * nb, :].reshape(horizon, nb, 3, N_X)
+        t_pad = th[:, na + 3 * nb:na + 3 * nb + 2, :]  # (H, 2, N_X)
+        t_h = th[:, na + 3 * nb + 2:, :]  # (H, 3, N_X)
+        nu = _nu(U, spec)  # (N, H)
+        uc = np.clip(U, 0.0, 1.0).transpose(1, 0, 2)  # (H, N, 5)
+        g = np.matmul(uc, tb[:, :N_U].reshape(horizon, N_U, 3 * N_X)).reshape(horizon, n, 3, N_X)
+        w1 = np.concatenate([wt, np.ones((horizon, 1))], axis=-1)  # (H, 6)
+        g_w = np.einsum("kb,kbmj->kmj", w1, tb[:, N_U:]) + q_h * t_h  # (H, 3, N_X)
+        nut = nu.T  # (H, N)
+        c_eff = g[:, :, 0] + g_w[:, None, 0] + nut[..., None] * (g[:, :, 1] + g_w[:, None, 1]) \
+            + (nut * nut)[..., None] * (g[:, :, 2] + g_w[:, None, 2])
+        ucool_nu = uc[..., IU["u_cool"]] * nut  # (H, N)
+        c_eff = c_eff + ucool_nu[..., None] * (dep[:, None, None] * t_pad[:, None, 0] + dw_pad[:, None, None] * t_pad[:, None, 1])
+        # fold the candidate-independent scheduling (1, q_h, t_out) and the identity into one matrix:
+        # x+ = x (I + A_0 + q_h A_3 + t_o/10 A_4) + nu x A_1 + nu^2 x A_2 + c
+        A5 = A.reshape(horizon, N_X, N_SCHED, N_X)
+        M0 = np.eye(N_X) + A5[:, :, 0] + q_h * A5[:, :, 3] + (t_o / 10.0)[:, None, None] * A5[:, :, 4]
+        M = np.concatenate([M0, A5[:, :, 1], A5[:, :, 2]], axis=-1)  # (H, N_X, 3 N_X)
+        nuc = nut[..., None]  # (H, N, 1)
+        Xs = np.empty((horizon + 1, n, N_X))
+        Xs[0] = _scale_x(np.broadcast_to(np.asarray(x0, dtype=float), (n, N_X)))
+        x = Xs[0]
+        for k in range(horizon):
+            y = x @ M[k]
+            x = Xs[k + 1] = y[:, :N_X] + nuc[k] * (y[:, N_X:2 * N_X] + nuc[k] * y[:, 2 * N_X:]) + c_eff[k]
+        return Xs.transpose(1, 0, 2) * _UNSCALE
 
 
 def _excite(rng: np.random.Generator, n: int, horizon: int) -> np.ndarray:

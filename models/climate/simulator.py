@@ -149,6 +149,10 @@ class _Prep(NamedTuple):
     g2: np.ndarray
     e_w: np.ndarray  # exp(-m_v dt / M_da)
     nv: np.ndarray  # molar ventilation flow, mol/s
+    inv_mv: np.ndarray  # 1 / m_v
+    kc: np.ndarray  # CO2 decay exponent per kelvin of T_a: n_v R dt / (p V)
+    c_pre: np.ndarray  # CO2 steady level without herd: x_o + 1e6 G_heater / n_v
+    c_per_w: np.ndarray  # ppm of steady CO2 rise per W of herd total heat
 
 
 def _arr(a) -> np.ndarray:
@@ -217,7 +221,9 @@ def _prepare(u: np.ndarray, w: np.ndarray, spec: BarnSpec, dt_s: float) -> _Prep
     cool = np.clip(u[..., IU["u_cool"]], 0.0, 1.0)
     eff = spec.cooler.saturation_efficiency * cool
     if np.any(eff > 0):
-        t_wb = wet_bulb(t_o, w_o, p)
+        # 4 Newton steps from the dry bulb: within 0.01 K and never below the true wet bulb
+        # (Newton on the convex side approaches the root from above), so the pad cannot overshoot.
+        t_wb = wet_bulb(t_o, w_o, p, iterations=4)
         t_pad = t_o - eff * np.maximum(t_o - t_wb, 0.0)
         w_pad = w_o + eff * np.maximum(w_sat(t_wb, p) - w_o, 0.0)
     else:
@@ -279,10 +285,13 @@ def _prepare(u: np.ndarray, w: np.ndarray, spec: BarnSpec, dt_s: float) -> _Prep
 
     e_w = np.exp(-m_v * dt_s / spec.m_da_kg)
     nv = m_v * (1.0 + w_sup / EPSILON_W) / M_DRY_AIR_KG_MOL
+    kc = nv * R_UNIVERSAL_J_MOLK * dt_s / (p * spec.geometry.volume_m3)
+    c_pre = spec.air.co2_outdoor_ppm + 1e6 * co2_heater / nv
+    c_per_w = 1e6 * herd_co2_mol_s(1.0) / nv
     return _Prep(
         p, t_o, w_o, t_sup, w_sup, m_v, q_fan_m3s + q_inf, dp, g_vent, q_heat, q_light, light_w, q_fan, q_sol,
         p_fan, fuel_w, m_h2o_heater, co2_heater, pump_w, water_kg_s,
-        a11, det, p11, p12, p21, p22, xs1, xs2, g1, g2, e_w, nv,
+        a11, det, p11, p12, p21, p22, xs1, xs2, g1, g2, e_w, nv, 1.0 / m_v, kc, c_pre, c_per_w,
     )
 
 
@@ -308,40 +317,49 @@ def _consts(spec: BarnSpec) -> tuple:
 
 
 def _advance(x: np.ndarray, pr: _Prep, pref, cigr: bool, consts: tuple, spec: BarnSpec, dt_s: float):
-    """Advance states x (..., n_x) one step using prepared coefficients pr. Returns (x1, aux)."""
-    a12, a21, a22, m_da, vol, co2_out, wet = consts
+    """Advance states x (..., n_x) one step using prepared coefficients pr.
+
+    Returns (x1 stacked (..., 4), aux) with aux = (q_sens, ta1 before condensation, w1 before
+    condensation, m_prod, m_cond); the exact step integrals are formed afterwards by _integrals.
+    """
     ta0 = x[..., 0]
     ts0 = x[..., 1]
-    w0 = x[..., 2]
-    c0 = x[..., 3]
-    q_tot, q_sens = _herd(ta0, pref, cigr, wet)
+    q_tot, q_sens = _herd(ta0, pref, cigr, consts[6])
     # temperatures: exact solution of the 2x2 linear system with frozen herd heat
-    xs1 = pr.xs1 + pr.g1 * q_sens
-    xs2 = pr.xs2 + pr.g2 * q_sens
-    d1 = ta0 - xs1
-    d2 = ts0 - xs2
-    f1 = pr.p11 * d1 + pr.p12 * d2 - d1  # x1 - x0
-    f2 = pr.p21 * d1 + pr.p22 * d2 - d2
-    ta1 = ta0 + f1
-    ts1 = ts0 + f2
-    i1 = xs1 * dt_s + (a22 * f1 - a12 * f2) / pr.det  # integral of T_a over the step, K s
-    i2 = xs2 * dt_s + (pr.a11 * f2 - a21 * f1) / pr.det
-    # moisture: M dW/dt = m_prod + m_v (W_sup - W)
+    d1 = ta0 - (pr.xs1 + pr.g1 * q_sens)
+    d2 = ts0 - (pr.xs2 + pr.g2 * q_sens)
+    ta1 = ta0 + (pr.p11 * d1 + pr.p12 * d2 - d1)
+    ts1 = ts0 + (pr.p21 * d1 + pr.p22 * d2 - d2)
+    # moisture: M dW/dt = m_prod + m_v (W_sup - W), exact
     m_prod = (q_tot - q_sens) / latent_heat_j_kg(ta0) + pr.m_h2o_heater
-    w_star = pr.w_sup + m_prod / pr.m_v
-    w1 = w_star + (w0 - w_star) * pr.e_w
-    iw = w_star * dt_s + (w0 - w1) * m_da / pr.m_v
-    # CO2 (ppm mole fraction): n_air dx/dt = G + n_v (x_o - x), n_air = p V / (R T_a)
-    n_air = pr.p_pa * vol / (R_UNIVERSAL_J_MOLK * (ta0 + T0_K))
-    c_star = co2_out + 1e6 * (herd_co2_mol_s(q_tot) + pr.co2_heater) / pr.nv
-    c1 = c_star + (c0 - c_star) * np.exp(-pr.nv / n_air * dt_s)
-    # condensation of any supersaturation (latent heat into the fast air node)
-    over = w1 > w_sat(ta1, pr.p_pa)
-    if np.any(over):
-        ta1, w1, m_cond = _condense(ta1, w1, over, pr.p_pa, spec)
-    else:
-        m_cond = 0.0 * w1
-    return (ta1, ts1, w1, c1), (q_sens, i1, i2, m_prod, iw, m_cond, ta1)
+    w_star = pr.w_sup + m_prod * pr.inv_mv
+    w1 = w_star + (x[..., 2] - w_star) * pr.e_w
+    # CO2 (ppm mole fraction): n_air dx/dt = G + n_v (x_o - x), n_air = p V / (R T_a), exact
+    c_star = pr.c_pre + q_tot * pr.c_per_w
+    c1 = c_star + (x[..., 3] - c_star) * np.exp(-pr.kc * (ta0 + T0_K))
+    ta1_pre, w1_pre = ta1, w1
+    # condensation of any supersaturation (latent heat into the fast air node); cheap screen with
+    # the Magnus saturation pressure (within 0.5 % of eq. 6) before the exact test
+    p_v = pr.p_pa * w1 / (EPSILON_W + w1)
+    m_cond = 0.0
+    if np.any(p_v > 0.98 * 610.94 * np.exp(17.625 * ta1 / (ta1 + 243.04))):
+        over = w1 > w_sat(ta1, pr.p_pa)
+        if np.any(over):
+            ta1, w1, m_cond = _condense(ta1, w1, over, pr.p_pa, spec)
+    return np.stack(np.broadcast_arrays(ta1, ts1, w1, c1), axis=-1), (q_sens, ta1_pre, w1_pre, m_prod, m_cond)
+
+
+def _integrals(pr: _Prep, x0: np.ndarray, x1: np.ndarray, aux, spec: BarnSpec, dt_s: float):
+    """Exact integrals over the step of T_a, T_s (K s) and W (s) from the step's end points."""
+    q_sens, ta1_pre, w1_pre, m_prod, m_cond = aux
+    a12, a21, a22, m_da = _consts(spec)[:4]
+    f1 = ta1_pre - x0[..., 0]
+    f2 = x1[..., 1] - x0[..., 1]
+    i1 = (pr.xs1 + pr.g1 * q_sens) * dt_s + (a22 * f1 - a12 * f2) / pr.det
+    i2 = (pr.xs2 + pr.g2 * q_sens) * dt_s + (pr.a11 * f2 - a21 * f1) / pr.det
+    w_star = pr.w_sup + m_prod * pr.inv_mv
+    iw = w_star * dt_s + (x0[..., 2] - w1_pre) * m_da * pr.inv_mv
+    return (q_sens, i1, i2, m_prod, iw, np.broadcast_to(m_cond, np.shape(i1)), x1[..., 0])
 
 
 def _condense(ta1, w1, over, p_pa, spec: BarnSpec, iterations: int = 6):
@@ -382,7 +400,7 @@ def _flows(pr: _Prep, aux, spec: BarnSpec, dt_s: float) -> StepFlows:
     shape = np.broadcast_shapes(np.shape(i1), np.shape(pr.q_heat))
 
     def b(a):
-        return np.broadcast_to(a, shape)
+        return a if np.shape(a) == shape else np.broadcast_to(a, shape)
 
     return StepFlows(
         e_fan_kwh=b(pr.p_fan_w * dt_s / _J_PER_KWH),
@@ -431,8 +449,8 @@ def step(x, u, w, load: HerdLoad, spec: BarnSpec, dt_s: float = 300.0):
     pr = _prepare(u, w, spec, dt_s)
     batch = np.broadcast_shapes(x.shape[:-1], u.shape[:-1], w.shape[:-1])
     x = np.broadcast_to(x, batch + (N_X,))
-    xs, aux = _advance(x, pr, herd_prefactor_w(load), load.hp_total_w_per_head is None, _consts(spec), spec, dt_s)
-    return np.stack(np.broadcast_arrays(*xs), axis=-1), _flows(pr, aux, spec, dt_s)
+    x1, aux = _advance(x, pr, herd_prefactor_w(load), load.hp_total_w_per_head is None, _consts(spec), spec, dt_s)
+    return x1, _flows(pr, _integrals(pr, x, x1, aux, spec, dt_s), spec, dt_s)
 
 
 def rollout(x0, U, W, load: HerdLoad, spec: BarnSpec, dt_s: float = 300.0):
@@ -456,23 +474,21 @@ def rollout(x0, U, W, load: HerdLoad, spec: BarnSpec, dt_s: float = 300.0):
     # time-major contiguous copy of the prepared fields: P[k] is (n_fields, N) for step k
     P = np.empty((horizon, len(pr), n))
     for j, a in enumerate(pr):
-        P[:, j, :] = np.broadcast_to(a, (n, horizon)).T
-    X = np.empty((n, horizon + 1, N_X))
-    X[:, 0] = x0
-    aux = np.empty((horizon, 7, n))
+        P[:, j, :] = np.asarray(a).T
+    X = np.empty((horizon + 1, n, N_X))  # time-major while looping
+    X[0] = x0
+    aux = np.zeros((horizon, 5, n))
     pref = herd_prefactor_w(load)
     cigr = load.hp_total_w_per_head is None
     consts = _consts(spec)
-    x = x0
     for k in range(horizon):
-        xs, a = _advance(x, _Prep._make(P[k]), pref, cigr, consts, spec, dt_s)
-        x = X[:, k + 1]
-        for i_state in range(N_X):
-            x[:, i_state] = xs[i_state]
-        for i_aux in range(7):
-            aux[k, i_aux] = a[i_aux]
-    aux_all = tuple(aux[:, i_aux, :].T for i_aux in range(7))
-    return X, _flows(pr, aux_all, spec, dt_s)
+        X[k + 1], a = _advance(X[k], _Prep._make(P[k]), pref, cigr, consts, spec, dt_s)
+        aux[k, :4] = a[:4]
+        if not np.isscalar(a[4]):
+            aux[k, 4] = a[4]
+    X = X.transpose(1, 0, 2)
+    aux_nh = tuple(aux[:, j, :].T for j in range(5))
+    return X, _flows(pr, _integrals(pr, X[:, :-1], X[:, 1:], aux_nh, spec, dt_s), spec, dt_s)
 
 
 def derived(x, w, spec: BarnSpec, u=None) -> dict[str, np.ndarray]:
