@@ -141,7 +141,19 @@ def _build_controller(cfg: EpisodeConfig, spec):
         params = replace(params, weights=replace(params.weights, a_sw=0.0))
     kind = "qlpv" if cfg.qlpv_predictor else "mechanistic"
     name = {"B0": "b0", "B1": "b1"}.get(cfg.scenario, "mpc")
-    ctrl = make_controller(name, spec, predictor_kind=kind, mpc_params=params)
+    if kind == "qlpv" and name != "b0":
+        # the QLPV surrogate's shipped coefficients, handed to the predictor explicitly
+        from models.climate import qlpv
+        from models.control.baselines import b1_params
+        from models.control.mpc_candidate import CandidateMPC
+        from models.control.predictor import ClimatePredictor
+        from models.control.safety import SafetyFilter, SafetyParams
+
+        pred = ClimatePredictor(spec, kind="qlpv", dt_s=cfg.dt_s, qlpv_model=qlpv.default_model())
+        safety = SafetyFilter(SafetyParams(), vent_need=pred.vent_need)
+        ctrl = CandidateMPC(pred, b1_params(params) if name == "b1" else params, safety=safety, name=name)
+    else:
+        ctrl = make_controller(name, spec, predictor_kind=kind, mpc_params=params)
     p = getattr(ctrl, "params", None)
     return ctrl, (p if hasattr(p, "weights") else None)
 

@@ -7,7 +7,8 @@ are this project's (docs/episode.md, "Phase rules"), stated on the smoothed refe
 so that they can be checked on any trajectory:
 
     A(t) = 7-day centred mean of ADG_ref, A* = max A, t* = first day with A = A*
-    F(t) = 7-day centred mean of FE_ref,  F* = max F
+    F(t) = 7-day centred mean of FE_ref,  F* = F(t*), the efficiency at peak gain (not max F:
+           a milk-fed calf eats little solid feed, so its ADG/DMI is huge and meaningless)
     P1 -> P2: first day t >= ADAPT_DAYS with A(t) >= R_ACTIVE * A*
     P2 -> P3: first day t with A(t) >= R_PEAK * A*          (the high-gain plateau)
     P3 -> P4: first day t > t* with A(t) < R_DECLINE * A*, or F(t) <= F_DECLINE * F*
@@ -32,9 +33,9 @@ ADAPT_DAYS = 28
 R_ACTIVE = 0.80   # A >= 80 % of peak ADG: active growth
 R_PEAK = 0.95     # A >= 95 % of peak ADG: the high-growth plateau (highest FI and HP per gain)
 R_DECLINE = 0.90  # after the peak, A < 90 % of peak: declining efficiency ...
-F_DECLINE = 0.70  # ... or FE down to 70 % of its best
+F_DECLINE = 0.70  # ... or FE down to 70 % of its value at peak gain
 R_LATE = 0.70     # A < 70 % of peak: late extended fattening ...
-F_LATE = 0.50     # ... or FE at half its best (feed per kg gain doubled)
+F_LATE = 0.50     # ... or FE at half its peak-gain value (feed per kg gain doubled)
 SMOOTH_DAYS = 7
 
 
@@ -59,8 +60,8 @@ def phase_boundaries(adg_ref: np.ndarray, fe_ref: np.ndarray) -> dict[str, int]:
     if not np.isfinite(a).any():
         raise ValueError("phase_boundaries: ADG_ref has no finite value")
     a_max = float(np.nanmax(a))
-    f_max = float(np.nanmax(f)) if np.isfinite(f).any() else np.nan
     t_peak = int(np.nanargmax(a))
+    f_max = float(f[t_peak]) if np.isfinite(f[t_peak]) else np.nan
     out = {"P1": 0}
     b2 = _first(a >= R_ACTIVE * a_max, min(ADAPT_DAYS, n))
     if b2 is None:

@@ -50,6 +50,12 @@ def test_cleanbio_flags_each_inconsistency(change, flag):
     assert not ok and flag in flags.split(";")
 
 
+def test_cleanbio_does_not_judge_feed_efficiency_of_a_milk_fed_calf():
+    calf = dict(day=20, bw_kg=50.0, adg_kg=0.7, dmi_kg=0.1, fe=7.0, hp_w_head=190.0)
+    assert clean_bio_row(calf) == (True, "")
+    assert "fe_abnormal" in clean_bio_row({**calf, "dmi_kg": 1.0, "fe": 0.7})[1]
+
+
 def test_cleanbio_frame_keeps_every_row_and_marks_the_bad_one():
     df = pd.DataFrame([PLAUSIBLE, {**PLAUSIBLE, "day": 2, "bw_kg": 0.0}])
     out = clean_bio(df)

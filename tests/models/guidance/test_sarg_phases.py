@@ -25,6 +25,14 @@ def test_boundaries_of_constructed_trajectory_match_hand_values():
     assert phase_boundaries(adg, fe) == {"P1": 0, "P2": 70, "P3": 92, "P4": 230, "P5": 290}
 
 
+def test_milk_fed_calf_efficiency_does_not_move_the_boundaries():
+    # a calf on milk eats little solid feed: ADG/DMI is huge and must not set F*
+    adg, fe = _trajectory()
+    fe = fe.copy()
+    fe[:40] = np.linspace(3.0, 0.3, 40)
+    assert phase_boundaries(adg, fe) == {"P1": 0, "P2": 70, "P3": 92, "P4": 230, "P5": 290}
+
+
 def test_assign_phases_labels_contiguous_blocks_in_order():
     adg, fe = _trajectory()
     ref = pd.DataFrame({"day": np.arange(1, 401), "adg_ref_kg": adg, "fe_ref": fe})
