@@ -25,7 +25,7 @@ import numpy as np
 
 from models.climate.herd_load import HerdLoad, herd_prefactor_w
 from models.climate.psychrometrics import humidity_ratio, w_sat, wet_bulb
-from models.climate.simulator import IU, IW, N_U, N_W, N_X, fan_flow
+from models.climate.simulator import IU, IW, N_U, N_W, N_X, energy_flows, fan_flow
 from models.climate.simulator import initial_state as _mech_initial_state
 from models.climate.simulator import rollout as _mech_rollout
 from models.climate.spec import BarnSpec
@@ -140,7 +140,9 @@ class QLPVModel:
 
     # ---- prediction ----
     def rollout(self, x0, U, W, load: HerdLoad, spec: BarnSpec, dt_s: float = 300.0):
-        """Same contract as simulator.rollout: X (N, H+1, 4); flows are not modelled (None)."""
+        """Same contract as simulator.rollout: X (N, H+1, 4) and StepFlows (N, H) whose energy and
+        water fields are exact (state-independent, simulator.energy_flows) and whose heat-flow
+        fields are NaN (not modelled by the surrogate)."""
         if abs(dt_s - self.dt_s) > 1e-9:
             raise ValueError(f"QLPV identified for dt_s={self.dt_s}, called with {dt_s}")
         U = np.asarray(U, dtype=float)
@@ -154,7 +156,7 @@ class QLPVModel:
             raise ValueError(f"W must have shape (H, {N_W}) or (N, H, {N_W}) with H={horizon}, got {W.shape}")
         x0 = np.broadcast_to(np.asarray(x0, dtype=float), (n, N_X))
         if W.shape[0] == 1 and np.ndim(herd_prefactor_w(load)) == 0 and np.ndim(load.mass_kg) == 0:
-            return self._rollout_shared(x0, U, W[0], load, spec), None
+            return self._rollout_shared(x0, U, W[0], load, spec), energy_flows(U, W, spec, dt_s)
         q_h = np.asarray(herd_prefactor_w(load) / 1000.0)
         mass = np.asarray(load.mass_kg, dtype=float)
         if q_h.ndim == 1:  # per-candidate herd (N,)
@@ -187,7 +189,7 @@ class QLPVModel:
             for k in range(horizon):
                 x = x + np.matmul(x[:, None, :], A_eff[:, k])[:, 0] + c_eff[:, k]
                 Xs[:, k + 1] = x
-        return Xs * _UNSCALE, None
+        return Xs * _UNSCALE, energy_flows(U, W, spec, dt_s)
 
     def _rollout_shared(self, x0, U, W, load: HerdLoad, spec: BarnSpec) -> np.ndarray:
         """Fast path for weather (H, 5) and herd shared by all candidates: the W-only parts of the
@@ -356,8 +358,12 @@ def default_model_path() -> Path:
     return Path(__file__).resolve().parents[2] / "data" / "climate" / "qlpv_default.npz"
 
 
-def default_model() -> QLPVModel:
-    """The QLPV shipped in data/climate/ (identified for config/barn_default.yaml)."""
+def default_model(spec: BarnSpec | None = None) -> QLPVModel:
+    """The QLPV shipped in data/climate/ (identified for config/barn_default.yaml).
+
+    `spec` is accepted for call-site symmetry; the shipped coefficients belong to the default barn
+    (model.meta['barn_spec_sha256']); for another barn identify a model with build_qlpv.py.
+    """
     if "m" not in _DEFAULT:
         _DEFAULT["m"] = QLPVModel.load(default_model_path())
     return _DEFAULT["m"]

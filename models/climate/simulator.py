@@ -202,8 +202,32 @@ def _pressure(w: np.ndarray, spec: BarnSpec) -> np.ndarray:
     return np.where(np.isfinite(p) & (p > 0), p, spec.p_site_pa)
 
 
-def _prepare(u: np.ndarray, w: np.ndarray, spec: BarnSpec, dt_s: float) -> _Prep:
-    """Everything that does not depend on the state, vectorised over any broadcast batch shape."""
+class _Act(NamedTuple):
+    """Actuator and supply-air quantities (state-independent), any broadcast batch shape."""
+
+    p: np.ndarray
+    t_o: np.ndarray
+    w_o: np.ndarray
+    ghi: np.ndarray
+    q_fan_m3s: np.ndarray
+    q_inf: np.ndarray
+    dp: np.ndarray
+    p_fan: np.ndarray
+    t_pad: np.ndarray
+    w_pad: np.ndarray
+    m_fan: np.ndarray
+    m_inf: np.ndarray
+    water_kg_s: np.ndarray
+    q_heat: np.ndarray
+    fuel_w: np.ndarray
+    m_h2o_heater: np.ndarray
+    co2_heater: np.ndarray
+    light_w: np.ndarray
+    pump_w: np.ndarray
+
+
+def _actuators(u: np.ndarray, w: np.ndarray, spec: BarnSpec) -> _Act:
+    """Fans against the inlet, pad cooler, heater, lights: flows and powers from u and w only."""
     p = _pressure(w, spec)
     t_o = w[..., IW["t_out_c"]]
     w_o = humidity_ratio(t_o, w[..., IW["rh_out_pct"]], p)
@@ -231,10 +255,6 @@ def _prepare(u: np.ndarray, w: np.ndarray, spec: BarnSpec, dt_s: float) -> _Prep
         w_pad = w_o + 0.0 * eff
     m_fan = rho * q_fan_m3s
     m_inf = rho * q_inf
-    m_v = m_fan + m_inf
-    t_sup = (m_fan * t_pad + m_inf * t_o) / m_v
-    w_sup = (m_fan * w_pad + m_inf * w_o) / m_v
-    g_vent = m_v * (CP_DA_J_KGK + CP_V_J_KGK * w_sup)
     water_kg_s = m_fan * (w_pad - w_o) * (1.0 + spec.cooler.bleed_frac)
 
     h = spec.heater
@@ -247,12 +267,24 @@ def _prepare(u: np.ndarray, w: np.ndarray, spec: BarnSpec, dt_s: float) -> _Prep
         m_h2o_heater = 0.0 * fuel_w
         co2_heater = 0.0 * fuel_w
     light_w = np.clip(u[..., IU["u_light"]], 0.0, 1.0) * spec.lights.power_w
+    pump_w = cool * spec.cooler.pump_kw * 1000.0
+    return _Act(p, t_o, w_o, ghi, q_fan_m3s, q_inf, dp, p_fan, t_pad, w_pad, m_fan, m_inf, water_kg_s,
+                q_heat, fuel_w, m_h2o_heater, co2_heater, light_w, pump_w)
+
+
+def _prepare(u: np.ndarray, w: np.ndarray, spec: BarnSpec, dt_s: float) -> _Prep:
+    """Everything that does not depend on the state, vectorised over any broadcast batch shape."""
+    (p, t_o, w_o, ghi, q_fan_m3s, q_inf, dp, p_fan, t_pad, w_pad, m_fan, m_inf, water_kg_s,
+     q_heat, fuel_w, m_h2o_heater, co2_heater, light_w, pump_w) = _actuators(u, w, spec)
+    m_v = m_fan + m_inf
+    t_sup = (m_fan * t_pad + m_inf * t_o) / m_v
+    w_sup = (m_fan * w_pad + m_inf * w_o) / m_v
+    g_vent = m_v * (CP_DA_J_KGK + CP_V_J_KGK * w_sup)
     q_light = light_w * spec.lights.heat_to_air_frac
     q_fan = spec.fans.motor_heat_to_air_frac * p_fan
     s = spec.solar
     q_sol = spec.ua_solair_w_k * s.r_se_m2k_w * (s.roof_absorptance * ghi - s.roof_emissivity * s.delta_r_lw_wm2)
     q_sol = q_sol + s.aperture_m2 * ghi
-    pump_w = cool * spec.cooler.pump_kw * 1000.0
 
     # 2x2 air/structure system dx/dt = M x + b (herd heat enters b, added in the loop).
     ca, cs = spec.c_air_j_k, spec.thermal_mass.structure_capacity_j_k
@@ -430,6 +462,31 @@ def _flows(pr: _Prep, aux, spec: BarnSpec, dt_s: float) -> StepFlows:
     )
 
 
+def energy_flows(U, W, spec: BarnSpec, dt_s: float = 300.0) -> StepFlows:
+    """Energy and water per step from commands and weather alone (they do not depend on the state).
+
+    U (..., 5), W (..., 5) broadcast. The energy/water fields equal those of step/rollout exactly;
+    the state-dependent fields (q_*, vapour, condensation, supply air) are NaN. Used by the QLPV
+    surrogate so that its rollouts report honest energy.
+    """
+    a = _actuators(_check("U", U, N_U), _check("W", W, N_W), spec)
+    shape = np.broadcast_shapes(np.shape(a.p_fan), np.shape(a.q_heat), np.shape(a.water_kg_s), np.shape(a.t_o))
+    nan = np.full(shape, np.nan)
+    fuel = a.fuel_w * dt_s / _J_PER_KWH
+    gas = fuel / GAS_LHV_KWH_PER_M3 if spec.heater.kind in ("direct_gas", "indirect_gas") else 0.0 * fuel
+
+    def b(x):
+        return np.broadcast_to(x, shape)
+
+    vals = dict(
+        e_fan_kwh=b(a.p_fan * dt_s / _J_PER_KWH), e_heat_kwh=b(a.q_heat * dt_s / _J_PER_KWH),
+        fuel_kwh=b(fuel), gas_m3=b(gas), e_cool_kwh=b(a.pump_w * dt_s / _J_PER_KWH),
+        e_light_kwh=b(a.light_w * dt_s / _J_PER_KWH), water_l=b(a.water_kg_s * dt_s),
+        vent_m3h=b((a.q_fan_m3s + a.q_inf) * 3600.0), dp_pa=b(a.dp),
+    )
+    return StepFlows(**{name: vals.get(name, nan) for name in FLOW_NAMES})
+
+
 def _check(name: str, a, last: int) -> np.ndarray:
     a = np.asarray(a, dtype=float)
     if a.ndim == 0 or a.shape[-1] != last:
@@ -578,5 +635,5 @@ def initial_state(w0, spec: BarnSpec, load: HerdLoad | None = None, u=None) -> n
 __all__ = [
     "STATE_NAMES", "U_NAMES", "W_NAMES", "N_X", "N_U", "N_W", "IX", "IU", "IW", "FLOW_NAMES",
     "HerdLoad", "StepFlows", "step", "rollout", "derived", "initial_state", "steady_state",
-    "fan_flow", "fan_power_w",
+    "fan_flow", "fan_power_w", "energy_flows",
 ]

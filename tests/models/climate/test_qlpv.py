@@ -68,7 +68,15 @@ def test_same_rollout_contract_as_mechanistic(model, spec):
     W = np.tile([31.0, 25.0, 2.0, 600.0, 866.0], (12, 1))
     x0 = initial_state(W[0], spec, load, U[0, 0])
     X, flows = qlpv.rollout(x0, U, W, load, spec)
-    assert X.shape == (16, 13, 4) and flows is None
+    assert X.shape == (16, 13, 4)
+    # energy and water are state-independent: identical to the mechanistic rollout's
+    from models.climate.simulator import rollout as mech_rollout
+
+    _, mflows = mech_rollout(x0, U, W, load, spec)
+    for name in ("e_fan_kwh", "e_heat_kwh", "fuel_kwh", "e_cool_kwh", "e_light_kwh", "water_l"):
+        assert getattr(flows, name).shape == (16, 12)
+        assert np.allclose(getattr(flows, name), getattr(mflows, name), rtol=1e-12, atol=1e-12), name
+    assert np.isnan(flows.q_herd_w).all()
     assert np.allclose(X[:, 0], x0)
     X2, _ = model.rollout(x0, U, np.broadcast_to(W, (16, 12, 5)), load, spec)
     assert np.allclose(X, X2, atol=1e-9)
