@@ -65,9 +65,9 @@ t_ref = 0.0
 ref = None
 if cfg.use_sarg:
     from models.guidance.sarg import sarg_reference
-    from models.episode.loop import _default_growth
+    from models.episode import default_growth
     t = time.perf_counter()
-    ref = sarg_reference(_default_growth(cfg), cfg.n_days)
+    ref = sarg_reference(default_growth(cfg), cfg.n_days)
     t_ref = time.perf_counter() - t
 n_rows = [0]
 def on_day(day, steps, row, ck):
@@ -88,12 +88,12 @@ GROWTH = r"""
 import json, sys, time
 sys.path.insert(0, {repo!r})
 from models.episode import EpisodeConfig
-from models.episode.loop import _default_growth
+from models.episode import default_growth
 from models.guidance.growth_port import indoor_day
 herd = json.load(open({tmp!r} + "/herd.json"))
 out = {{}}
 for tnz in ("herd_mean", "per_animal"):
-    g = _default_growth(EpisodeConfig(n_days=1000, growth=herd, growth_tnz=tnz))
+    g = default_growth(EpisodeConfig(n_days=1000, growth=herd, growth_tnz=tnz))
     s = g.init()
     t = time.perf_counter()
     for _ in range(20):

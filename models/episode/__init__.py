@@ -5,6 +5,6 @@ models.episode.checks.
 """
 
 from models.episode.config import EpisodeConfig
-from models.episode.loop import EpisodeResult, run_episode
+from models.episode.loop import EpisodeResult, default_growth, run_episode
 
-__all__ = ["EpisodeConfig", "EpisodeResult", "run_episode"]
+__all__ = ["EpisodeConfig", "EpisodeResult", "default_growth", "run_episode"]

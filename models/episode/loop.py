@@ -226,7 +226,9 @@ def daily_reward(step_rewards: np.ndarray, adg_kg: float, adg_ref_kg: float) -> 
 
 
 # ---- the episode -----------------------------------------------------------------------------
-def _default_growth(cfg: EpisodeConfig):
+def default_growth(cfg: EpisodeConfig):
+    """The episode's growth model: models.growth barn mode with ``cfg.growth`` (HerdConfig fields),
+    one batch over the horizon (``cfg.single_batch``), herd-mean TNZ, ``cfg.n_head`` and seed."""
     from models.guidance.growth_port import BarnGrowthAdapter
 
     if not cfg.growth:
@@ -267,7 +269,7 @@ def run_episode(weather_5min: pd.DataFrame, ccll_daily: pd.DataFrame | None,
     """
     cfg = config
     spec = spec or default_barn()
-    growth = growth or _default_growth(cfg)
+    growth = growth or default_growth(cfg)
     spd, dt_s = cfg.steps_per_day, cfg.dt_s
     W, times, obs_backed = _weather_array(weather_5min, cfg, spec)
     P_pa = W[:, 4] * 100.0
@@ -585,3 +587,6 @@ def _jsonable(d: dict) -> dict:
             v = v.tolist()
         out[k] = v
     return out
+
+
+_default_growth = default_growth

@@ -242,3 +242,32 @@ def test_weather_that_does_not_cover_the_horizon_is_refused_with_its_row():
     with pytest.raises(ValueError, match="row 101"):
         run_episode(w2, None, None, EpisodeConfig(n_days=1, start_date=START, scenario="B0"),
                     growth=StandinGrowth(2))
+
+
+@pytest.mark.slow
+def test_resume_is_bit_identical_with_the_real_growth_model():
+    """Same contract with models.growth barn mode (HerdState.to_dict/from_dict in the checkpoint)."""
+    import yaml
+
+    herd = yaml.safe_load((Path(__file__).resolve().parents[2] / "config" / "herd_default.yaml")
+                          .read_text())["herd"]
+    n = 4
+    cfg = EpisodeConfig(n_days=n, n_head=8, start_date=START, scenario="B3", seed=1, growth=herd,
+                        steps_per_day=48, tuner_period_days=3, **SMALL_MPC)
+    w = synthetic_weather(START, n, t_mean_c=3.0, steps_per_day=48)
+    ccll = _ccll(START, n)
+    from models.episode import default_growth
+
+    ref = sarg_reference(default_growth(cfg), n)
+    a = Collect()
+    run_episode(w, ccll, ref, cfg, on_day=a)
+    part = Collect()
+    with pytest.raises(_Stop):
+        run_episode(w, ccll, ref, cfg, on_day=_stop_after(part, 2))
+    rest = Collect()
+    run_episode(w, ccll, ref, cfg, on_day=rest, resume=part.cks[2])
+    pd.testing.assert_frame_equal(a.frames()[0], pd.concat(part.steps + rest.steps, ignore_index=True),
+                                  check_exact=True)
+    pd.testing.assert_frame_equal(a.frames()[1], pd.DataFrame(part.days + rest.days), check_exact=True)
+    d = a.frames()[1]
+    assert (d["bw_kg"].diff().iloc[1:] > 0).all() and (d["hp_w_head"] > 0).all()
