@@ -1,0 +1,59 @@
+"""casadi QP MPC: ramp constraints, bounds, interlocks, and better than a constant command."""
+
+import numpy as np
+import pytest
+
+from models.control.closed_loop import run_closed_loop, synthetic_weather
+from models.control.command import Guidance
+from models.control.factory import make_controller
+from models.control.metrics import comfort_pct, tdis_kh
+from models.control.mpc_casadi import CasadiMPC, CasadiParams
+
+G = Guidance()
+
+
+@pytest.fixture(scope="module")
+def spring_runs(spec, load):
+    wx = synthetic_weather(1, 12.0, 9.0, 45.0, 20.0, 700.0)
+    qp = make_controller("qp", spec)
+    r = run_closed_loop(qp, wx, load, spec, G)
+    c = run_closed_loop(make_controller("constant:vent=0.3,damper=0.37,light=1", spec), wx, load, spec, G)
+    return qp, r, c
+
+
+def test_qp_respects_ramp_limits_and_bounds(spring_runs):
+    qp, r, _ = spring_runs
+    p = qp.params
+    u = r["u"]
+    assert np.all(u >= 0) and np.all(u <= 1)
+    du = np.diff(u, axis=0)
+    ok = r["n_interventions"][1:] == 0
+    for j, a in enumerate((0, 1, 2)):
+        assert np.all(du[ok, a] <= p.ramp_up[j] + 1e-6)
+        assert np.all(-du[ok, a] <= p.ramp_down[j] + 1e-6)
+    assert np.all(u[:, 0] >= p.u_vent_min - 1e-9)
+    assert not np.any((u[:, 1] > 0) & (u[:, 2] > 0))
+    assert qp.n_fail == 0
+
+
+def test_qp_beats_constant_command_on_temperature_discomfort(spring_runs):
+    _, r, c = spring_runs
+    assert tdis_kh(r["t_in_c"], G) < 0.5 * tdis_kh(c["t_in_c"], G)
+    assert r["co2_ppm"].max() <= 3000.0
+
+
+def test_qp_plan_is_feasible_when_heater_must_ramp_down(spec, load, predictor):
+    """Start with the heater full on in a warm afternoon: the QP must not be infeasible (the
+    heater cannot reach 0 in one step under the ramp limit), and it must turn the heater down."""
+    from models.climate import simulator as sim
+    from models.control.command import Command, Observation
+
+    w = np.array([24.0, 30.0, 2.0, 600.0, 868.6])
+    u0 = Command(0.3, 1.0, 0.0, 0.37, 1.0)
+    x = sim.steady_state(np.array([0.3, 0.0, 0.0, 0.37, 1.0]), w, load, spec)
+    qp = CasadiMPC(predictor, CasadiParams(ramp_down=(0.2, 0.25, 0.25)))
+    obs = Observation(0.0, x, w, np.tile(w, (12, 1)), u0, load=load, t_in_c=float(x[0]),
+                      co2_ppm=float(x[3]), hour_local=15.0)
+    cmd = qp.decide(obs, G)
+    assert qp.n_fail == 0
+    assert cmd.u_heat <= 0.75 + 1e-9 and cmd.u_heat < 1.0
