@@ -1,0 +1,1 @@
+"""Online edge controller: sensors (validation), runtime (decisions), adapt (bounded fine-tuning), state."""

@@ -1,0 +1,249 @@
+"""Sensor reading parsing and validation for the edge controller (one reading every 5 min).
+
+Every reading is checked field by field; a failed check is a flag, never an exception:
+missing (absent/empty), nan (NaN or not a number), range (outside the plausible range below),
+stuck (the same value for ``stuck_n`` readings in a row), jump (change since the last accepted
+value above the rate limit, scaled by the time gap), stale (gap since the previous reading above
+``max_gap_s``), out_of_order (time not after the previous reading) and garbled (unparseable
+line or time). Flags on a REQUIRED field or on the time make the reading "critical": the
+controller falls back to its safe command for it (docs/edge.md "Fallback rules").
+
+Ranges and rate limits: indoor limits follow models.control.safety (plausible inputs);
+rate limits are this project's choice [C] for a closed barn with a 5-min sample (indoor air
+cannot change by more than a few K in 5 min without a fault; barn-physics-and-metrics.md 3).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from dataclasses import dataclass, field
+
+import pandas as pd
+
+#: required fields (the controller cannot decide without them)
+REQUIRED = ("t_in_c", "rh_in_pct", "co2_ppm", "t_out_c", "rh_out_pct", "wind_ms")
+#: optional measured fields (used when valid, ignored with a flag when not)
+OPTIONAL = ("air_speed_ms", "ghi_wm2", "pressure_hpa", "fb_u_vent", "fb_u_heat", "fb_u_cool", "fb_u_damper")
+FIELDS = REQUIRED + OPTIONAL
+#: plausible range per field
+RANGES: dict[str, tuple[float, float]] = {
+    "t_in_c": (-40.0, 60.0), "rh_in_pct": (0.0, 100.0), "co2_ppm": (250.0, 20000.0),
+    "t_out_c": (-50.0, 55.0), "rh_out_pct": (0.0, 100.0), "wind_ms": (0.0, 60.0),
+    "air_speed_ms": (0.0, 20.0), "ghi_wm2": (0.0, 1500.0), "pressure_hpa": (500.0, 1100.0),
+    "fb_u_vent": (0.0, 1.0), "fb_u_heat": (0.0, 1.0), "fb_u_cool": (0.0, 1.0), "fb_u_damper": (0.0, 1.0),
+}
+#: largest believable change per 300 s [C]
+RATE_PER_5MIN: dict[str, float] = {"t_in_c": 3.0, "rh_in_pct": 20.0, "co2_ppm": 1500.0,
+                                   "t_out_c": 5.0, "rh_out_pct": 30.0, "wind_ms": 15.0}
+#: fields checked for a stuck sensor (wind may legitimately stay 0; RH 100 % in fog is exempt)
+STUCK_FIELDS = ("t_in_c", "rh_in_pct", "co2_ppm", "t_out_c", "rh_out_pct")
+TIME_FIELD = "time_utc"
+
+
+@dataclass(frozen=True)
+class ValidationParams:
+    """stuck_n: identical readings in a row that mark a stuck sensor (12 = 1 h);
+    max_gap_s: longest gap between readings before the reading is flagged stale;
+    reanchor_n: consecutive ordered readings before the clock after a backward jump is trusted."""
+
+    stuck_n: int = 12
+    max_gap_s: float = 900.0
+    nominal_dt_s: float = 300.0
+    reanchor_n: int = 3
+
+
+@dataclass
+class ValidatorState:
+    """What the validator remembers between readings (plain data, JSON-able)."""
+
+    last_time_s: float | None = None
+    last_good: dict = field(default_factory=dict)      # field -> last accepted value
+    last_good_time_s: dict = field(default_factory=dict)
+    last_raw: dict = field(default_factory=dict)       # field -> last raw value
+    same_count: dict = field(default_factory=dict)     # field -> readings in a row with that value
+    ooo_times: list = field(default_factory=list)      # recent out-of-order times (re-anchoring)
+
+    def to_dict(self) -> dict:
+        return {"last_time_s": self.last_time_s, "last_good": dict(self.last_good),
+                "last_good_time_s": dict(self.last_good_time_s), "last_raw": dict(self.last_raw),
+                "same_count": dict(self.same_count), "ooo_times": list(self.ooo_times)}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "ValidatorState":
+        return cls(d.get("last_time_s"), dict(d.get("last_good", {})), dict(d.get("last_good_time_s", {})),
+                   dict(d.get("last_raw", {})), {k: int(v) for k, v in d.get("same_count", {}).items()},
+                   list(d.get("ooo_times", [])))
+
+
+@dataclass(frozen=True)
+class Reading:
+    """A validated reading: time (epoch s, None if unusable), the raw time text, the accepted
+    values (NaN for flagged fields), the flags, and whether it is critical (-> fallback)."""
+
+    time_s: float | None
+    time_text: str
+    values: dict
+    flags: tuple[str, ...]
+    critical: bool
+    gap_s: float = math.nan
+
+
+def parse_time_s(v) -> float | None:
+    """ISO-8601 (or pandas-parseable) time -> epoch seconds UTC; None if unparseable."""
+    if v is None:
+        return None
+    try:
+        t = pd.Timestamp(str(v).strip())
+    except (ValueError, TypeError, OverflowError):
+        return None
+    if t is pd.NaT or pd.isna(t):
+        return None
+    if t.tzinfo is None:
+        t = t.tz_localize("UTC")
+    return t.value / 1e9
+
+
+def _num(v) -> float | None:
+    """A float, NaN for NaN/non-numbers, None for missing."""
+    if v is None:
+        return None
+    if isinstance(v, bool):
+        return math.nan
+    if isinstance(v, (int, float)):
+        return float(v)
+    s = str(v).strip()
+    if s == "" or s.lower() in ("null", "none", "na"):
+        return None
+    try:
+        return float(s)
+    except ValueError:
+        return math.nan
+
+
+class SensorValidator:
+    """check(raw: dict) -> Reading; keeps its memory in ``state`` (ValidatorState)."""
+
+    def __init__(self, params: ValidationParams | None = None, state: ValidatorState | None = None):
+        self.params = params or ValidationParams()
+        self.state = state or ValidatorState()
+
+    def check(self, raw: dict) -> Reading:
+        p, st = self.params, self.state
+        flags: list[str] = []
+        values = {f: math.nan for f in FIELDS}
+        if not isinstance(raw, dict) or "_garbled" in raw:
+            txt = raw.get("_garbled", "") if isinstance(raw, dict) else str(raw)
+            return Reading(None, "", values, (f"garbled:line {str(txt)[:40]!r}",), True)
+        t_text = str(raw.get(TIME_FIELD, "") or "")
+        t = parse_time_s(raw.get(TIME_FIELD))
+        critical = False
+        gap = math.nan
+        if t is None:
+            flags.append("garbled:time_utc" if t_text else "missing:time_utc")
+            critical = True
+        elif st.last_time_s is not None and t <= st.last_time_s:
+            flags.append(f"out_of_order:time {t - st.last_time_s:+.0f}s")
+            critical = True
+            st.ooo_times = [x for x in st.ooo_times if x < t][-(p.reanchor_n - 1):] + [t] \
+                if p.reanchor_n > 1 else [t]
+            if len(st.ooo_times) >= p.reanchor_n and all(
+                    0 < b - a <= p.max_gap_s for a, b in zip(st.ooo_times, st.ooo_times[1:])):
+                # the clock was set back: trust the new clock from the next reading on
+                flags.append("clock_reset:re-anchored")
+                st.last_time_s = t
+                st.last_good_time_s = {k: t for k in st.last_good_time_s}
+                st.ooo_times = []
+            t_use = None
+        else:
+            if st.last_time_s is not None:
+                gap = t - st.last_time_s
+                if gap > p.max_gap_s:
+                    flags.append(f"stale:gap {gap:.0f}s")
+                    critical = True
+            st.last_time_s = t
+            st.ooo_times = []
+            t_use = t
+        if t_use is None:
+            return Reading(None, t_text, values, tuple(flags), True, gap)
+
+        for f in FIELDS:
+            v = _num(raw.get(f))
+            req = f in REQUIRED
+            if v is None:
+                if req:
+                    flags.append(f"missing:{f}")
+                    critical = True
+                st.same_count[f] = 0
+                continue
+            if not math.isfinite(v):
+                flags.append(f"nan:{f}")
+                critical = critical or req
+                st.same_count[f] = 0
+                continue
+            # stuck: identical to the previous raw value for stuck_n readings
+            if f in STUCK_FIELDS:
+                if st.last_raw.get(f) == v and not (f.startswith("rh") and v >= 100.0):
+                    st.same_count[f] = st.same_count.get(f, 1) + 1
+                else:
+                    st.same_count[f] = 1
+                st.last_raw[f] = v
+            lo, hi = RANGES[f]
+            if not lo <= v <= hi:
+                flags.append(f"range:{f}={v:g}")
+                critical = critical or req
+                continue
+            if f in STUCK_FIELDS and st.same_count.get(f, 1) >= p.stuck_n:
+                flags.append(f"stuck:{f} x{st.same_count[f]}")
+                critical = critical or req
+                continue
+            if f in RATE_PER_5MIN and f in st.last_good:
+                dt = max(p.nominal_dt_s, t - float(st.last_good_time_s.get(f, t)))
+                lim = RATE_PER_5MIN[f] * dt / p.nominal_dt_s
+                if abs(v - float(st.last_good[f])) > lim:
+                    flags.append(f"jump:{f} {v - float(st.last_good[f]):+.3g}")
+                    critical = critical or req
+                    continue
+            values[f] = v
+            st.last_good[f] = v
+            st.last_good_time_s[f] = t
+        return Reading(t, t_text, values, tuple(flags), critical, gap)
+
+
+# ---- input formats ----------------------------------------------------------------------------
+def iter_raw_readings(lines, fmt: str = "auto"):
+    """Yield one raw dict per input line (CSV with a header, or JSON lines). An unparseable line
+    yields {"_garbled": text}. fmt: 'auto' (JSON if the first non-blank line starts with '{'),
+    'csv' or 'jsonl'."""
+    header: list[str] | None = None
+    mode = None if fmt == "auto" else fmt
+    for line in lines:
+        text = line.rstrip("\r\n")
+        if not text.strip():
+            continue
+        if mode is None:
+            mode = "jsonl" if text.lstrip().startswith("{") else "csv"
+        if mode == "jsonl":
+            try:
+                obj = json.loads(text)
+            except ValueError:
+                yield {"_garbled": text}
+                continue
+            yield obj if isinstance(obj, dict) else {"_garbled": text}
+            continue
+        try:
+            row = next(csv.reader(io.StringIO(text)))
+        except (csv.Error, StopIteration):
+            yield {"_garbled": text}
+            continue
+        if header is None:
+            header = [h.strip() for h in row]
+            if TIME_FIELD not in header:
+                raise ValueError(f"sensor CSV: header line has no '{TIME_FIELD}' column: {text[:80]!r}")
+            continue
+        if len(row) != len(header):
+            yield {"_garbled": text}
+            continue
+        yield dict(zip(header, row, strict=True))

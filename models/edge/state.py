@@ -1,0 +1,81 @@
+"""Plain-data state of the edge controller (what the --state directory keeps between runs).
+
+Everything a restart needs to continue exactly where it stopped: validator memory, state
+estimate, last command, actuator memory, the day in progress and its accumulators, the learners
+(models.edge.adapt) and the package it belongs to. JSON only; the caller writes the file.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+STATE_KIND = "barntwin.edge_state"
+STATE_VERSION = 1
+
+
+class StateError(ValueError):
+    """A saved edge state cannot be resumed (other package, newer version, not a state)."""
+
+
+@dataclass
+class DayAccumulator:
+    """Sums over the valid readings of the local day in progress."""
+
+    date: str = ""
+    n: int = 0
+    n_fallback: int = 0
+    t_out_sum: float = 0.0
+    rh_out_sum: float = 0.0
+    wind_sum: float = 0.0
+    t_out_min: float = float("inf")
+    t_out_max: float = float("-inf")
+    thi_over: int = 0           # readings with THI above the guidance's thi_max
+    below_lct: int = 0          # readings with t_in below the herd's LCT
+    above_band: int = 0
+    below_band: int = 0
+    comfort_fixed: int = 0      # readings inside the fixed evaluation band (EVAL_BAND)
+    reward_sum: float = 0.0
+    energy_kwh: float = 0.0
+
+    def means(self) -> dict:
+        n = max(1, self.n)
+        return {"tmean_c": self.t_out_sum / n, "rh_mean_pct": self.rh_out_sum / n,
+                "wind_mean_ms": self.wind_sum / n, "tmin_c": self.t_out_min, "tmax_c": self.t_out_max}
+
+
+@dataclass
+class EdgeState:
+    package_sha256: str = ""
+    readings: int = 0
+    validator: dict = field(default_factory=dict)
+    x_est: list | None = None
+    u_prev: list = field(default_factory=lambda: [0.2, 0.0, 0.0, 0.28, 0.0])
+    memory: dict | None = None
+    in_fallback: bool = False
+    day: dict = field(default_factory=dict)            # DayAccumulator of the day in progress
+    yesterday: dict = field(default_factory=dict)      # DayAccumulator of the last finished day
+    day_index: int = 0                                 # local days seen on the barn
+    first_date: str = ""
+    guidance: dict | None = None                       # Guidance of the day in force
+    multipliers: dict | None = None
+    context: str = ""
+    context_confidence: float = float("nan")
+    phase: str = ""
+    adapter: dict | None = None
+    day_rewards: list = field(default_factory=list)    # per finished day: date, reward, comfort
+
+    def to_dict(self) -> dict:
+        return {"kind": STATE_KIND, "version": STATE_VERSION, **asdict(self)}
+
+    @classmethod
+    def from_dict(cls, d: dict, package_sha256: str | None = None) -> "EdgeState":
+        if d.get("kind") != STATE_KIND:
+            raise StateError(f"not an edge state (kind {d.get('kind')!r})")
+        if int(d.get("version", -1)) > STATE_VERSION:
+            raise StateError(f"edge state version {d.get('version')} is newer than {STATE_VERSION}")
+        if package_sha256 is not None and d.get("package_sha256", "") != package_sha256:
+            raise StateError(
+                f"the state was made with package {d.get('package_sha256', '')[:12] or '(none)'}, "
+                f"this run loads {package_sha256[:12] or '(none)'}; use another --state directory")
+        keys = set(cls.__dataclass_fields__)
+        return cls(**{k: v for k, v in d.items() if k in keys})

@@ -1,0 +1,359 @@
+"""SETD-KStore package content: K_SETD = Psi(E_train, CCLL, SARG) from one episode's records.
+
+Source: source-paper.tex, "SETD-KStore" (the single episode compressed into a loadable knowledge
+package for the edge). This module is pure: it turns the episode's step and day records, the
+CCLL model, the SARG reference and the final checkpoint into named tables (DataFrames) and
+documents (JSON-able dicts). warehouse/package.py writes and verifies the file; docs/edge.md
+lists every part and column.
+
+Cells are (climate context x growth phase): the 12 CCLL contexts x P1..P5 are always listed, so
+coverage shows the cells the episode never visited. Aggregation is one pandas groupby per table
+(steps can be 288,000 rows).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from dataclasses import asdict
+
+import numpy as np
+import pandas as pd
+
+from models.guidance.phases import (
+    ADAPT_DAYS, F_DECLINE, F_LATE, PHASE_NAMES, PHASES, R_ACTIVE, R_DECLINE, R_LATE, R_PEAK,
+    SMOOTH_DAYS,
+)
+
+#: version of the package CONTENT (tables/docs and their columns); the file format has its own
+#: version in warehouse/package.py. The edge runtime refuses other content versions.
+SETD_CONTENT_VERSION = 1
+SETD_KIND = "barntwin.setd_content"
+U_COLS = ("u_vent", "u_heat", "u_cool", "u_damper", "u_light")
+COST_COLS = ("cost_total", "cost_comfort", "cost_energy", "cost_safety", "cost_conflict",
+             "cost_switching", "bio_benefit")
+GUIDE_COLS = ("t_low_c", "t_high_c", "thi_max", "tnz_low_c", "tnz_high_c", "lambda_comfort",
+              "lambda_energy", "lambda_vent_heat", "beta_bio", "vent_bias", "heat_bias",
+              "comfort_weight_adj")
+WEIGHT_COLS = ("w_a_c", "w_a_e", "w_a_sw", "w_b_bio")
+ENERGY_COLS = ("e_fan_kwh", "fuel_kwh", "e_cool_kwh", "e_light_kwh")
+#: tables and docs every package has (the runtime checks them)
+REQUIRED_TABLES = ("policy_cells", "rl_table", "ccll_contexts", "sarg_reference", "guidance_decision",
+                   "reward_indicators", "coverage", "uncertainty")
+REQUIRED_DOCS = ("setd", "policy", "ccll_model", "sarg_rules", "runtime", "training_summary")
+NO_CONTEXT = ""
+
+
+def spec_sha256(barn_spec: dict) -> str:
+    """Fingerprint of a barn spec dict (canonical JSON), to match package and runtime barns."""
+    return hashlib.sha256(json.dumps(barn_spec, sort_keys=True, default=str).encode()).hexdigest()
+
+
+def _grid(context_ids) -> pd.DataFrame:
+    return pd.DataFrame([(c, p) for c in context_ids for p in PHASES], columns=["context_id", "phase"])
+
+
+def _keys(df: pd.DataFrame) -> pd.DataFrame:
+    """context_id and phase as plain strings ('' for missing)."""
+    out = df.copy()
+    for c in ("context_id", "phase"):
+        if c not in out.columns:
+            out[c] = NO_CONTEXT
+        out[c] = out[c].astype("string").fillna(NO_CONTEXT).astype(str)
+    return out
+
+
+def _energy_kwh(steps: pd.DataFrame) -> pd.Series:
+    cols = [c for c in ENERGY_COLS if c in steps.columns]
+    return steps[cols].sum(axis=1) if cols else pd.Series(np.nan, index=steps.index)
+
+
+def _flat(df: pd.DataFrame) -> pd.DataFrame:
+    df.columns = ["_".join(str(x) for x in c if x != "") if isinstance(c, tuple) else c for c in df.columns]
+    return df.reset_index()
+
+
+def guidance_decision_table(steps: pd.DataFrame, grid: pd.DataFrame) -> pd.DataFrame:
+    """Per cell: typical commands (mean, q10, q50, q90 of u_*), mean cost terms, mean guidance
+    and weights in force, comfort/unsafe shares and energy per step."""
+    s = _keys(steps)
+    s["energy_kwh"] = _energy_kwh(s)
+    g = s.groupby(["context_id", "phase"], sort=True)
+    ucols = [c for c in U_COLS if c in s.columns]
+    mean_cols = [c for c in (*ucols, *COST_COLS, *GUIDE_COLS, *WEIGHT_COLS, "energy_kwh", "t_in_c",
+                             "rh_in_pct", "thi_in", "co2_ppm") if c in s.columns]
+    m = g[mean_cols].mean().add_suffix("_mean")
+    q = g[ucols].quantile([0.1, 0.5, 0.9]).unstack()
+    q.columns = [f"{c}_q{int(round(p * 100)):02d}" for c, p in q.columns]
+    shares = pd.DataFrame({
+        "n_steps": g.size(),
+        "comfort_pct": 100.0 * g["comfort"].mean() if "comfort" in s else np.nan,
+        "comfort_fixed_pct": 100.0 * g["comfort_fixed"].mean() if "comfort_fixed" in s else np.nan,
+        "unsafe_pct": 100.0 * g["unsafe"].mean() if "unsafe" in s else np.nan,
+        "intervention_pct": 100.0 * (g["n_interventions"].apply(lambda v: (v > 0).mean()))
+        if "n_interventions" in s else np.nan,
+    })
+    out = pd.concat([shares, m, q], axis=1).reset_index()
+    out = grid.merge(out, on=["context_id", "phase"], how="left")
+    out["n_steps"] = out["n_steps"].fillna(0).astype("int64")
+    return out
+
+
+def coverage_table(steps: pd.DataFrame, days: pd.DataFrame, grid: pd.DataFrame) -> pd.DataFrame:
+    """Steps and days per cell over the full grid; visited False where the episode never went."""
+    s = _keys(steps).groupby(["context_id", "phase"]).size().rename("n_steps")
+    d = _keys(days).groupby(["context_id", "phase"]).size().rename("n_days") if len(days) else \
+        pd.Series(dtype="int64", name="n_days")
+    out = grid.merge(s.reset_index(), on=["context_id", "phase"], how="left").merge(
+        d.reset_index(), on=["context_id", "phase"], how="left")
+    out["n_steps"] = out["n_steps"].fillna(0).astype("int64")
+    out["n_days"] = out["n_days"].fillna(0).astype("int64")
+    out["visited"] = out["n_steps"] > 0
+    tot = max(1, int(out["n_steps"].sum()))
+    out["step_share_pct"] = 100.0 * out["n_steps"] / tot
+    return out
+
+
+def reward_table(steps: pd.DataFrame, days: pd.DataFrame, grid: pd.DataFrame) -> pd.DataFrame:
+    """Reward indicators per cell (and one row context_id='*', phase='*' for the whole episode):
+    mean step reward, mean daily reward, comfort in the fixed evaluation band, unsafe share,
+    energy per day and per head."""
+    s = _keys(steps)
+    s["energy_kwh"] = _energy_kwh(s)
+    d = _keys(days)
+
+    def agg(sf: pd.DataFrame, df: pd.DataFrame) -> dict:
+        spd = sf.groupby("day").size().mean() if "day" in sf and len(sf) else np.nan
+        return {
+            "step_reward_mean": float(sf["reward"].mean()) if len(sf) else np.nan,
+            "day_reward_mean": float(df["reward"].mean()) if len(df) and "reward" in df else np.nan,
+            "comfort_fixed_pct": 100.0 * float(sf["comfort_fixed"].mean()) if len(sf) else np.nan,
+            "comfort_band_pct": 100.0 * float(sf["comfort"].mean()) if len(sf) else np.nan,
+            "unsafe_pct": 100.0 * float(sf["unsafe"].mean()) if len(sf) else np.nan,
+            "energy_kwh_per_day": float(sf["energy_kwh"].mean() * spd) if len(sf) else np.nan,
+            "adg_kg_mean": float(df["adg_kg"].mean()) if len(df) and "adg_kg" in df else np.nan,
+        }
+
+    rows = []
+    sg = dict(tuple(s.groupby(["context_id", "phase"])))
+    dg = dict(tuple(d.groupby(["context_id", "phase"]))) if len(d) else {}
+    empty_s, empty_d = s.iloc[:0], d.iloc[:0]
+    for c, p in grid.itertuples(index=False):
+        rows.append({"context_id": c, "phase": p, **agg(sg.get((c, p), empty_s), dg.get((c, p), empty_d))})
+    rows.append({"context_id": "*", "phase": "*", **agg(s, d)})
+    return pd.DataFrame(rows)
+
+
+def uncertainty_table(steps: pd.DataFrame, days: pd.DataFrame, grid: pd.DataFrame) -> pd.DataFrame:
+    """Spread per cell: std and IQR of the step reward, std of indoor temperature, THI and
+    energy per step, std of the daily reward, the standard error of the mean step reward over
+    days (days are the independent units), and n."""
+    s = _keys(steps)
+    s["energy_kwh"] = _energy_kwh(s)
+    g = s.groupby(["context_id", "phase"])
+    q = g["reward"].quantile([0.25, 0.75]).unstack()
+    out = pd.DataFrame({
+        "reward_std": g["reward"].std(),
+        "reward_iqr": q[0.75] - q[0.25],
+        "t_in_std_c": g["t_in_c"].std(),
+        "thi_in_std": g["thi_in"].std(),
+        "energy_kwh_std": g["energy_kwh"].std(),
+        "comfort_std": g["comfort"].std(),
+    })
+    if "day" in s:
+        per_day = s.groupby(["context_id", "phase", "day"])["reward"].mean()
+        pd_g = per_day.groupby(level=[0, 1])
+        out["n_days"] = pd_g.size()
+        out["reward_sem_days"] = pd_g.std() / np.sqrt(pd_g.size())
+    d = _keys(days)
+    if len(d) and "reward" in d:
+        out = out.join(d.groupby(["context_id", "phase"])["reward"].std().rename("day_reward_std"))
+    out = grid.merge(out.reset_index(), on=["context_id", "phase"], how="left")
+    out["n_days"] = out.get("n_days", pd.Series(0, index=out.index)).fillna(0).astype("int64")
+    return out
+
+
+def rl_long_table(rl: dict) -> pd.DataFrame:
+    """The RL bandit table in long form: key, context_id, phase, arm, action fields, q, n."""
+    acts = rl.get("actions", [])
+    rows = []
+    for k, q in sorted(rl.get("q", {}).items()):
+        c, _, p = k.partition("|")
+        n = rl.get("n", {}).get(k, [0] * len(q))
+        for a, (qa, na) in enumerate(zip(q, n, strict=True)):
+            rows.append({"key": k, "context_id": c, "phase": p, "arm": a, **acts[a], "q": float(qa), "n": int(na)})
+    cols = ["key", "context_id", "phase", "arm", "comfort_mult", "energy_mult", "vent_bias", "heat_bias", "q", "n"]
+    return pd.DataFrame(rows, columns=cols)
+
+
+def policy_cells_table(rl: dict, steps: pd.DataFrame, grid: pd.DataFrame) -> pd.DataFrame:
+    """Policy snapshot per cell: the greedy arm of the RL table (the arm with the best value
+    among tried arms; none if the cell was never tried) and the mean weights in force there."""
+    acts = rl.get("actions", [])
+    rows = []
+    for c, p in grid.itertuples(index=False):
+        k = f"{c}|{p}"
+        q, n = rl.get("q", {}).get(k), rl.get("n", {}).get(k)
+        row = {"context_id": c, "phase": p, "rl_tries": 0, "greedy_arm": -1, "greedy_q": np.nan,
+               "comfort_mult": 1.0, "energy_mult": 1.0, "vent_bias": 0.0, "heat_bias": 0.0}
+        if q is not None and n is not None and sum(n) > 0:
+            vals = [qa if na > 0 else -np.inf for qa, na in zip(q, n, strict=True)]
+            a = int(np.argmax(vals))
+            row.update(rl_tries=int(sum(n)), greedy_arm=a, greedy_q=float(q[a]), **acts[a])
+        rows.append(row)
+    out = pd.DataFrame(rows)
+    s = _keys(steps)
+    w = [c for c in WEIGHT_COLS if c in s.columns]
+    if w:
+        out = out.merge(s.groupby(["context_id", "phase"])[w].mean().reset_index(),
+                        on=["context_id", "phase"], how="left")
+    return out
+
+
+def sarg_rules_doc(sarg_ref: pd.DataFrame) -> dict:
+    """The SARG rule constants (models.guidance.sarg.SargRules, PHASE_TABLE), the phase rules
+    (models.guidance.phases) and the first reference day of each phase."""
+    from models.guidance.sarg import PHASE_TABLE, SargRules
+
+    first = {}
+    if sarg_ref is not None and len(sarg_ref) and "phase" in sarg_ref:
+        for p in PHASES:
+            d = sarg_ref.loc[sarg_ref["phase"].astype(str) == p, "day"]
+            if len(d):
+                first[p] = int(d.min())
+    rules = asdict(SargRules())
+    rules["phase_table"] = {k: asdict(v) for k, v in PHASE_TABLE.items()}
+    return {"rules": rules, "phase_names": PHASE_NAMES, "phase_first_day": first,
+            "phase_rules": {"ADAPT_DAYS": ADAPT_DAYS, "R_ACTIVE": R_ACTIVE, "R_PEAK": R_PEAK,
+                            "R_DECLINE": R_DECLINE, "F_DECLINE": F_DECLINE, "R_LATE": R_LATE,
+                            "F_LATE": F_LATE, "SMOOTH_DAYS": SMOOTH_DAYS}}
+
+
+def _jsonable(x):
+    return json.loads(json.dumps(x, default=lambda v: v.item() if hasattr(v, "item") else str(v)))
+
+
+def build_setd_parts(steps: pd.DataFrame, days: pd.DataFrame, ccll_model: dict, sarg_ref: pd.DataFrame,
+                     checkpoint: dict, episode_cfg: dict, barn_spec: dict,
+                     lineage: dict | None = None) -> tuple[dict[str, pd.DataFrame], dict[str, object]]:
+    """The package parts: (tables, docs) for warehouse.package.write_package.
+
+    steps/days: the episode's step and day records (ss_step, ss_day); ccll_model:
+    CcllModel.to_dict(); sarg_ref: the sarg_reference frame; checkpoint: the episode's final
+    checkpoint dict (RL table, tuner posterior, final guidance, controller memory);
+    episode_cfg: EpisodeConfig.model_dump(mode="json"); barn_spec: BarnSpec.model_dump(mode="json");
+    lineage: run id, weather, config hash, code version (copied into the training summary).
+    """
+    for name, df, cols in (("steps", steps, ("day", "reward", "comfort", "comfort_fixed", "unsafe",
+                                             "t_in_c", "thi_in", *U_COLS)),
+                           ("days", days, ("day", "reward"))):
+        miss = [c for c in cols if c not in df.columns]
+        if miss:
+            raise ValueError(f"build_setd_parts: {name} lacks columns {miss}")
+    for k in ("rl", "tuner", "guidance"):
+        if k not in checkpoint:
+            raise ValueError(f"build_setd_parts: checkpoint lacks {k!r} (not an episode checkpoint)")
+    ctx_ids = list(ccll_model.get("context_ids", []))
+    if not ctx_ids:
+        raise ValueError("build_setd_parts: the CCLL model has no contexts")
+    grid = _grid(ctx_ids)
+    rl, tuner = checkpoint["rl"], checkpoint["tuner"]
+    from models.control.tuner import BayesTuner
+    from models.guidance.ccll import CcllModel
+
+    model = CcllModel.from_dict(ccll_model)
+    tables = {
+        "policy_cells": policy_cells_table(rl, steps, grid),
+        "rl_table": rl_long_table(rl),
+        "ccll_contexts": model.contexts_frame(),
+        "sarg_reference": sarg_ref.reset_index(drop=True) if sarg_ref is not None else pd.DataFrame(),
+        "guidance_decision": guidance_decision_table(steps, grid),
+        "reward_indicators": reward_table(steps, days, grid),
+        "coverage": coverage_table(steps, days, grid),
+        "uncertainty": uncertainty_table(steps, days, grid),
+    }
+    for k in ("sarg_reference",):
+        t = tables[k]
+        for c in t.columns:
+            if t[c].dtype == object:
+                t[c] = t[c].astype(str)
+    s = _keys(steps)
+    n_outside = int((~s.set_index(["context_id", "phase"]).index.isin(
+        grid.set_index(["context_id", "phase"]).index)).sum())
+    cov = tables["coverage"]
+    spd = int(episode_cfg.get("steps_per_day", 288))
+    energy_day = float(_energy_kwh(steps).sum() / max(1, len(days))) if len(days) else math.nan
+    summary = {
+        "lineage": _jsonable(lineage or {}),
+        "episode_config": _jsonable(episode_cfg),
+        "config_hash": checkpoint.get("config_hash", ""),
+        "n_steps": int(len(steps)), "n_days": int(len(days)),
+        "first_date": str(days["date"].iloc[0]) if "date" in days and len(days) else "",
+        "last_date": str(days["date"].iloc[-1]) if "date" in days and len(days) else "",
+        "steps_per_day": spd,
+        "comfort_fixed_pct": 100.0 * float(steps["comfort_fixed"].mean()) if len(steps) else math.nan,
+        "unsafe_pct": 100.0 * float(steps["unsafe"].mean()) if len(steps) else math.nan,
+        "energy_kwh_per_day": energy_day,
+        "day_reward_mean": float(days["reward"].mean()) if len(days) else math.nan,
+        "final_bw_kg": float(days["bw_kg"].iloc[-1]) if "bw_kg" in days and len(days) else math.nan,
+        "cells_total": int(len(cov)), "cells_visited": int(cov["visited"].sum()),
+        "steps_outside_grid": n_outside,
+    }
+    tun = BayesTuner.from_dict(tuner)
+    docs = {
+        "setd": {"kind": SETD_KIND, "content_version": SETD_CONTENT_VERSION,
+                 "contexts": ctx_ids, "phases": list(PHASES),
+                 "tables": sorted(tables), "docs": sorted((*REQUIRED_DOCS,))},
+        "policy": {"rl": _jsonable(rl), "tuner": _jsonable(tuner),
+                   "tuner_multipliers_final": _jsonable(checkpoint.get("tuner_m", {})),
+                   "tuner_best": tun.best()},
+        "ccll_model": _jsonable(ccll_model),
+        "sarg_rules": sarg_rules_doc(sarg_ref),
+        "runtime": {"episode_config": _jsonable(episode_cfg), "barn_spec": _jsonable(barn_spec),
+                    "barn_spec_sha256": spec_sha256(_jsonable(barn_spec)),
+                    "final_guidance": _jsonable(checkpoint["guidance"]),
+                    "controller": _jsonable(checkpoint.get("controller", {})),
+                    "dt_s": 86400.0 / spd, "n_head": int(episode_cfg.get("n_head", 120)),
+                    "utc_offset_h": float(episode_cfg.get("utc_offset_h", 3.5))},
+        "training_summary": summary,
+    }
+    return tables, docs
+
+
+def coverage_of(parts, ccll_daily_of_weather: pd.DataFrame, min_share: float = 1.0) -> tuple[bool, dict]:
+    """Asset check: do the package's visited cells cover the contexts that occur in the weather?
+
+    parts: (tables, docs) or an object with .tables; ccll_daily_of_weather: the ccll_daily frame
+    (``context_id`` per day) of the weather record. Passes when at least ``min_share`` of the
+    contexts occurring in the weather have at least one visited cell (any phase).
+    """
+    tables = parts[0] if isinstance(parts, tuple) else parts.tables
+    cov = tables["coverage"]
+    visited = set(cov.loc[cov["visited"].astype(bool), "context_id"].astype(str))
+    occ = ccll_daily_of_weather["context_id"].astype("string").dropna().astype(str)
+    counts = occ.value_counts()
+    occurring = sorted(c for c in counts.index if c)
+    missing = [c for c in occurring if c not in visited]
+    share = 1.0 if not occurring else 1.0 - len(missing) / len(occurring)
+    missing_days = int(counts[missing].sum()) if missing else 0
+    return share >= min_share, {
+        "contexts_in_weather": len(occurring), "contexts_covered": len(occurring) - len(missing),
+        "missing_contexts": missing, "weather_days_in_missing": missing_days,
+        "share": share, "cells_visited": int(cov["visited"].sum()), "cells_total": int(len(cov)),
+    }
+
+
+def replay_agrees(parts, steps: pd.DataFrame, day: int, **kw) -> tuple[bool, dict]:
+    """Round-trip check: the edge decision core built from the package chooses the same commands
+    as the training controller on the recorded observations of ``day``.
+
+    steps: step records holding ``day`` (plus earlier days, used to rebuild the actuator memory
+    and the previous command, and later days, used for the forecast window); keywords go to
+    models.edge.runtime.replay_day (pressure_hpa, memory, multipliers, weather, tol).
+    """
+    from models.edge.runtime import EdgePolicy, replay_day
+
+    tables, docs = parts if isinstance(parts, tuple) else (parts.tables, parts.docs)
+    policy = EdgePolicy.from_parts(tables, docs)
+    return replay_day(policy, steps, day, **kw)
