@@ -76,6 +76,19 @@ def test_quarantine_counts_match_raw_file_2015_onwards(recent):
     assert {k: _by_check(res.quarantine, k) for k in expected} == expected
 
 
+def test_quarantine_counts_match_the_embedded_default_file():
+    """The product's own default (data/weather, 2015-01-01..2024-05-30), read by its reader."""
+    from models.weather.readers import read_meteomanz_synop
+
+    path = Path(__file__).resolve().parents[3] / "data" / "weather" / "qazvin_40731_synop_3h_2015-2024.csv.gz"
+    if not path.exists():
+        pytest.skip(f"embedded file missing: {path}")
+    expected = _independent_counts(pd.read_csv(path))
+    _, res = _run(read_meteomanz_synop(path))
+    assert {k: _by_check(res.quarantine, k) for k in expected} == expected
+    assert expected["rh_high"] == 5 and expected["rh_low"] == 8  # 2015+ still has raw RH errors
+
+
 def test_known_raw_errors_are_caught(full):
     _, res = full
     q = res.quarantine
