@@ -25,7 +25,7 @@ import numpy as np
 
 from models.climate.herd_load import HerdLoad, herd_prefactor_w
 from models.climate.psychrometrics import humidity_ratio, w_sat, wet_bulb
-from models.climate.simulator import IU, IW, N_U, N_W, N_X, energy_flows, fan_flow
+from models.climate.simulator import IU, IW, N_U, N_W, N_X, LazyFlows, energy_flows, fan_flow
 from models.climate.simulator import initial_state as _mech_initial_state
 from models.climate.simulator import rollout as _mech_rollout
 from models.climate.spec import BarnSpec
@@ -64,13 +64,12 @@ def _weather_features(W: np.ndarray, spec: BarnSpec):
     p = np.where(np.isfinite(p) & (p > 0), p, spec.p_site_pa)
     t_o = W[..., IW["t_out_c"]]
     w_o = humidity_ratio(t_o, W[..., IW["rh_out_pct"]], p)
-    # 3 Newton steps from the dry bulb: within ~0.5 K of the wet bulb and always above it; it is a
-    # feature, computed identically at identification and prediction time.
-    t_wb = wet_bulb(t_o, w_o, p, iterations=3)
+    # the same wet bulb as the simulator's pad (4 Newton steps, within 0.01 K, never below)
+    t_wb = wet_bulb(t_o, w_o, p, iterations=4)
     dep = t_o - t_wb
     dw_pad = np.maximum(w_sat(t_wb, p) - w_o, 0.0) * 1000.0
     wt = np.stack([t_o, w_o * 1000.0, W[..., IW["wind_ms"]], W[..., IW["ghi_wm2"]] / 100.0, dep], axis=-1)
-    return t_o, wt, dep, dw_pad
+    return t_o, wt, dep, dw_pad, t_wb
 
 
 def _nu(U: np.ndarray, spec: BarnSpec) -> np.ndarray:
@@ -81,7 +80,7 @@ def _nu(U: np.ndarray, spec: BarnSpec) -> np.ndarray:
 
 def _exogenous(U: np.ndarray, W: np.ndarray, spec: BarnSpec, q_h_kw):
     """State-independent features: nu (...), s (..., N_SCHED) multiplying x, rest (..., N_FEAT - N_SCHED N_X)."""
-    t_o, wt, dep, dw_pad = _weather_features(W, spec)
+    t_o, wt, dep, dw_pad, _ = _weather_features(W, spec)
     nu = _nu(U, spec)
     shape = np.broadcast_shapes(U.shape[:-1], W.shape[:-1])
     nu = np.broadcast_to(nu, shape)
@@ -156,7 +155,8 @@ class QLPVModel:
             raise ValueError(f"W must have shape (H, {N_W}) or (N, H, {N_W}) with H={horizon}, got {W.shape}")
         x0 = np.broadcast_to(np.asarray(x0, dtype=float), (n, N_X))
         if W.shape[0] == 1 and np.ndim(herd_prefactor_w(load)) == 0 and np.ndim(load.mass_kg) == 0:
-            return self._rollout_shared(x0, U, W[0], load, spec), energy_flows(U, W, spec, dt_s)
+            X, t_wb = self._rollout_shared(x0, U, W[0], load, spec)
+            return X, LazyFlows(lambda: energy_flows(U, W, spec, dt_s, t_wb))
         q_h = np.asarray(herd_prefactor_w(load) / 1000.0)
         mass = np.asarray(load.mass_kg, dtype=float)
         if q_h.ndim == 1:  # per-candidate herd (N,)
@@ -189,7 +189,7 @@ class QLPVModel:
             for k in range(horizon):
                 x = x + np.matmul(x[:, None, :], A_eff[:, k])[:, 0] + c_eff[:, k]
                 Xs[:, k + 1] = x
-        return Xs * _UNSCALE, energy_flows(U, W, spec, dt_s)
+        return Xs * _UNSCALE, LazyFlows(lambda: energy_flows(U, W, spec, dt_s))
 
     def _rollout_shared(self, x0, U, W, load: HerdLoad, spec: BarnSpec) -> np.ndarray:
         """Fast path for weather (H, 5) and herd shared by all candidates: the W-only parts of the
@@ -197,7 +197,7 @@ class QLPVModel:
         Same numbers as the general path (tested)."""
         n, horizon = U.shape[:2]
         q_h = float(herd_prefactor_w(load)) / 1000.0 / 100.0
-        t_o, wt, dep, dw_pad = _weather_features(W, spec)  # (H,), (H, 5)
+        t_o, wt, dep, dw_pad, t_wb = _weather_features(W, spec)  # (H,), (H, 5)
         th = self.theta[_cells(t_o, load.mass_kg)]  # (H, N_FEAT, N_X)
         na = N_SCHED * N_X
         nb = N_BASE - N_X  # u (5) + w~ (5) + 1
@@ -227,7 +227,7 @@ class QLPVModel:
         for k in range(horizon):
             y = x @ M[k]
             x = Xs[k + 1] = y[:, :N_X] + nuc[k] * (y[:, N_X:2 * N_X] + nuc[k] * y[:, 2 * N_X:]) + c_eff[k]
-        return Xs.transpose(1, 0, 2) * _UNSCALE
+        return Xs.transpose(1, 0, 2) * _UNSCALE, t_wb
 
 
 def _excite(rng: np.random.Generator, n: int, horizon: int) -> np.ndarray:

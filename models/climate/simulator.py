@@ -113,6 +113,24 @@ class StepFlows:
 FLOW_NAMES = tuple(f.name for f in fields(StepFlows))
 
 
+class LazyFlows(StepFlows):
+    """StepFlows computed on first attribute access (the QLPV's energy flows cost as much as its
+    states; callers that only need states do not pay for them)."""
+
+    def __init__(self, compute):  # noqa: D107 - no dataclass init on purpose
+        object.__setattr__(self, "_compute", compute)
+
+    def __getattr__(self, name):
+        if name.startswith("_"):
+            raise AttributeError(name)
+        full = self._compute()
+        self.__dict__.update({k: getattr(full, k) for k in FLOW_NAMES})
+        return self.__dict__[name]
+
+    def __repr__(self) -> str:
+        return "LazyFlows(" + ("computed" if "e_fan_kwh" in self.__dict__ else "pending") + ")"
+
+
 class _Prep(NamedTuple):
     """State-independent per-step quantities (any batch shape)."""
 
@@ -226,8 +244,11 @@ class _Act(NamedTuple):
     pump_w: np.ndarray
 
 
-def _actuators(u: np.ndarray, w: np.ndarray, spec: BarnSpec) -> _Act:
-    """Fans against the inlet, pad cooler, heater, lights: flows and powers from u and w only."""
+def _actuators(u: np.ndarray, w: np.ndarray, spec: BarnSpec, t_wb=None) -> _Act:
+    """Fans against the inlet, pad cooler, heater, lights: flows and powers from u and w only.
+
+    t_wb: outdoor wet bulb if the caller has it (psychrometrics.wet_bulb with >= 4 iterations).
+    """
     p = _pressure(w, spec)
     t_o = w[..., IW["t_out_c"]]
     w_o = humidity_ratio(t_o, w[..., IW["rh_out_pct"]], p)
@@ -247,7 +268,8 @@ def _actuators(u: np.ndarray, w: np.ndarray, spec: BarnSpec) -> _Act:
     if np.any(eff > 0):
         # 4 Newton steps from the dry bulb: within 0.01 K and never below the true wet bulb
         # (Newton on the convex side approaches the root from above), so the pad cannot overshoot.
-        t_wb = wet_bulb(t_o, w_o, p, iterations=4)
+        if t_wb is None:
+            t_wb = wet_bulb(t_o, w_o, p, iterations=4)
         t_pad = t_o - eff * np.maximum(t_o - t_wb, 0.0)
         w_pad = w_o + eff * np.maximum(w_sat(t_wb, p) - w_o, 0.0)
     else:
@@ -462,14 +484,14 @@ def _flows(pr: _Prep, aux, spec: BarnSpec, dt_s: float) -> StepFlows:
     )
 
 
-def energy_flows(U, W, spec: BarnSpec, dt_s: float = 300.0) -> StepFlows:
+def energy_flows(U, W, spec: BarnSpec, dt_s: float = 300.0, t_wb=None) -> StepFlows:
     """Energy and water per step from commands and weather alone (they do not depend on the state).
 
     U (..., 5), W (..., 5) broadcast. The energy/water fields equal those of step/rollout exactly;
     the state-dependent fields (q_*, vapour, condensation, supply air) are NaN. Used by the QLPV
     surrogate so that its rollouts report honest energy.
     """
-    a = _actuators(_check("U", U, N_U), _check("W", W, N_W), spec)
+    a = _actuators(_check("U", U, N_U), _check("W", W, N_W), spec, t_wb)
     shape = np.broadcast_shapes(np.shape(a.p_fan), np.shape(a.q_heat), np.shape(a.water_kg_s), np.shape(a.t_o))
     nan = np.full(shape, np.nan)
     fuel = a.fuel_w * dt_s / _J_PER_KWH
@@ -635,5 +657,5 @@ def initial_state(w0, spec: BarnSpec, load: HerdLoad | None = None, u=None) -> n
 __all__ = [
     "STATE_NAMES", "U_NAMES", "W_NAMES", "N_X", "N_U", "N_W", "IX", "IU", "IW", "FLOW_NAMES",
     "HerdLoad", "StepFlows", "step", "rollout", "derived", "initial_state", "steady_state",
-    "fan_flow", "fan_power_w", "energy_flows",
+    "fan_flow", "fan_power_w", "energy_flows", "LazyFlows",
 ]

@@ -5,6 +5,7 @@ The lead registers it with ``app.command("simulate")(simulate_command)``.
 
 from __future__ import annotations
 
+from functools import lru_cache
 from pathlib import Path
 from typing import Annotated
 
@@ -33,20 +34,27 @@ def _to_5min_simple(df: pd.DataFrame) -> pd.DataFrame:
     return out.rename_axis("time_utc").reset_index()
 
 
-def load_weather_5min(weather: str, start: pd.Timestamp, days: int, altitude_m: float) -> pd.DataFrame:
-    """Read, clean and resample a weather file to 5 min for [start, start + days)."""
+@lru_cache(maxsize=2)
+def _read_clean(path_str: str, mtime_ns: int, altitude_m: float) -> pd.DataFrame:
+    """read_weather + clean_weather, cached per (file, modification time, altitude)."""
     from models.weather.readers import read_weather
 
-    path = DEFAULT_WEATHER if weather == "default" else Path(weather)
-    if not path.exists():
-        raise FileNotFoundError(f"weather file not found: {path}")
-    df = read_weather(path, altitude_m=altitude_m)
+    df = read_weather(Path(path_str), altitude_m=altitude_m)
     try:
         from models.weather.clean import clean_weather
 
         df = clean_weather(df).clean
     except ImportError:
         pass
+    return df
+
+
+def load_weather_5min(weather: str, start: pd.Timestamp, days: int, altitude_m: float) -> pd.DataFrame:
+    """Read, clean and resample a weather file to 5 min for [start, start + days)."""
+    path = DEFAULT_WEATHER if weather == "default" else Path(weather)
+    if not path.exists():
+        raise FileNotFoundError(f"weather file not found: {path}")
+    df = _read_clean(str(path.resolve()), path.stat().st_mtime_ns, float(altitude_m))
     end = start + pd.Timedelta(days=days)
     margin = pd.Timedelta(days=2)
     df = df[(df["time_utc"] >= start - margin) & (df["time_utc"] <= end + margin)]
