@@ -1,9 +1,12 @@
 """Thin Dagster assets and checks; the logic lives in models/ and warehouse/."""
 
 from assets.ccll import ccll_contexts, ccll_daily
-from assets.checks import ALL_CHECKS
+from assets.checks import ALL_CHECKS as WEATHER_CHECKS
+from assets.episode import EPISODE_CHECKS, sarg_reference, single_episode
 from assets.weather import raw_weather, weather_5min, weather_clean, weather_daily, weather_synced
 
-ALL_ASSETS = [raw_weather, weather_clean, weather_synced, weather_5min, weather_daily, ccll_contexts, ccll_daily]
+ALL_ASSETS = [raw_weather, weather_clean, weather_synced, weather_5min, weather_daily, ccll_contexts, ccll_daily,
+              sarg_reference, single_episode]
+ALL_CHECKS = [*WEATHER_CHECKS, *EPISODE_CHECKS]
 
 __all__ = ["ALL_ASSETS", "ALL_CHECKS"]

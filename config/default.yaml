@@ -25,3 +25,15 @@ ccll:
 storage:
   kstore_path: var/kstore.duckdb
   artefact_dir: var/artefacts
+
+episode:
+  # herd, breed and diet program of the growth model's barn mode
+  herd_config: config/herd_default.yaml
+  flush_days: 30
+  # EpisodeConfig fields (models/episode/config.py); unknown keys are refused
+  run:
+    n_days: 1000          # the source paper's horizon: 288,000 five-minute steps
+    n_head: 120
+    start_date: "2016-03-01"
+    scenario: B3          # B0 thermostat, B1 climate MPC, B2 coupling without memory, B3 full
+    seed: 0

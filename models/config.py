@@ -51,7 +51,8 @@ class WeatherSettings(_Strict):
         default_factory=lambda: [Path("data/weather/qazvin_40731_synop_3h_2015-2024.csv.gz")],
         min_length=1,
     )
-    format: Literal["auto", "meteomanz", "meteomanz_raw", "owm_bulk", "owm_json", "epw"] = "auto"
+    format: Literal["auto", "meteomanz_synop", "meteomanz_raw", "owm_bulk", "owm_json", "epw",
+                    "normalized_csv"] = "auto"
     start: str | None = Field(None, description="first local date kept, YYYY-MM-DD (inclusive)")
     end: str | None = Field(None, description="last local date kept, YYYY-MM-DD (inclusive)")
     max_interp_gap_h: float = Field(
@@ -70,6 +71,17 @@ class CcllSettings(_Strict):
     seed: int = 0
 
 
+class EpisodeSettings(_Strict):
+    """The single episode: the herd config file plus the EpisodeConfig fields (models/episode)."""
+
+    herd_config: Path = Path("config/herd_default.yaml")
+    flush_days: int = Field(30, ge=1, le=366, description="days buffered before a KStore commit")
+    run: dict[str, Any] = Field(
+        default_factory=dict,
+        description="EpisodeConfig fields (n_days, scenario, seed, start_date, ...); validated there",
+    )
+
+
 class StorageSettings(_Strict):
     """Where the run writes: the DuckDB KStore and the artefact folder (Parquet, JSON, figures)."""
 
@@ -83,6 +95,7 @@ class Settings(_Strict):
     site: Site = Site()
     weather: WeatherSettings = WeatherSettings()
     ccll: CcllSettings = CcllSettings()
+    episode: EpisodeSettings = EpisodeSettings()
     storage: StorageSettings = StorageSettings()
 
     def resolve(self, p: Path | str) -> Path:

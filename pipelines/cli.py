@@ -18,8 +18,11 @@ console = Console()
 err = Console(stderr=True)
 
 
-def _overrides(weather: list[Path] | None, fmt: str | None, kstore: Path | None) -> dict:
+def _overrides(weather: list[Path] | None, fmt: str | None, kstore: Path | None,
+               days: int | None = None, base_run: dict | None = None) -> dict:
     o: dict = {}
+    if days is not None:
+        o["episode"] = {"run": {**(base_run or {}), "n_days": days}}
     if weather:
         o.setdefault("weather", {})["paths"] = [str(p.resolve()) for p in weather]
     if fmt:
@@ -43,13 +46,15 @@ def run(
     format: Annotated[str | None, typer.Option("--format", help="weather format (default: detected)")] = None,
     kstore: Annotated[Path | None, typer.Option(help="KStore DuckDB file")] = None,
     select: Annotated[str | None, typer.Option(help="Dagster asset selection, e.g. '*ccll_daily'")] = None,
+    days: Annotated[int | None, typer.Option(help="episode horizon in days (default from config: 1000)")] = None,
 ) -> None:
     """Materialise the asset graph through Dagster and print a summary."""
     from models.config import ConfigError, load_settings
     from pipelines.runner import materialize_graph
 
-    overrides = _overrides(weather, format, kstore)
     try:
+        base_run = load_settings(config).episode.run if days is not None else None
+        overrides = _overrides(weather, format, kstore, days, base_run)
         settings = load_settings(config, overrides)
     except ConfigError as e:
         err.print(f"[red]config error[/red]\n{e}")

@@ -142,6 +142,9 @@ class EpisodeStream:
         path = folder / f"seg-{first:05d}-{last:05d}.parquet"
         tmp = path.with_name(path.name + f".tmp{os.getpid()}")
         df = df.drop(columns=["run_id"])  # carried by the hive partition folder
+        for c in df.columns:  # DuckDB maps ns-precision tz timestamps to naive pandas; store us
+            if isinstance(df[c].dtype, pd.DatetimeTZDtype):
+                df[c] = df[c].dt.as_unit("us")
         pq.write_table(pa.Table.from_pandas(df, preserve_index=False), tmp, compression="zstd")
         os.replace(tmp, path)
 

@@ -21,6 +21,7 @@ def materialised(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("mat")
     cfg = yaml.safe_load(open(load_settings().resolve("config/default.yaml")))
     cfg["weather"].update(start="2019-01-01", end="2019-12-31")
+    cfg["episode"]["run"].update(n_days=2, start_date="2019-07-10")
     cfg["storage"] = {"kstore_path": str(tmp / "k.duckdb"), "artefact_dir": str(tmp / "art")}
     path = tmp / "c.yaml"
     path.write_text(yaml.safe_dump(cfg))
@@ -33,7 +34,7 @@ def test_all_assets_and_checks_succeed(materialised):
     summary, _, _ = materialised
     assert summary.success
     assert {"raw_weather", "weather_clean", "weather_synced", "weather_5min", "weather_daily",
-            "ccll_contexts", "ccll_daily"} <= set(summary.materialized)
+            "ccll_contexts", "ccll_daily", "sarg_reference", "single_episode"} <= set(summary.materialized)
     assert summary.checks and all(ok for _, _, ok in summary.checks), summary.checks
 
 
@@ -84,12 +85,24 @@ def test_bad_weather_file_fails_and_keeps_kstore(materialised, tmp_path):
     text[10] = text[10].replace(",", ";", 3) + ',"unterminated'
     bad.write_text("\n".join(text) + "\n")
     with dg.instance_for_test() as inst:
-        out = materialize_graph("", {"weather": {"paths": [str(bad)], "format": "meteomanz"},
+        out = materialize_graph("", {"weather": {"paths": [str(bad)], "format": "meteomanz_synop"},
                                      "storage": {"kstore_path": str(ks.path),
-                                                 "artefact_dir": str(tmp_path / "art")}}, None, inst)
+                                                 "artefact_dir": str(tmp_path / "art")}}, "*ccll_daily", inst)
     assert not out.success
     for t, df in before.items():
-        pd.testing.assert_frame_equal(ks.read_df(f"SELECT * FROM {t} ORDER BY ALL"), df)
+        pd.testing.assert_frame_equal(ks.read_df(f"SELECT * FROM {t} ORDER BY ALL"), df)  # nothing lost or changed
     con = duckdb.connect(str(ks.path), read_only=True)
     assert con.execute("SELECT count(*) FROM weather_daily").fetchone()[0] == 365
     con.close()
+
+
+def test_episode_streamed_two_days_of_5min_steps(materialised):
+    _, ks, _ = materialised
+    run = ks.read_df("SELECT * FROM episode_run").iloc[0]
+    assert run["status"] == "finished" and run["days_done"] == 2
+    steps = ks.read_df("SELECT day, count(*) n, min(time_utc) t0 FROM ss_step GROUP BY day ORDER BY day")
+    assert steps["n"].tolist() == [288, 288]
+    # local midnight of 2019-07-10 in Iran Standard Time (UTC+03:30) is 20:30 UTC the day before
+    assert str(steps["t0"].iloc[0].tz_convert("UTC"))[:16] == "2019-07-09 20:30"
+    days = ks.read_df("SELECT * FROM ss_day ORDER BY day")
+    assert len(days) == 2 and (days["bw_kg"] > 0).all()

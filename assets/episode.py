@@ -1,0 +1,128 @@
+"""Episode assets: the SARG reference paths and the 1000-day single episode streamed to SS-KStore."""
+
+import time
+
+import dagster as dg
+import pandas as pd
+import yaml
+
+from assets._common import KSTORE_POOL, log_lineage, md_table
+from models.episode import EpisodeConfig, run_episode
+from models.episode.checks import ALL_CHECKS as COUPLING_CHECKS
+from models.guidance.sarg import sarg_reference as build_sarg_reference
+from warehouse.stream import EpisodeStream
+
+GROUP_EPISODE = "episode"
+
+
+def episode_config(settings) -> EpisodeConfig:
+    """EpisodeConfig from the settings: the ``episode.run`` fields plus the herd config file."""
+    herd_path = settings.resolve(settings.episode.herd_config)
+    herd = yaml.safe_load(herd_path.read_text(encoding="utf-8"))
+    fields = {"growth": herd.get("herd", herd), **settings.episode.run}
+    try:
+        return EpisodeConfig(**fields)
+    except Exception as e:  # pydantic names the field
+        raise ValueError(f"episode.run: {e}") from None
+
+
+def episode_run_id(cfg: EpisodeConfig) -> str:
+    """Stable identity of an episode: the same config resumes the same run after a crash."""
+    return f"{cfg.scenario}-s{cfg.seed}-{cfg.config_hash()[:12]}"
+
+
+class _Progress:
+    """Throttled progress: a Dagster log line at most every ``every_s`` seconds (and the last day)."""
+
+    def __init__(self, log, every_s: float = 15.0):
+        self.log, self.every_s, self.t_last = log, every_s, 0.0
+
+    def __call__(self, day: int, n_days: int, steps_per_s: float, comfort_pct: float) -> None:
+        now = time.monotonic()
+        if day == n_days or now - self.t_last >= self.every_s:
+            self.t_last = now
+            self.log.info(f"episode day {day} of {n_days}: {steps_per_s:,.0f} steps/s, "
+                          f"comfort so far {comfort_pct:.1f} %")
+
+
+@dg.asset(group_name=GROUP_EPISODE, required_resource_keys={"twin"}, pool=KSTORE_POOL, kinds={"pandas"})
+def sarg_reference(context: dg.AssetExecutionContext) -> dg.Output[pd.DataFrame]:
+    """Reference growth-diet paths under a thermoneutral indoor climate, split into phases P1..P5."""
+    from models.episode.loop import _default_growth  # the episode's own growth model construction
+
+    s = context.resources.twin.settings()
+    cfg = episode_config(s)
+    ref = build_sarg_reference(_default_growth(cfg), cfg.n_days)
+    log_lineage(context, context.resources.twin, {"herd_config": str(s.episode.herd_config)}, len(ref),
+                details={"n_days": cfg.n_days})
+    phases = ref.groupby("phase")["day"].agg(["min", "max"]).reset_index()
+    return dg.Output(
+        ref,
+        metadata={
+            "days": len(ref),
+            "bw_ref_final_kg": float(ref["bw_ref_kg"].iloc[-1]),
+            "adg_ref_max_kg": float(ref["adg_ref_kg"].max()),
+            "phases": md_table(phases),
+        },
+    )
+
+
+@dg.asset(group_name=GROUP_EPISODE, required_resource_keys={"twin"}, pool=KSTORE_POOL, kinds={"duckdb"})
+def single_episode(
+    context: dg.AssetExecutionContext,
+    weather_5min: pd.DataFrame,
+    ccll_daily: pd.DataFrame,
+    sarg_reference: pd.DataFrame,
+) -> dg.Output[dict]:
+    """The coupled run (MPC every 5 min, growth + guidance daily) streamed into ss_step / ss_day.
+
+    Restarted after a crash with the same config, it resumes from the last daily checkpoint.
+    """
+    twin = context.resources.twin
+    s = twin.settings()
+    cfg = episode_config(s)
+    run_id = episode_run_id(cfg)
+    stream = EpisodeStream(twin.kstore(), run_id, scenario=cfg.scenario, config_hash=cfg.config_hash(),
+                           seed=cfg.seed, n_days=cfg.n_days, flush_days=s.episode.flush_days,
+                           meta={"dagster_run_id": context.run.run_id})
+    resume = stream.open()
+    if resume.days_done:
+        context.log.info(f"resuming episode {run_id} after day {resume.days_done}")
+    if resume.days_done < cfg.n_days:
+        out = run_episode(weather_5min, ccll_daily, sarg_reference, cfg, on_day=stream.add_day,
+                          resume=resume.state if resume.days_done else None,
+                          progress=_Progress(context.log))
+        wall_s, sps = out.wall_s, out.steps_per_s
+    else:
+        wall_s, sps = 0.0, float("nan")
+    log_lineage(context, twin, {"weather_5min_slots": len(weather_5min), "ccll_days": len(ccll_daily),
+                                "sarg_days": len(sarg_reference)}, stream.days_done * cfg.steps_per_day,
+                details={"episode_run_id": run_id, "resumed_after_day": resume.days_done})
+    summary = {"episode_run_id": run_id, "scenario": cfg.scenario, "n_days": cfg.n_days,
+               "days_done": stream.days_done, "resumed_after_day": resume.days_done,
+               "config_hash": cfg.config_hash(), "wall_s": wall_s, "steps_per_s": sps}
+    return dg.Output(summary, metadata={k: v for k, v in summary.items() if v == v})
+
+
+def _episode_frames(context, summary: dict) -> tuple[pd.DataFrame, pd.DataFrame]:
+    ks = context.resources.twin.kstore()
+    rid = summary["episode_run_id"]
+    steps = ks.read_df("SELECT * FROM ss_step WHERE run_id = ? ORDER BY day, time_utc", [rid])
+    days = ks.read_df("SELECT * FROM ss_day WHERE run_id = ? ORDER BY day", [rid])
+    return steps, days
+
+
+def _coupling_check(name: str):
+    fn = COUPLING_CHECKS[name]
+
+    @dg.asset_check(asset=single_episode, name=f"coupling_{name}", blocking=True,
+                    required_resource_keys={"twin"}, description=(fn.__doc__ or name).split("\n")[0])
+    def _check(context, single_episode: dict) -> dg.AssetCheckResult:
+        steps, days = _episode_frames(context, single_episode)
+        passed, details = fn(steps, days)
+        return dg.AssetCheckResult(passed=bool(passed), metadata={"details": dg.MetadataValue.json(details)})
+
+    return _check
+
+
+EPISODE_CHECKS = [_coupling_check(n) for n in COUPLING_CHECKS]
