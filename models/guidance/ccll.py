@@ -38,6 +38,7 @@ import numpy as np
 import pandas as pd
 from sklearn.cluster import KMeans
 from sklearn.preprocessing import StandardScaler
+from threadpoolctl import threadpool_limits
 
 from models.weather.indices import thi_nrc1971
 
@@ -148,7 +149,10 @@ def fit_contexts(daily: pd.DataFrame, n_contexts: int = 12, features=DEFAULT_FEA
         raise ValueError(f"CCLL: {len(x)} days cannot make {n_contexts} contexts")
     scaler = StandardScaler().fit(x)
     xs = scaler.transform(x)
-    km = KMeans(n_clusters=n_contexts, n_init=10, random_state=seed).fit(xs)
+    # single-threaded: a few thousand 3-D points need no OpenMP, and on a busy 2-core machine the
+    # OpenMP threads contend (measured 19.7 s -> 0.8 s for 3,439 days under load 8)
+    with threadpool_limits(limits=1):
+        km = KMeans(n_clusters=n_contexts, n_init=10, random_state=seed).fit(xs)
     lab = km.labels_
     clim_src = {k: (daily[k].to_numpy(float) if k in daily else np.full(len(daily), np.nan))
                 for k in CLIMATE_KEYS}
