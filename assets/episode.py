@@ -1,5 +1,7 @@
 """Episode assets: the SARG reference paths and the 1000-day single episode streamed to SS-KStore."""
 
+import os
+import sys
 import time
 
 import dagster as dg
@@ -32,13 +34,29 @@ def episode_run_id(cfg: EpisodeConfig) -> str:
 
 
 class _Progress:
-    """Throttled progress: a Dagster log line at most every ``every_s`` seconds (and the last day)."""
+    """Episode progress: a Dagster log line at most every ``every_s`` seconds (and on the last
+    day), and a progress bar on the terminal when one is attached (``barntwin run``)."""
 
     def __init__(self, log, every_s: float = 15.0):
         self.log, self.every_s, self.t_last = log, every_s, 0.0
+        self.bar = None
+        if sys.stderr.isatty() and os.environ.get("BARNTWIN_PROGRESS", "1") != "0":
+            from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+            self.bar = Progress(TextColumn("episode"), BarColumn(), MofNCompleteColumn(), TextColumn("days"),
+                                TimeRemainingColumn(), TextColumn("{task.fields[info]}"), transient=False)
+            self.task = None
 
     def __call__(self, day: int, n_days: int, steps_per_s: float, comfort_pct: float) -> None:
         now = time.monotonic()
+        if self.bar is not None:
+            if self.task is None:
+                self.bar.start()
+                self.task = self.bar.add_task("episode", total=n_days, info="")
+            self.bar.update(self.task, completed=day,
+                            info=f"{steps_per_s:,.0f} steps/s, comfort {comfort_pct:.1f} %")
+            if day == n_days:
+                self.bar.stop()
         if day == n_days or now - self.t_last >= self.every_s:
             self.t_last = now
             self.log.info(f"episode day {day} of {n_days}: {steps_per_s:,.0f} steps/s, "

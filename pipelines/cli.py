@@ -63,8 +63,8 @@ def run(
         if not settings.resolve(p).exists():
             err.print(f"[red]weather file not found:[/red] {settings.resolve(p)}")
             raise typer.Exit(2)
-    with console.status(f"materialising {select or 'all assets'} ..."):
-        summary = materialize_graph(str(config or ""), overrides, select)
+    console.print(f"materialising {select or 'all assets'} (runs recorded in DAGSTER_HOME) ...")
+    summary = materialize_graph(str(config or ""), overrides, select)
     table = Table(title=f"run {summary.run_id}", show_lines=False)
     table.add_column("asset")
     table.add_column("key figures")
