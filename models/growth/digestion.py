@@ -52,3 +52,60 @@ def dmi_capacity(q, fu, dmi, fucap, t, ops):
     for k in range(4):
         s = s + ops.where(zero, 0.0, ops.div(q[k], dmi)) * fu[k]
     return ops.div(fucap, s)
+
+
+def linear_coefficients(feeds, q17_cp_bug: bool = True):
+    """Per-day coefficients of the digestion sums, which are linear in the slot intakes for a
+    given passage class (vectorised fast path of ``digest``; same equations, spec 8).
+
+    feeds: 4 arrays (n_cols, n) of the slots' feeds. Returns (by_class (4 classes, 2, 4 slots, n):
+    rumen starch, digested NDF; fixed (5, 4 slots, n): starch, CP, soluble, HIF, FU).
+    """
+    import numpy as np
+
+    from .constants.physics import PASSRED
+    rows = np.stack([np.asarray(f, float) for f in feeds])          # (4, ncol, n)
+    if rows.ndim == 2:
+        rows = rows[:, :, None]
+    g = lambda c: rows[:, COL[c], :]                                 # noqa: E731  (4, n)
+    kdi, kdn, kpass = g("kdINSC"), g("kdPNDF"), g("kdPASS")
+    by_class = np.empty((4, 2) + kdi.shape)
+    with np.errstate(all="ignore"):
+        for c, pr in enumerate(PASSRED):
+            kp = kpass * pr
+            frd = np.divide(kdn, kdn + kp)
+            by_class[c, 0] = g("INSC") * np.divide(kdi, kdi + kp)
+            by_class[c, 1] = (g("PNDF") * frd + g("PNDF") * (1.0 - frd) * (C.NDFDIGEST * kdn)
+                              / (C.NDFDIGEST * kdn + C.NDFPASS))
+    cp = g("CP").copy()
+    if q17_cp_bug:
+        cp[3] = g("HIF")[0]                                         # [Q17]
+    fixed = np.stack([g("INSC"), cp, g("SNSC") + g("SCP"), g("HIF"), g("FU")])
+    return by_class, fixed
+
+
+def digest_linear(qs, by_class, fixed, cls, fucap, t):
+    """``digest`` + DMI capacity for array inputs using ``linear_coefficients`` (spec 8)."""
+    import numpy as np
+
+    n = qs.shape[1]
+    sel = by_class[cls - 1, :, :, np.arange(n)]                     # (n, 2, 4)
+    s_cls = np.einsum("nts,sn->tn", sel, qs)
+    s_fix = np.einsum("tsn,sn->tn", np.broadcast_to(fixed, fixed.shape[:2] + (n,)), qs)
+    insc_r, ndf = s_cls
+    insc_t, cp_t, sol, hif_s, fill = s_fix
+    dmi = qs.sum(axis=0)
+    insc_i = np.maximum(0.0, C.TTDIGINSC * insc_t - insc_r)
+    protupt = C.LUCAS1 * cp_t - C.LUCAS2 * dmi
+    dig = sol + insc_r + insc_i + ndf + protupt
+    geup = (protupt * C.GEPROT + (dig - protupt) * C.GECARB) / dig
+    none = (dmi * 1000.0 - dig) == 0
+    me = np.where(none, 0.0, dig / 1000.0 * geup * C.DETOME)
+    qd = np.where(none, 0.0, dig / (1000.0 * dmi) * geup / C.GEFEED)
+    nothing = dmi == 0
+    hif = np.where(nothing, 0.3, hif_s / dmi)
+    cpavg = np.where(nothing, 0.0, cp_t / dmi)
+    zero = (t <= 14) | nothing
+    dmicap = fucap / np.where(zero, 0.0, fill / dmi)
+    return dict(me=me, qd=qd, hif=hif, protupt=protupt, cpavg=cpavg, dmi=dmi, geup=geup,
+                dig=dig), dmicap

@@ -45,6 +45,7 @@ class LoopOptions:
     q16_fix: bool = False
     q19_fix: bool = False
     milk_end_d: int = C.WEANINGTIME
+    vectorised_fast_path: bool = True   # array back-end: linearised digestion sums etc.
 
 
 ORIGINAL_LOOP = LoopOptions()
@@ -101,7 +102,26 @@ def day_pre(t, s, pot_t, p, wx, housing, diet_day, thermo_opt, ops, lopt=ORIGINA
     fuoffer = q[0] * fu[0] + q[1] * fu[1] + q[2] * fu[2] + q[3] * fu[3]
     cls0 = intake.initial_passage_class(fuoffer, fucap, ops, lopt.q16_fix)
     ratio_lt1 = [ops.div(s[x], pot_t[x]) < 1 for x in ("nc", "b", "m", "imf")]
-    return dict(
+    fast = {}
+    if ops is ARRAY and lopt.vectorised_fast_path:
+        n = np.size(bw)
+        fast["dig_lin"] = digestion.linear_coefficients([rows[k] for k in range(4)],
+                                                        lopt.q17_cp_bug)
+        eo = pot_t["engr_pot"]
+        fast["alloc_w"] = np.stack([
+            c[0] * (C.ENNONC1 - (C.ENNONC1 - C.ENNONC2) * bw / p["wad"]),
+            np.divide(pot_t["engr_b"], eo) * c[1], np.divide(pot_t["engr_m"], eo) * c[2],
+            np.divide(pot_t["engr_imf"], eo) * c[3]])
+        fast["alloc_lt1"] = np.stack([np.broadcast_to(x, (n,)) for x in ratio_lt1])
+        fast["engr_stack"] = np.stack([np.broadcast_to(pot_t["engr_" + x], (n,)) for x in TISSUES])
+        fast["dx_stack"] = np.stack([np.broadcast_to(pot_t["d" + x], (n,)) for x in TISSUES])
+        lips = (lip_nc, lip_b, C.LIPFRACMUSCLE, C.LIPFRACFAT, C.LIPFRACFAT)
+        prots = (prot_nc, C.PROTFRACBONE, C.PROTFRACMUSCLE, C.PROTFRACFAT, C.PROTFRACFAT)
+        fast["growth_coef"] = np.stack([
+            np.stack([np.broadcast_to(lp * C.HEAT_LIP + pr * C.HEAT_PROT, (n,)) for lp, pr in zip(lips, prots)]),
+            np.stack([np.broadcast_to(lp * C.EN_LIP + pr * C.EN_PROT, (n,)) for lp, pr in zip(lips, prots)]),
+            np.stack([np.broadcast_to(pr / C.PROTEFF * 1000.0, (n,)) for pr in prots])])
+    return dict(**fast,
         t=t, bw=bw, ka=area * 0.0864, area=area, hrmax=hrmax, hrmin=hrmin, neresp=tx["neresp_kjd"],
         engr=engr, engrhigh=engrhigh, c=c, fatcomp=fatcomp, lips=(lip_nc, lip_b, C.LIPFRACMUSCLE,
         C.LIPFRACFAT, C.LIPFRACFAT), prots=(prot_nc, C.PROTFRACBONE, C.PROTFRACMUSCLE,
@@ -128,9 +148,12 @@ def iterate(d, s, ops, lopt: LoopOptions = ORIGINAL_LOOP):
     q4 = mx(0.0, mn(mn(a[3], fr[3] * fi), fi - q1 - q2 - q3))
     q = (q1, q2, q3, q4)
     # b) digestion with the current passage class
-    dg = digestion.digest(q, d["rows"], intake.passred(cls, ops), t, ops, lopt.q17_cp_bug)
+    if "dig_lin" in d:     # vectorised fast path: the sums are linear in q for a given class
+        dg, dmicap = digestion.digest_linear(np.stack(q), *d["dig_lin"], cls, d["fucap"], t)
+    else:
+        dg = digestion.digest(q, d["rows"], intake.passred(cls, ops), t, ops, lopt.q17_cp_bug)
+        dmicap = digestion.dmi_capacity(q, d["fu"], dg["dmi"], d["fucap"], t, ops)
     me, qd, hif, protupt, cpavg, dmi = dg["me"], dg["qd"], dg["hif"], dg["protupt"], dg["cpavg"], dg["dmi"]
-    dmicap = digestion.dmi_capacity(q, d["fu"], dmi, d["fucap"], t, ops)
     fillgit = ops.where(me == 0, 0.0, ops.div(dmi, dmicap))
     hf = hif / (1.0 - hif)
     # c) panting cost (depends on the previous pass's REDHP)
@@ -157,14 +180,24 @@ def iterate(d, s, ops, lopt: LoopOptions = ORIGINAL_LOOP):
     # g) NE available for growth
     enq = (me - hng + memilk) * (1.0 - hif)
     enfg = mn(enq, d["engr"] * d["c"][5]) + redhp
-    # h) allocation
-    en = energy.allocate(enfg, d["fatcomp"], d["ratio_lt1"], d["c"],
-                         (d["engr_x"][1], d["engr_x"][2], d["engr_x"][3]), d["engrorig"],
-                         d["bw"], d["wad"], ops)
-    # i) actual growth, heat, energy, protein
-    r = [ops.div(en[i], d["engr_x"][i]) for i in range(5)]
-    gains = [d["d_x"][i] * r[i] for i in range(5)]
-    hg, eg, pg = energy.growth_heat_energy_protein(gains, d["lips"], d["prots"])
+    if "alloc_w" in d:     # vectorised fast path (same equations, tissues along axis 0)
+        frv = np.maximum(0.0, (enfg - d["fatcomp"]) / enfg)
+        en4 = np.maximum(0.0, np.where(d["alloc_lt1"], frv, 0.0) * enfg * d["alloc_w"])
+        en_mf = np.maximum(0.0, enfg - en4[0] - en4[1] - en4[2] - en4[3])
+        ens = np.concatenate([en4, en_mf[None]])
+        rs = ens / d["engr_stack"]
+        gains_s = d["dx_stack"] * rs
+        hg, eg, pg = (gains_s * d["growth_coef"]).sum(axis=1)
+        en, r = tuple(ens), list(rs)
+    else:
+        # h) allocation
+        en = energy.allocate(enfg, d["fatcomp"], d["ratio_lt1"], d["c"],
+                             (d["engr_x"][1], d["engr_x"][2], d["engr_x"][3]), d["engrorig"],
+                             d["bw"], d["wad"], ops)
+        # i) actual growth, heat, energy, protein
+        r = [ops.div(en[i], d["engr_x"][i]) for i in range(5)]
+        gains = [d["d_x"][i] * r[i] for i in range(5)]
+        hg, eg, pg = energy.growth_heat_energy_protein(gains, d["lips"], d["prots"])
     # j) gross protein requirement
     protgross = protnongm + pg + (eg * hf + hg) * PROT_PER_NE
     nrec = energy.urea_recycling_pct(cpavg, t, ops)

@@ -201,13 +201,12 @@ class _Joint:
                  "reh", "rel", "nu_forced", "ka_d", "inv_1mr", "swr_net")
 
 
-def _joint(dd: _Day, mc: np.ndarray, n2: int) -> _Joint:
-    def b(v):
-        return np.broadcast_to(np.asarray(v, float), (n2,))
+def _joint(dd: _Day, mc: np.ndarray, n2=None) -> _Joint:
+    """``mc`` broadcasts against the day's arrays, e.g. shape (2, 1) for (max, min) x animals."""
     j = _Joint()
     j.mc = mc
-    j.tn = np.where(mc, b(dd.tn_max), b(dd.tn_min))
-    j.inv_condbs = 1.0 / np.where(mc, b(dd.condbs_max), b(dd.condbs_min))
+    j.tn = np.where(mc, dd.tn_max, dd.tn_min)
+    j.inv_condbs = 1.0 / np.where(mc, dd.condbs_max, dd.condbs_min)
     j.tair = dd.tair
     j.lc_eff = dd.lc_eff
     j.diffc = dd.diffc
@@ -354,25 +353,18 @@ def heat_release_limits(bw, tair, vpr, wind, rad, rain, okta, aha, housing, lib:
                 hrmax = _solve_array_damped(dd, True, n)
                 hrmin = _solve_array_damped(dd, False, n)
             elif opt.solver == "newton":
-                mc = np.repeat(np.array([True, False]), n)
-                j = _joint(_stack2(dd, n), mc, 2 * n)
+                mc = np.array([[True], [False]])                  # rows: max case, min case
+                j = _joint(dd, mc)
+                hp0 = np.empty((2, n))
                 if guess is None:
-                    hp0 = np.where(mc, C.HRMAX_START, C.HRMIN_START)
+                    hp0[0], hp0[1] = C.HRMAX_START, C.HRMIN_START
                 else:
-                    hp0 = np.concatenate([np.broadcast_to(guess[0], (n,)),
-                                          np.broadcast_to(guess[1], (n,))])
+                    hp0[0], hp0[1] = guess[0], guess[1]
                 sol = _newton_joint(j, hp0, opt.newton_tol)
-                hrmax, hrmin = sol[:n], sol[n:]
+                hrmax, hrmin = sol[0], sol[1]
             else:
                 raise ValueError(f"unknown solver {opt.solver!r}")
     return hrmax, hrmin, extras
-
-
-def _stack2(dd: _Day, n: int) -> _Day:
-    """The day's terms repeated for the two stacked cases (arrays of shape (2n,))."""
-    return _Day(**{k: (v if isinstance(v, float) else
-                       np.tile(np.broadcast_to(np.asarray(v, float), (n,)), 2))
-                   for k, v in dd.__dict__.items()})
 
 
 def lib_thermo_params(lib) -> dict:
@@ -396,25 +388,21 @@ def critical_temperatures(hp_wm2, bw, vpr, wind, lib: dict, opt: ThermoOptions =
     """
     hp = np.atleast_1d(np.asarray(hp_wm2, float))
     n = hp.size
-    mc = np.repeat(np.array([False, True]), n)
-    tile = lambda v: np.tile(np.broadcast_to(np.asarray(v, float), (n,)), 2)   # noqa: E731
-    hp2, bw2 = tile(hp), tile(bw)
-    lib2 = {k: tile(v) for k, v in lib.items()}
-    vpr2, wind2 = tile(vpr), tile(wind)
+    mc = np.array([[False], [True]])                    # row 0: LCT (min case), row 1: UCT
+    x0 = np.empty((2, n))
     if isinstance(t_start_c, tuple):
-        x0 = np.concatenate([np.broadcast_to(np.asarray(t_start_c[0], float), (n,)),
-                             np.broadcast_to(np.asarray(t_start_c[1], float), (n,))])
+        x0[0], x0[1] = t_start_c
     else:
-        x0 = tile(t_start_c)
+        x0[:] = t_start_c
     x0 = np.clip(x0, lo_c, hi_c)
     with np.errstate(all="ignore"):
         def f(t):
-            dd, _ = _prepare(bw2, t, vpr2, wind2, 0.0, 0.0, 0.0, 0.0, housing, lib2, opt, ARRAY)
-            return _balance_joint(hp2, _joint(dd, mc, 2 * n))
+            dd, _ = _prepare(bw, t, vpr, wind, 0.0, 0.0, 0.0, 0.0, housing, lib, opt, ARRAY)
+            return _balance_joint(hp, _joint(dd, mc))
         f0 = f(x0)
         x1 = np.clip(x0 - f0 / np.broadcast_to(slope0, x0.shape), lo_c, hi_c)
         f1 = f(x1)
-        slope = np.full(x0.shape, float(np.mean(slope0)))
+        slope = np.broadcast_to(np.asarray(slope0, float), x0.shape).copy()
         for _ in range(max_iter):
             den = f1 - f0
             ok = (den != 0) & np.isfinite(den)
@@ -426,35 +414,28 @@ def critical_temperatures(hp_wm2, bw, vpr, wind, lib: dict, opt: ThermoOptions =
             if done.all():
                 break
             f1 = f(x1)
-    return x1[:n], x1[n:], slope
+    return x1[0], x1[1], slope
 
 
 def limit_curves(bw, t_grid_c, vpr, wind, lib: dict, opt: ThermoOptions, guess=None,
                  housing=0):
     """HRmax(T) and HRmin(T) (W m-2) of each animal on a temperature grid, housed, no sun or rain,
-    at fixed vapour pressure and air speed: arrays (n_t, n) each, solved in one stacked Newton
-    solve (spec 4.5). ``t_grid_c``: (n_t,) or (n_t, n). ``guess``: (hrmax, hrmin) (n_t, n)."""
+    at fixed vapour pressure and air speed: arrays (n_t, n) each, solved in one Newton solve
+    (spec 4.5). ``t_grid_c``: (n_t,) or (n_t, n). ``guess``: (hrmax, hrmin) (n_t, n)."""
     bw = np.atleast_1d(np.asarray(bw, float))
-    n = bw.size
     g = np.asarray(t_grid_c, float)
-    g = np.repeat(g[:, None], n, axis=1) if g.ndim == 1 else np.broadcast_to(g, (g.shape[0], n))
-    nt = g.shape[0]
-    tt = g.ravel()
-    bb = np.tile(bw, nt)
-    lb = {k: np.tile(np.broadcast_to(np.asarray(v, float), (n,)), nt) for k, v in lib.items()}
-    m = n * nt
+    g = g[:, None] if g.ndim == 1 else g
     with np.errstate(all="ignore"):
-        dd, _ = _prepare(bb, tt, np.tile(np.broadcast_to(np.asarray(vpr, float), (n,)), nt),
-                         np.tile(np.broadcast_to(np.asarray(wind, float), (n,)), nt),
-                         0.0, 0.0, 0.0, 0.0, housing, lb, opt, ARRAY)
-        mc = np.repeat(np.array([True, False]), m)
-        j = _joint(_stack2(dd, m), mc, 2 * m)
+        dd, _ = _prepare(bw, g, vpr, wind, 0.0, 0.0, 0.0, 0.0, housing, lib, opt, ARRAY)
+        j = _joint(dd, np.array([True, False])[:, None, None])
+        shape = np.broadcast_shapes(g.shape, bw.shape)
+        hp0 = np.empty((2,) + shape)
         if guess is None:
-            hp0 = np.where(mc, C.HRMAX_START, C.HRMIN_START)
+            hp0[0], hp0[1] = C.HRMAX_START, C.HRMIN_START
         else:
-            hp0 = np.concatenate([np.ravel(guess[0]), np.ravel(guess[1])])
+            hp0[0], hp0[1] = guess
         sol = _newton_joint(j, hp0, opt.newton_tol)
-    return sol[:m].reshape(nt, n), sol[m:].reshape(nt, n)
+    return sol[0], sol[1]
 
 
 def crossing_temperature(t_grid_c, curve, hp):
