@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from datetime import UTC, datetime
 
 import numpy as np
 import pandas as pd
@@ -396,7 +397,7 @@ class EdgeController:
 
     # -- day boundaries ----------------------------------------------------------------------
     def _local_date(self, t_s: float) -> str:
-        return str((pd.Timestamp(t_s, unit="s") + pd.Timedelta(hours=self.utc_offset_h)).date())
+        return datetime.fromtimestamp(t_s + 3600.0 * self.utc_offset_h, UTC).date().isoformat()
 
     def _start_day(self, date: str, v: dict) -> list[dict]:
         st, pol = self.st, self.policy

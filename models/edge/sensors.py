@@ -20,6 +20,7 @@ import io
 import json
 import math
 from dataclasses import dataclass, field
+from datetime import UTC, datetime
 
 import pandas as pd
 
@@ -95,8 +96,16 @@ def parse_time_s(v) -> float | None:
     """ISO-8601 (or pandas-parseable) time -> epoch seconds UTC; None if unparseable."""
     if v is None:
         return None
+    txt = str(v).strip()
+    try:   # fast path: ISO-8601 (Python 3.11 accepts 'Z' and offsets)
+        d = datetime.fromisoformat(txt)
+        if d.tzinfo is None:
+            d = d.replace(tzinfo=UTC)
+        return d.timestamp()
+    except ValueError:
+        pass
     try:
-        t = pd.Timestamp(str(v).strip())
+        t = pd.Timestamp(txt)
     except (ValueError, TypeError, OverflowError):
         return None
     if t is pd.NaT or pd.isna(t):

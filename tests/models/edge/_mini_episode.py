@@ -25,9 +25,9 @@ from models.guidance.ccll import assign_contexts, fit_contexts  # noqa: E402
 from models.guidance.sarg import sarg_reference  # noqa: E402
 
 START = "2016-01-10"
-N_DAYS = 4
+N_DAYS = 3
 N_HEAD = 40
-SMALL_MPC = dict(n_vent_levels=3, n_heat_levels=2, n_cool_levels=1, horizon_steps=3)
+SMALL_MPC = dict(n_vent_levels=3, n_heat_levels=3, n_cool_levels=1, horizon_steps=12)
 
 
 def synthetic_daily(n: int = 60, seed: int = 1) -> pd.DataFrame:

@@ -1,0 +1,99 @@
+"""TEST-ONLY: closed-loop sensor traces from the barn simulator, with noise and injected faults.
+
+The plant is models.climate.simulator (the true barn); each 5-min reading is the plant state
+plus Gaussian sensor noise, then the faults of the scenario are applied; the command the edge
+controller returns drives the plant for the next 5 minutes.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+
+from models.climate import psychrometrics as psy
+from models.climate import simulator as sim
+from models.climate.herd_load import HerdLoad, activity_factor
+from models.climate.spec import default_barn
+
+NOISE = {"t_in_c": 0.1, "rh_in_pct": 1.0, "co2_ppm": 20.0, "t_out_c": 0.2, "rh_out_pct": 1.0, "wind_ms": 0.1}
+
+
+def weather(start_utc: str, n: int, t_mean_c: float, amp_k: float = 6.0, rh_pct: float = 60.0,
+            utc_offset_h: float = 3.5) -> pd.DataFrame:
+    t = pd.date_range(start_utc, periods=n, freq="300s", tz="UTC")
+    h = ((t.hour + t.minute / 60.0 + utc_offset_h) % 24.0).to_numpy()
+    temp = t_mean_c - amp_k * np.cos(2 * np.pi * (h - 5.0) / 24.0)
+    ghi = np.maximum(0.0, 700.0 * np.sin(np.pi * (h - 6.0) / 12.0))
+    return pd.DataFrame({"time_utc": t, "t_out_c": temp, "rh_out_pct": rh_pct, "wind_ms": 2.0,
+                         "ghi_wm2": ghi, "pressure_hpa": 868.0, "hour_local": h})
+
+
+def faults_default(n: int) -> dict:
+    """Fault windows (reading indices) spread over the trace."""
+    return {"dropout": range(int(0.20 * n), int(0.20 * n) + 6),          # t_in missing 30 min
+            "stuck": range(int(0.40 * n), int(0.40 * n) + 30),           # CO2 frozen 2.5 h
+            "spike": [int(0.55 * n), int(0.55 * n) + 40],                # single t_in spikes
+            "clock_fwd": [int(0.70 * n)],                                # clock jumps +2 h once
+            "clock_back": range(int(0.85 * n), int(0.85 * n) + 4)}       # clock set back 1 h
+
+
+def run_closed_loop(ctrl, w: pd.DataFrame, n_head: int = 40, bw_kg: float = 260.0, adg_kg: float = 0.9,
+                    faults: dict | None = None, seed: int = 0, spec=None):
+    """Drive the plant with ctrl.step for len(w) readings. Returns a frame: the reading time,
+    the true indoor state, the command, fallback/alarm, and whether a fault was injected."""
+    spec = spec or default_barn()
+    rng = np.random.default_rng(seed)
+    faults = faults or {}
+    W = w[["t_out_c", "rh_out_pct", "wind_ms", "ghi_wm2", "pressure_hpa"]].to_numpy(float)
+    u = np.array([0.2, 0.0, 0.0, 0.28, 0.0])
+    load0 = HerdLoad(n_head, bw_kg, adg_kg)
+    x = np.asarray(sim.initial_state(W[0], spec, load0, u), float)
+    stuck_val = None
+    rows = []
+    clock_shift = 0.0
+    for k in range(len(w)):
+        load = HerdLoad(n_head, bw_kg, adg_kg, None, float(activity_factor(w["hour_local"].iloc[k])))
+        rh = float(psy.relative_humidity(x[0], x[2], W[k, 4] * 100.0))
+        true = {"t_in_c": float(x[0]), "rh_in_pct": min(100.0, rh), "co2_ppm": float(x[3]),
+                "t_out_c": W[k, 0], "rh_out_pct": W[k, 1], "wind_ms": W[k, 2]}
+        rd = {f: v + NOISE[f] * rng.standard_normal() for f, v in true.items()}
+        rd["rh_in_pct"] = min(100.0, rd["rh_in_pct"])
+        rd["ghi_wm2"] = W[k, 3]
+        t = w["time_utc"].iloc[k]
+        injected = ""
+        if k in faults.get("dropout", ()):
+            rd["t_in_c"] = None
+            injected = "dropout"
+        if k in faults.get("stuck", ()):
+            stuck_val = stuck_val if stuck_val is not None else rd["co2_ppm"]
+            rd["co2_ppm"] = stuck_val
+            injected = "stuck"
+        if k in faults.get("spike", ()):
+            rd["t_in_c"] = true["t_in_c"] + 15.0
+            injected = "spike"
+        if k in faults.get("clock_fwd", ()):
+            clock_shift = 7200.0
+            injected = "clock_fwd"
+        if k in faults.get("clock_back", ()):
+            t = t - pd.Timedelta(hours=1) + pd.Timedelta(seconds=clock_shift)
+            injected = "clock_back"
+        else:
+            t = t + pd.Timedelta(seconds=clock_shift)
+        rd["time_utc"] = t.isoformat()
+        out, _, _ = ctrl.step(rd)
+        u = np.array([out[c] for c in ("u_vent", "u_heat", "u_cool", "u_damper", "u_light")])
+        rows.append({"k": k, "injected": injected, **{f"true_{a}": b for a, b in true.items()},
+                     "thi_true": float(psy.thi_nrc(true["t_in_c"], true["rh_in_pct"])), **out})
+        x = np.asarray(sim.step(x, u, W[k], load, spec, 300.0)[0], float)
+    return pd.DataFrame(rows)
+
+
+def in_band(df: pd.DataFrame, t_low=10.0, t_high=20.0, thi_max=74.0, rh_lo=40.0, rh_hi=80.0) -> pd.Series:
+    """The fixed evaluation band (models.episode.loop.EVAL_BAND = Guidance defaults)."""
+    return ((df["true_t_in_c"] >= t_low) & (df["true_t_in_c"] <= t_high) & (df["thi_true"] <= thi_max)
+            & (df["true_rh_in_pct"] >= rh_lo) & (df["true_rh_in_pct"] <= rh_hi))
+
+
+_ = math
