@@ -52,32 +52,26 @@ def potential_path(p: dict, n_days: int, q11_fix: bool = False) -> dict:
     tbw = np.concatenate([p["w0"], gompertz_tbw(t, p)], axis=-1)
     cw = tbw * (C.INCARC + (p["cf"] - C.INCARC) * (tbw - p["bw0g"]) / (p["wad"] - p["bw0g"]))
     cw[..., 0] = C.INCARC * p["w0"][..., 0]
-    shape = tbw.shape
-    b = np.empty(shape)
-    m = np.empty(shape)
-    imf = np.empty(shape)
-    mf = np.empty(shape)
-    nc = np.empty(shape)
-    b[..., 0] = bone_of_carcass(cw[..., 0])
-    m[..., 0] = b[..., 0] * muscle_bone_ratio(cw[..., 0], p["mb"][..., 0])
-    imf[..., 0] = imf_of_lean(b[..., 0] + m[..., 0])
-    mf[..., 0] = cw[..., 0] - b[..., 0] - m[..., 0] - imf[..., 0]
-    nc[..., 0] = 0.9 * p["w0"][..., 0] - cw[..., 0]
+    b0 = bone_of_carcass(cw[..., :1])
+    m0 = b0 * muscle_bone_ratio(cw[..., :1], p["mb"])
+    imf0 = imf_of_lean(b0 + m0)
+    mf0 = cw[..., :1] - b0 - m0 - imf0
+    nc0 = 0.9 * p["w0"] - cw[..., :1]
     bc = bone_of_carcass(cw)
     db = bc[..., 1:] - bc[..., :-1]
     dm = db * muscle_bone_ratio(cw[..., 1:], p["mb"])
     dcw = cw[..., 1:] - cw[..., :-1]
     dnc = 0.9 * (tbw[..., 1:] - tbw[..., :-1]) - dcw
-    dimf = np.empty(db.shape)
-    dmf = np.empty(db.shape)
-    for i in range(n_days):       # sequential sums, as the original's day loop
-        b[..., i + 1] = b[..., i] + db[..., i]
-        m[..., i + 1] = m[..., i] + dm[..., i]
-        dimf[..., i] = imf_of_lean(b[..., i + 1] + m[..., i + 1]) - imf_of_lean(b[..., i] + m[..., i])
-        dmf[..., i] = dcw[..., i] - db[..., i] - dm[..., i] - dimf[..., i]
-        imf[..., i + 1] = imf[..., i] + dimf[..., i]
-        mf[..., i + 1] = mf[..., i] + dmf[..., i]
-        nc[..., i + 1] = nc[..., i] + dnc[..., i]
+    # X[t+1] = X[t] + dX[t] summed in day order (cumsum over [X1, dX1, dX2, ...] performs exactly
+    # the additions of the original's day loop)
+    b = np.cumsum(np.concatenate([b0, db], axis=-1), axis=-1)
+    m = np.cumsum(np.concatenate([m0, dm], axis=-1), axis=-1)
+    g = imf_of_lean(b + m)
+    dimf = g[..., 1:] - g[..., :-1]
+    dmf = dcw - db - dm - dimf
+    imf = np.cumsum(np.concatenate([imf0, dimf], axis=-1), axis=-1)
+    mf = np.cumsum(np.concatenate([mf0, dmf], axis=-1), axis=-1)
+    nc = np.cumsum(np.concatenate([nc0, dnc], axis=-1), axis=-1)
     # composition of the potential gain (start-of-day potential masses)
     with np.errstate(invalid="ignore", divide="ignore"):
         lip_b = p["lb"] * np.log10(b[..., :-1]) / 100.0                      # [Q10]
