@@ -58,3 +58,20 @@ def test_thermostat_heats_when_cold_and_cools_when_hot():
     assert cold[1] == 1.0 and cold[2] == 0.0
     hot = th.decide_array(np.array([30.0, 28.0, 0.008, 600.0]), np.zeros(5), 2.0)
     assert hot[0] == 1.0 and hot[2] == 1.0 and hot[1] == 0.0 and hot[4] == 0.0
+
+
+def test_registers_as_a_typer_command_and_runs_from_the_command_line(tmp_path):
+    import typer
+    from typer.testing import CliRunner
+
+    app = typer.Typer()
+    app.command("simulate")(simulate_command)
+    app.command("noop")(lambda: None)  # two commands so that "simulate" is a subcommand
+    out = tmp_path / "cli.csv"
+    res = CliRunner().invoke(app, ["simulate", "--weather", "default", "--start", "2021-04-01", "--days", "1",
+                                   "--controller", "constant:vent=0.5,heat=0,cool=0,damper=0.8",
+                                   "--herd-kg", "400", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    assert "simulated 1 d" in res.output
+    df = pd.read_csv(out)
+    assert len(df) == 288 and np.allclose(df["u_vent"], 0.5)
