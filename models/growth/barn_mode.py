@@ -110,6 +110,7 @@ class HerdConfig(BaseModel):
     corrections: tuple[str, ...] = tuple(CORRECTIONS)
     thermo_solver: str = "newton"
     tnz: str = "per_animal"           # per_animal | herd_mean | off
+    hourly_thermo: bool = False       # HRmax/HRmin as the mean of hourly limits (t_hourly_c)
     heat_split: str = "animal"        # animal | house (CIGR 2002)
     horizon_days: int = 1500
     diet_program: tuple[DietPhaseCfg, ...] = ()
@@ -336,8 +337,16 @@ class BarnGrowthModel:
         t_in = wx["tair"]
         lib = {k: hp.p[k] for k in ("reflc", "lc", "af", "cbsmax", "rbcsf", "sa", "sb", "sc")}
         bw0 = state.bw_kg
+        if "Q4" in cfg.corrections and "pressure_kpa" in indoor_day:
+            p_day = float(indoor_day["pressure_kpa"]) * 1000.0
+            if not 50e3 < p_day < 110e3:
+                raise ValueError(f"indoor day: field pressure_kpa implausible ({p_day / 1000})")
+            hp = replace(hp, thermo=replace(hp.thermo, pressure_pa=p_day))
+        limits = None
+        if cfg.hourly_thermo and "t_hourly_c" in indoor_day:
+            limits = _hourly_limits(indoor_day, bw0, lib, hp.thermo, w)
         guess = (w["hrmax"], w["hrmin"]) if "hrmax" in w else None
-        new, o = herd_day(hp, state.s, wx, 0, cfg.program(), guess)
+        new, o = herd_day(hp, state.s, wx, 0, cfg.program(), guess, limits)
         hp_w = o["hp_total_mj_d"] * 1e6 / 86400.0
         fs = _sensible_fraction(t_in, cfg.heat_split)
         sens = hp_w * fs
@@ -410,6 +419,8 @@ class BarnGrowthModel:
                 raise NotImplementedError("restock=False: slaughtered slots stay empty (not yet)")
         herd = _herd_summary(animals, t_in)
         warm = dict(hrmax=o["hr_max_wm2"], hrmin=o["hr_min_wm2"], lct=lct, uct=uct, **w_tnz)
+        if limits is not None:
+            warm["hourly_max"], warm["hourly_min"] = limits[2], limits[3]
         return HerdState(s_next, cum, batch, state.day + 1, hp, cfg, state.seed, warm), DayOutputs(
             animals, herd)
 
@@ -436,6 +447,40 @@ class BarnGrowthModel:
                     keep.setdefault(k, []).append(v)
         animals = {k: np.stack(v) for k, v in keep.items()} if keep_animals else None
         return pd.DataFrame(rows), animals
+
+
+def _hourly_limits(indoor_day: dict, bw, lib, thermo, w):
+    """Daily HRmax/HRmin as the mean of the hourly (or per-step) limits (optional extension of
+    spec 2.4: afternoon heat peaks count). Keys: t_hourly_c (k values), vp_hourly_kpa or
+    rh_hourly_pct (else the daily vapour pressure), air_speed_hourly_ms (else the daily one)."""
+    from .thermoregulation import limit_curves
+    t = np.asarray(indoor_day["t_hourly_c"], float)
+    if t.ndim != 1 or t.size == 0 or not np.isfinite(t).all():
+        raise ValueError("indoor day: field t_hourly_c must be a finite 1-d sequence")
+    if "vp_hourly_kpa" in indoor_day:
+        vp = np.asarray(indoor_day["vp_hourly_kpa"], float)
+    elif "rh_hourly_pct" in indoor_day:
+        vp = (np.clip(np.asarray(indoor_day["rh_hourly_pct"], float), 0, 100) / 100.0
+              * 0.61078 * 10 ** (7.5 * t / (t + 237.3)))
+    else:
+        vp = np.full(t.shape, float(indoor_day_arrays(indoor_day, 1)["vpr"]))
+    v = np.asarray(indoor_day.get("air_speed_hourly_ms", indoor_day["air_speed_ms"]), float)
+    v = np.minimum(np.broadcast_to(v, t.shape), C.WINDMAX)
+    guess = (w["hourly_max"], w["hourly_min"]) if "hourly_max" in w and \
+        np.shape(w["hourly_max"]) == (t.size, np.size(bw)) else None
+    from .thermoregulation import _joint, _newton_joint, _prepare
+    from ._ops import ARRAY
+    with np.errstate(all="ignore"):
+        dd, _ = _prepare(bw, t[:, None], vp[:, None], v[:, None], 0.0, 0.0, 0.0, 0.0, 0, lib,
+                         thermo, ARRAY)
+        j = _joint(dd, np.array([True, False])[:, None, None])
+        hp0 = np.empty((2, t.size, np.size(bw)))
+        if guess is None:
+            hp0[0], hp0[1] = C.HRMAX_START, C.HRMIN_START
+        else:
+            hp0[0], hp0[1] = guess
+        sol = _newton_joint(j, hp0, thermo.newton_tol)
+    return sol[0].mean(axis=0), sol[1].mean(axis=0), sol[0], sol[1]
 
 
 def _herd_summary(a: dict, t_in) -> dict:

@@ -230,3 +230,30 @@ def test_unknown_correction_and_feed_refused(cfg):
     from models.growth.barn_mode import SlotCfg
     with pytest.raises(ValueError, match="unknown feed"):
         SlotCfg(feed="ALFALFA")
+
+
+def test_hourly_thermoregulation_is_the_mean_of_hourly_limits(cfg_adult):
+    c = cfg_adult.model_copy(update=dict(hourly_thermo=True))
+    h = np.arange(24)
+    t = 24 + 8 * np.sin(2 * np.pi * (h - 9) / 24)
+    day = dict(t_mean_c=24.0, vp_kpa=1.4, air_speed_ms=0.5)
+    flat = one_day(c, dict(day, t_hourly_c=np.full(24, 24.0)))[1].animals
+    daily = one_day(c, day)[1].animals
+    np.testing.assert_allclose(flat["hr_max_wm2"], daily["hr_max_wm2"], atol=1e-6)
+    hourly = one_day(c, dict(day, t_hourly_c=t))[1].animals
+    lib = lib_thermo_params(library("holstein"))
+    bw = np.array([hourly["bw_start_kg"][0]])
+    each = [heat_release_limits(bw, np.array([x]), 1.4, 0.5, 0, 0, 0, 0, 0, lib,
+                                c.thermo_options(), ARRAY)[0][0] for x in t]
+    assert hourly["hr_max_wm2"][0] == pytest.approx(np.mean(each), abs=1e-4)
+    assert hourly["hr_max_wm2"][0] != pytest.approx(daily["hr_max_wm2"][0], abs=0.5)
+
+
+def test_daily_pressure_overrides_site_pressure(cfg_adult):
+    a = one_day(cfg_adult, dict(MILD, pressure_kpa=86.9))[1].animals
+    b = one_day(cfg_adult, dict(MILD, pressure_kpa=101.325))[1].animals
+    c = one_day(cfg_adult, MILD)[1].animals
+    assert b["hr_max_wm2"][0] > a["hr_max_wm2"][0]
+    assert a["hr_max_wm2"][0] == pytest.approx(c["hr_max_wm2"][0], abs=0.05)   # config 86.9 kPa
+    with pytest.raises(ValueError, match="pressure_kpa"):
+        one_day(cfg_adult, dict(MILD, pressure_kpa=870.0))
