@@ -140,24 +140,24 @@ def climatology_doy_hour(df: pd.DataFrame, sigma_doy: float = 10.0) -> pd.DataFr
     return pd.DataFrame(out)
 
 
-def _clim_at(clim: pd.DataFrame, col: str, g: np.ndarray, doy, hour, frac) -> np.ndarray:
-    """Climatology at grid seconds ``g``, linear between hourly values (wrapping to the next day)."""
-    a = clim[col].to_numpy(float)
+def _clim_pos(g: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Climatology row of each grid stamp, the next hour's row (wrapping) and the hour fraction."""
+    doy, hour, frac = _doy_hour(g)
     k = (doy - 1) * 24 + hour
-    k2 = (k + 1) % a.size
-    return a[k] * (1 - frac) + a[k2] * frac
+    return k, (k + 1) % (366 * 24), frac
 
 
-def _interp_with_gaps(to: np.ndarray, vo: np.ndarray, g: np.ndarray, max_gap_s: float,
-                      clim_g: np.ndarray, tau_s: float) -> tuple[np.ndarray, np.ndarray]:
-    """Values on grid ``g`` and status (0 obs, 1 interp, 2 clim) from observations (to, vo)."""
-    ok = np.isfinite(vo)
-    to, vo = to[ok], vo[ok]
+def _clim_at(clim: pd.DataFrame, col: str, pos) -> np.ndarray:
+    """Climatology at the grid stamps, linear between hourly values (wrapping to the next day)."""
+    a = clim[col].to_numpy(float)
+    k, k2, frac = pos
+    return a[k] + (a[k2] - a[k]) * frac
+
+
+def _gap_structure(to: np.ndarray, g: np.ndarray, max_gap_s: float) -> dict:
+    """Index structure of the grid against valid observation times ``to`` (shared by all fields
+    with the same valid rows): interpolated, exact and climatology slots with their neighbours."""
     n = to.size
-    val = clim_g.copy()
-    st = np.full(g.size, 2, dtype=np.int8)
-    if n == 0:
-        return val, st
     j = np.searchsorted(to, g, side="right") - 1
     jp = np.clip(j, 0, n - 1)
     jn = np.clip(j + 1, 0, n - 1)
@@ -166,27 +166,57 @@ def _interp_with_gaps(to: np.ndarray, vo: np.ndarray, g: np.ndarray, max_gap_s: 
     has_n = (j + 1) < n
     exact = has_p & (tp == g)
     inter = has_p & has_n & ~exact & ((tn - tp) <= max_gap_s + 1e-6)
+    st = np.full(g.size, 2, dtype=np.int8)
     ii = np.flatnonzero(inter)
-    a, b = jp[ii], jn[ii]
-    val[ii] = vo[a] + (vo[b] - vo[a]) * (g[ii] - to[a]) / (to[b] - to[a])
     ee = np.flatnonzero(exact)
-    val[ee] = vo[jp[ee]]
     st[ii] = 1
     st[ee] = 0
-    # climatology + the bracketing observations' anomalies, relaxed with e-folding time tau
     cc = np.flatnonzero(st == 2)
+    a, b = jp[ii], jn[ii]
+    hp, hn = has_p[cc], has_n[cc]
+    pc, nc = jp[cc], jn[cc]
+    dp = np.where(hp, g[cc] - to[pc], 0).astype(float)
+    dn = np.where(hn, to[nc] - g[cc], 0).astype(float)
+    both = hp & hn
+    s = np.where(both, dp / np.where(both, dp + dn, 1.0), np.where(hp, 0.0, 1.0))
+    return {"st": st, "ii": ii, "a": a, "b": b, "w": (g[ii] - to[a]) / (to[b] - to[a]),
+            "ee": ee, "pe": jp[ee], "cc": cc, "pc": pc, "nc": nc, "hp": hp, "hn": hn,
+            "tpc": to[pc], "tnc": to[nc], "dp": dp, "dn": dn, "s": s}
+
+
+def _interp_with_gaps(to: np.ndarray, vo: np.ndarray, g: np.ndarray, max_gap_s: float,
+                      clim_g: np.ndarray, tau_s: float, cache: dict | None = None
+                      ) -> tuple[np.ndarray, np.ndarray]:
+    """Values on grid ``g`` and status (0 obs, 1 interp, 2 clim) from observations (to, vo).
+
+    Interpolated slots: linear between the bracketing observations. Climatology slots: the
+    climatology plus the bracketing observations' anomalies relaxed with e-folding time tau.
+    ``cache`` (a dict) reuses the index structure between fields with the same valid rows.
+    """
+    ok = np.isfinite(vo)
+    if not ok.any():
+        return clim_g.copy(), np.full(g.size, 2, dtype=np.int8)
+    key = ok.tobytes() if cache is not None else None
+    if cache is not None and key in cache:
+        S = cache[key]
+    else:
+        S = _gap_structure(to[ok], g, max_gap_s)
+        if cache is not None:
+            cache[key] = S
+    to, vo = to[ok], vo[ok]
+    val = clim_g.copy()
+    va = vo[S["a"]]
+    val[S["ii"]] = va + (vo[S["b"]] - va) * S["w"]
+    val[S["ee"]] = vo[S["pe"]]
+    cc = S["cc"]
     if cc.size:
-        gc, pc, nc = g[cc], jp[cc], jn[cc]
-        hp, hn = has_p[cc], has_n[cc]
-        a_p = np.where(hp, vo[pc] - _nearest(clim_g, g, to[pc]), 0.0)
-        a_n = np.where(hn, vo[nc] - _nearest(clim_g, g, to[nc]), 0.0)
-        dp = np.where(hp, gc - to[pc], 0).astype(float)
-        dn = np.where(hn, to[nc] - gc, 0).astype(float)
-        both = hp & hn
-        s = np.where(both, dp / np.where(both, dp + dn, 1.0), np.where(hp, 0.0, 1.0))
-        anom = a_p * np.exp(-dp / tau_s) * (1 - s) + a_n * np.exp(-dn / tau_s) * s
+        hp, hn = S["hp"], S["hn"]
+        a_p = np.where(hp, vo[S["pc"]] - _nearest(clim_g, g, S["tpc"]), 0.0)
+        a_n = np.where(hn, vo[S["nc"]] - _nearest(clim_g, g, S["tnc"]), 0.0)
+        sw = S["s"]
+        anom = a_p * np.exp(-S["dp"] / tau_s) * (1 - sw) + a_n * np.exp(-S["dn"] / tau_s) * sw
         val[cc] = clim_g[cc] + np.where(np.isfinite(anom), anom, 0.0)
-    return val, st
+    return val, S["st"]
 
 
 def _nearest(values_g: np.ndarray, g: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -263,15 +293,16 @@ def to_5min(df: pd.DataFrame, max_interp_gap_h: float = 3.0, climatology: pd.Dat
                              f"source's own spacing ({spacing_h:g} h); use at least {spacing_h:g}")
     clim = climatology if climatology is not None else climatology_doy_hour(df)
     g, tz = _grid(df)
-    doy, hour, frac = _doy_hour(g)
+    pos = _clim_pos(g)
+    cache: dict = {}
     max_gap_s = max_interp_gap_h * 3600.0
     tau_s = anomaly_tau_h * 3600.0
     out: dict[str, np.ndarray] = {}
     status: dict[str, np.ndarray] = {}
     for c in CONTINUOUS:
-        cg = _clim_at(clim, c, g, doy, hour, frac)
+        cg = _clim_at(clim, c, pos)
         vo = df[c].to_numpy(float, na_value=np.nan) if c in df else np.full(len(df), np.nan)
-        out[c], status[c] = _interp_with_gaps(t, vo, g, max_gap_s, cg, tau_s)
+        out[c], status[c] = _interp_with_gaps(t, vo, g, max_gap_s, cg, tau_s, cache)
     if "rh_pct" in out:
         out["rh_pct"] = np.clip(out["rh_pct"], 0.0, 100.0)
     for c in ("wind_ms", "cloud_frac", "ghi_wm2"):
@@ -280,10 +311,10 @@ def to_5min(df: pd.DataFrame, max_interp_gap_h: float = 3.0, climatology: pd.Dat
         out["ghi_wm2"] = _ghi_shaped(t, df["ghi_wm2"].to_numpy(float, na_value=np.nan), g,
                                      lat_deg, lon_deg)
     u, v = _wind_uv(df)
-    ug, su = _interp_with_gaps(t, u, g, max_gap_s, _clim_at(clim, "u_ms", g, doy, hour, frac), tau_s)
-    vg, _ = _interp_with_gaps(t, v, g, max_gap_s, _clim_at(clim, "v_ms", g, doy, hour, frac), tau_s)
+    ug, su = _interp_with_gaps(t, u, g, max_gap_s, _clim_at(clim, "u_ms", pos), tau_s, cache)
+    vg, _ = _interp_with_gaps(t, v, g, max_gap_s, _clim_at(clim, "v_ms", pos), tau_s, cache)
     out["wind_dir_deg"], status["wind_dir_deg"] = _dir_from_uv(ug, vg), su
-    out["rain_mm"], status["rain_mm"] = _rain_to_grid(df, t, g, clim, doy, hour, frac)
+    out["rain_mm"], status["rain_mm"] = _rain_to_grid(df, t, g, clim, pos)
 
     tu = pd.DatetimeIndex(pd.to_datetime(g, unit="s", utc=True)).as_unit("ns")
     cols: dict = {"time_utc": tu}
@@ -302,11 +333,11 @@ def to_5min(df: pd.DataFrame, max_interp_gap_h: float = 3.0, climatology: pd.Dat
     return pd.DataFrame(cols, copy=False)
 
 
-def _rain_to_grid(df, t, g, clim, doy, hour, frac) -> tuple[np.ndarray, np.ndarray]:
+def _rain_to_grid(df, t, g, clim, pos) -> tuple[np.ndarray, np.ndarray]:
     """Rain per slot (mm): each known interval spread evenly; uncovered slots get the climatology."""
     n = g.size
     if "rain_mm" not in df:
-        rate = _clim_at(clim, "rain_rate_mm_h", g, doy, hour, frac)
+        rate = _clim_at(clim, "rain_rate_mm_h", pos)
         return rate * STEP_S / 3600.0, np.full(n, 2, np.int8)
     r = df["rain_mm"].to_numpy(float, na_value=np.nan)
     p = (df["rain_period_h"].to_numpy(float, na_value=np.nan) if "rain_period_h" in df
@@ -326,7 +357,7 @@ def _rain_to_grid(df, t, g, clim, doy, hour, frac) -> tuple[np.ndarray, np.ndarr
     np.add.at(cov, a1, -1.0)
     rain = np.cumsum(diff)[:n]
     covered = np.cumsum(cov)[:n] > 0.5
-    rate = _clim_at(clim, "rain_rate_mm_h", g, doy, hour, frac)
+    rate = _clim_at(clim, "rain_rate_mm_h", pos)
     # uncovered: climatological rate (NaN when the record has no rain data at all, e.g. EPW 999)
     rain = np.where(covered, np.maximum(rain, 0.0), rate * STEP_S / 3600.0)
     st = np.where(covered, 1, 2).astype(np.int8)
