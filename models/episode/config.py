@@ -14,7 +14,7 @@ import json
 from datetime import date
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 
 class EpisodeConfig(BaseModel):
@@ -41,6 +41,9 @@ class EpisodeConfig(BaseModel):
     n_vent_levels: int | None = Field(None, ge=1, le=11)
     n_heat_levels: int | None = Field(None, ge=1, le=11)
     n_cool_levels: int | None = Field(None, ge=1, le=11)
+    #: the MPC decides every k-th step and holds its command in between (the safety filter
+    #: still checks every step): move blocking in time, a speed/quality lever; 1 = every step
+    decide_every_steps: int = Field(1, ge=1, le=288)
     # herd / growth
     entry_bw_kg: float | None = Field(None, gt=20, lt=1200)
     growth: dict | None = None          # HerdConfig fields for models.growth barn mode
@@ -65,6 +68,13 @@ class EpisodeConfig(BaseModel):
         except ValueError:
             raise ValueError(f"start_date must be YYYY-MM-DD, got {v!r}") from None
         return v
+
+    @model_validator(mode="after")
+    def _divides(self):
+        if self.steps_per_day % self.decide_every_steps:
+            raise ValueError(f"decide_every_steps={self.decide_every_steps} must divide "
+                             f"steps_per_day={self.steps_per_day}")
+        return self
 
     @property
     def dt_s(self) -> float:

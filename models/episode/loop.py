@@ -380,6 +380,12 @@ def run_episode(weather_5min: pd.DataFrame, ccll_daily: pd.DataFrame | None,
         buf[:, IDX["t_out_c"]:IDX["ghi_wm2"] + 1] = W[k0:k0 + spd, :4]
         inter_txt: list[str] = [""] * spd
         has_last = hasattr(ctrl, "last")
+        ke = cfg.decide_every_steps
+        safety = getattr(ctrl, "safety", None)
+        if ke > 1 and safety is None:
+            raise ValueError("decide_every_steps > 1 needs a controller with a safety filter")
+        g_safe = ctrl._guidance(g_day) if hasattr(ctrl, "_guidance") else g_day
+        held_cmd = u_cmd
 
         # ---- the 5-minute loop ---------------------------------------------------------------
         for s in range(spd):
@@ -392,7 +398,12 @@ def run_episode(weather_5min: pd.DataFrame, ccll_daily: pd.DataFrame | None,
                               load=loads[s], t_in_c=float(x[0]), rh_in_pct=rh,
                               co2_ppm=float(x[3]), thi_in=thi, hour_local=float(hours[s]))
             t0 = time.perf_counter()
-            cmd = ctrl.decide(obs, g_day)
+            held = ke > 1 and s % ke != 0
+            if held:   # move blocking in time: the last decision, re-checked by the safety filter
+                cmd = safety.apply(held_cmd, obs, g_safe)
+            else:
+                cmd = ctrl.decide(obs, g_day)
+                held_cmd = Command.from_array(cmd.as_array(), reason=cmd.reason + " | held")
             dec = time.perf_counter() - t0
             u = cmd.as_array()
             x_next, fl = sim.step(x, u, w, loads[s], spec, dt_s)
@@ -401,7 +412,10 @@ def run_episode(weather_5min: pd.DataFrame, ccll_daily: pd.DataFrame | None,
             row[4] = thi
             row[5] = x[3]
             row[IDX["u_vent"]:IDX["u_light"] + 1] = u
-            if has_last and ctrl.last:
+            if held:
+                row[IDX["n_candidates"]] = 0
+                row[IDX["n_feasible"]] = 0
+            elif has_last and ctrl.last:
                 L = ctrl.last
                 row[IDX["cost_total"]] = L.get("J", math.nan)
                 row[IDX["cost_comfort"]] = L.get("comfort", math.nan)

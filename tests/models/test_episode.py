@@ -271,3 +271,28 @@ def test_resume_is_bit_identical_with_the_real_growth_model():
     pd.testing.assert_frame_equal(a.frames()[1], pd.DataFrame(part.days + rest.days), check_exact=True)
     d = a.frames()[1]
     assert (d["bw_kg"].diff().iloc[1:] > 0).all() and (d["hp_w_head"] > 0).all()
+
+
+def test_decide_every_k_steps_holds_the_command_and_still_resumes_exactly():
+    n = 2
+    cfg = EpisodeConfig(n_days=n, n_head=20, start_date=START, scenario="B2", steps_per_day=48,
+                        decide_every_steps=3, **SMALL_MPC)
+    w = synthetic_weather(START, n, t_mean_c=1.0, steps_per_day=48)
+    a = Collect()
+    run_episode(w, None, None, cfg, on_day=a, growth=StandinGrowth(20))
+    s, _ = a.frames()
+    decided = s["n_candidates"] > 0
+    assert (decided == (s["step"] % 3 == 0)).all()
+    # between decisions the command only changes where the safety filter intervened
+    u = s[["u_vent", "u_heat", "u_cool"]].to_numpy()
+    same = (np.abs(np.diff(u, axis=0)).max(axis=1) == 0)
+    held_next = ~decided.to_numpy()[1:]
+    assert (same[held_next] | (s["n_interventions"].to_numpy()[1:][held_next] > 0)).all()
+    part = Collect()
+    with pytest.raises(_Stop):
+        run_episode(w, None, None, cfg, on_day=_stop_after(part, 1), growth=StandinGrowth(20))
+    rest = Collect()
+    run_episode(w, None, None, cfg, on_day=rest, resume=part.cks[1], growth=StandinGrowth(20))
+    pd.testing.assert_frame_equal(s, pd.concat(part.steps + rest.steps, ignore_index=True), check_exact=True)
+    with pytest.raises(ValueError, match="divide"):
+        EpisodeConfig(steps_per_day=48, decide_every_steps=5)
