@@ -8,6 +8,7 @@ import dagster as dg
 import pandas as pd
 import yaml
 
+from assets.fingerprints import stage_fingerprints
 from assets._common import KSTORE_POOL, log_lineage, md_table
 from models.episode import EpisodeConfig, run_episode
 from models.episode.checks import ALL_CHECKS as COUPLING_CHECKS
@@ -115,7 +116,8 @@ def single_episode(
         wall_s, sps = 0.0, float("nan")
     log_lineage(context, twin, {"weather_5min_slots": len(weather_5min), "ccll_days": len(ccll_daily),
                                 "sarg_days": len(sarg_reference)}, stream.days_done * cfg.steps_per_day,
-                details={"episode_run_id": run_id, "resumed_after_day": resume.days_done})
+                details={"episode_run_id": run_id, "resumed_after_day": resume.days_done,
+                         "stage_fingerprint": stage_fingerprints(s)["episode"]})
     summary = {"episode_run_id": run_id, "scenario": cfg.scenario, "n_days": cfg.n_days,
                "days_done": stream.days_done, "resumed_after_day": resume.days_done,
                "config_hash": cfg.config_hash(), "wall_s": wall_s, "steps_per_s": sps}

@@ -7,6 +7,7 @@ Each asset reads its inputs, calls one or two domain functions and returns the v
 import dagster as dg
 import pandas as pd
 
+from assets.fingerprints import stage_fingerprints
 from assets._common import GROUP_WEATHER, KSTORE_POOL, log_lineage, md_table, store_table
 from models.weather.clean import CleaningLimits, clean_weather
 from models.weather.daily import aggregate_daily
@@ -15,6 +16,16 @@ from models.weather.resample import to_5min
 from models.weather.timeaxis import sync_time
 from warehouse.kstore import append_rows
 from warehouse.lineage import fingerprint_file, record_lineage
+
+
+def weather_files(s) -> list:
+    """The configured weather files, then the inbox folder's files in name order."""
+    files = [s.resolve(p) for p in s.weather.paths]
+    if s.weather.inbox_dir is not None:
+        inbox = s.resolve(s.weather.inbox_dir)
+        if inbox.is_dir():
+            files += sorted(f for f in inbox.iterdir() if f.is_file() and not f.name.startswith("."))
+    return files
 
 
 def _restrict_period(df: pd.DataFrame, tz: str, start: str | None, end: str | None) -> pd.DataFrame:
@@ -35,8 +46,7 @@ def raw_weather(context: dg.AssetExecutionContext) -> dg.Output[pd.DataFrame]:
     """Every configured weather file read into the normalized frame (format detected per file)."""
     s = context.resources.twin.settings()
     frames, inputs = [], []
-    for p in s.weather.paths:
-        path = s.resolve(p)
+    for path in weather_files(s):
         frames.append(
             read_weather(
                 path,
@@ -56,7 +66,8 @@ def raw_weather(context: dg.AssetExecutionContext) -> dg.Output[pd.DataFrame]:
             f"for {[str(p) for p in s.weather.paths]}"
         )
     log_lineage(context, context.resources.twin, inputs, len(df),
-                details={"start": s.weather.start, "end": s.weather.end, "format": s.weather.format})
+                details={"start": s.weather.start, "end": s.weather.end, "format": s.weather.format,
+                         "stage_fingerprint": stage_fingerprints(s)["weather"]})
     return dg.Output(
         df,
         metadata={

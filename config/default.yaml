@@ -15,6 +15,9 @@ weather:
   start: null
   end: null
   max_interp_gap_h: 3.0
+  # weather exports dropped here (e.g. OpenWeather History Bulk CSV) are read after `paths`;
+  # the weather_inbox sensor starts the chain when a new file arrives
+  inbox_dir: var/inbox
   min_obs_backed_frac: 0.8
 
 ccll:

@@ -58,6 +58,9 @@ class WeatherSettings(_Strict):
     max_interp_gap_h: float = Field(
         3.0, ge=3.0, le=48.0, description="longest gap bridged by interpolation, h (>= 3 for 3-hourly SYNOP)"
     )
+    inbox_dir: Path | None = Field(
+        Path("var/inbox"), description="folder whose weather files are ingested too (sensor-watched)"
+    )
     min_obs_backed_frac: float = Field(
         0.8, ge=0.0, le=1.0, description="asset check: share of 5-min slots backed by observations"
     )

@@ -11,6 +11,7 @@ from pipelines.io_managers import ArtefactIOManager
 from pipelines.jobs import ALL_JOBS
 from pipelines.resources import TwinResource
 from pipelines.schedules import ALL_SCHEDULES
+from pipelines.sensors import ALL_SENSORS
 
 
 def build_resources(config_path: str = "", overrides_json: str = "{}") -> dict:
@@ -26,5 +27,6 @@ defs = dg.Definitions(
     asset_checks=ALL_CHECKS,
     jobs=ALL_JOBS,
     schedules=ALL_SCHEDULES,
+    sensors=ALL_SENSORS,
     resources=build_resources(os.environ.get("BARNTWIN_CONFIG", "")),
 )

@@ -1,8 +1,54 @@
-"""Schedules: nightly refresh of the weather memory (contexts follow the growing record)."""
+"""Schedules: the weekly retraining (weather -> CCLL -> SARG -> episode -> package) that skips
+stages whose inputs did not change, and the nightly weather/CCLL refresh."""
+
+import json
+import os
 
 import dagster as dg
 
-from pipelines.jobs import weather_ccll_job
+from pipelines.jobs import retrain_job, weather_ccll_job
+from pipelines.resources import TwinResource
+
+#: the assets rerun when only the episode stage's inputs changed (the weather chain is kept)
+EPISODE_STAGE = ("sarg_reference", "single_episode")
+RETRAIN_CRON = os.environ.get("BARNTWIN_RETRAIN_CRON", "0 2 * * 1")  # Mondays 02:00 local
+
+
+def _last_fingerprint(kstore, asset: str) -> str | None:
+    try:
+        df = kstore.read_df(
+            "SELECT details_json FROM lineage WHERE asset = ? ORDER BY materialized_at DESC LIMIT 1", [asset]
+        )
+    except Exception:  # no KStore yet: everything is new
+        return None
+    if df.empty:
+        return None
+    return json.loads(df["details_json"].iloc[0]).get("stage_fingerprint")
+
+
+def retrain_selection(settings, kstore) -> tuple[str | None, str]:
+    """Which part of the chain to rerun: ('weather' | 'episode' | None, reason)."""
+    from assets.fingerprints import stage_fingerprints
+
+    now = stage_fingerprints(settings)
+    if _last_fingerprint(kstore, "raw_weather") != now["weather"]:
+        return "weather", "weather files, weather settings or code changed"
+    if _last_fingerprint(kstore, "single_episode") != now["episode"]:
+        return "episode", "herd config, episode settings or code changed"
+    return None, "inputs unchanged since the last retraining"
+
+
+@dg.schedule(job=retrain_job, cron_schedule=RETRAIN_CRON, execution_timezone="Asia/Tehran",
+             default_status=dg.DefaultScheduleStatus.STOPPED)
+def weekly_retrain(context: dg.ScheduleEvaluationContext, twin: TwinResource):
+    """Retrain weekly; only the stages downstream of a changed input run."""
+    stage, reason = retrain_selection(twin.settings(), twin.kstore())
+    if stage is None:
+        return dg.SkipReason(reason)
+    keys = None if stage == "weather" else [dg.AssetKey(k) for k in EPISODE_STAGE]
+    return dg.RunRequest(run_key=None, asset_selection=keys,
+                         tags={"barntwin/retrain": stage, "barntwin/reason": reason})
+
 
 nightly_weather_ccll = dg.ScheduleDefinition(
     name="nightly_weather_ccll",
@@ -12,4 +58,4 @@ nightly_weather_ccll = dg.ScheduleDefinition(
     default_status=dg.DefaultScheduleStatus.STOPPED,
 )
 
-ALL_SCHEDULES = [nightly_weather_ccll]
+ALL_SCHEDULES = [weekly_retrain, nightly_weather_ccll]

@@ -22,6 +22,7 @@ def materialised(tmp_path_factory):
     cfg = yaml.safe_load(open(load_settings().resolve("config/default.yaml")))
     cfg["weather"].update(start="2019-01-01", end="2019-12-31")
     cfg["episode"]["run"].update(n_days=2, start_date="2019-07-10")
+    cfg["weather"]["inbox_dir"] = str(tmp / "inbox")
     cfg["storage"] = {"kstore_path": str(tmp / "k.duckdb"), "artefact_dir": str(tmp / "art")}
     path = tmp / "c.yaml"
     path.write_text(yaml.safe_dump(cfg))
@@ -85,7 +86,7 @@ def test_bad_weather_file_fails_and_keeps_kstore(materialised, tmp_path):
     text[10] = text[10].replace(",", ";", 3) + ',"unterminated'
     bad.write_text("\n".join(text) + "\n")
     with dg.instance_for_test() as inst:
-        out = materialize_graph("", {"weather": {"paths": [str(bad)], "format": "meteomanz_synop"},
+        out = materialize_graph("", {"weather": {"paths": [str(bad)], "format": "meteomanz_synop", "inbox_dir": None},
                                      "storage": {"kstore_path": str(ks.path),
                                                  "artefact_dir": str(tmp_path / "art")}}, "*ccll_daily", inst)
     assert not out.success
