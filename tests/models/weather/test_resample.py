@@ -147,3 +147,28 @@ def test_ghi_follows_the_sun_when_site_is_given(day):
     assert (shaped.ghi_wm2.to_numpy()[dark] < 5.0).all()
     day_sum = shaped.ghi_wm2.to_numpy()[sel].sum() * 300 / 3.6e6
     assert day_sum == pytest.approx(truth[sel].sum() * 300 / 3.6e6, rel=0.03)
+
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+
+@settings(max_examples=12, deadline=None)
+@given(amounts=st.lists(st.floats(0, 20, allow_nan=False), min_size=14, max_size=14),
+       six=st.lists(st.booleans(), min_size=14, max_size=14),
+       temps=st.lists(st.floats(-20, 40, allow_nan=False), min_size=14, max_size=14))
+def test_property_rain_conserved_and_interpolation_bounded(amounts, six, temps):
+    # 14 reports every 3 h from 06Z. Where a report at an even row i > 0 covers 6 h, it also
+    # covers row i-1's interval, so row i-1 carries no amount: the intervals tile, no overlap.
+    t = pd.date_range("2020-05-01 06:00", periods=14, freq="3h", tz="UTC")
+    i = np.arange(14)
+    per = np.where(np.asarray(six) & (i % 2 == 0) & (i > 0), 6.0, 3.0)
+    rain = np.asarray(amounts, dtype=float)
+    covered_by_next = np.flatnonzero(per == 6.0) - 1
+    rain[covered_by_next] = np.nan
+    per[covered_by_next] = np.nan
+    out = to_5min(_frame(t, rain_mm=rain, rain_period_h=per, temp_c=temps))
+    known = (out.clim_fields & (1 << FIELDS.index("rain_mm"))) == 0
+    assert out.rain_mm[known].sum() == pytest.approx(np.nansum(rain), abs=1e-9)
+    v = out.temp_c[out.fill.isin(["obs", "interp"])]
+    assert v.min() >= min(temps) - 1e-9 and v.max() <= max(temps) + 1e-9
