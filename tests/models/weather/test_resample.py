@@ -8,6 +8,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 sys.path.insert(0, str(Path(__file__).parent))
 from _raw_meteomanz import pipeline_5min
@@ -148,9 +150,6 @@ def test_ghi_follows_the_sun_when_site_is_given(day):
     day_sum = shaped.ghi_wm2.to_numpy()[sel].sum() * 300 / 3.6e6
     assert day_sum == pytest.approx(truth[sel].sum() * 300 / 3.6e6, rel=0.03)
 
-
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 
 @settings(max_examples=12, deadline=None)
