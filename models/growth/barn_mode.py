@@ -100,7 +100,7 @@ class HerdConfig(BaseModel):
     n_head: int = 120
     entry_age_d: int = 1
     entry_bw_kg: float | None = None
-    slaughter_kg: float = 650.0
+    slaughter_kg: float = 600.0
     restock: bool = True
     altitude_m: float = 1280.0
     site_pressure_pa: float | None = None
@@ -153,6 +153,25 @@ class HerdConfig(BaseModel):
             raise ValueError("herd config has no diet_program")
         return DietProgram(tuple((p.name, p.diet(), p.from_age_d, p.from_bw_kg)
                                  for p in self.diet_program))
+
+
+#: the default barn diet program (same as config/herd_default.yaml; a test keeps them equal)
+DEFAULT_DIET_PROGRAM = (
+    dict(name="starter", from_age_d=1, slots=[
+        dict(feed="CONCENTRATE", q_kg=20, fr=0.90), dict(feed="HAY", q_kg=20, fr=0.10)]),
+    dict(name="grower", from_age_d=91, slots=[
+        dict(feed="GROWER_CONC", blend={"CONCENTRATE": 0.7, "BARLEY": 0.3}, q_kg=20, fr=0.60),
+        dict(feed="GROWER_FORAGE", blend={"MAIZESILAGE": 0.6, "HAY": 0.4}, q_kg=20, fr=0.40)]),
+    dict(name="finisher", from_age_d=91, from_bw_kg=350, slots=[
+        dict(feed="FINISH_CONC", blend={"BARLEY": 0.55, "CONCENTRATE": 0.30, "MAIZE": 0.15},
+             q_kg=20, fr=0.75),
+        dict(feed="MAIZESILAGE", q_kg=20, fr=0.25)]),
+)
+
+
+def default_herd_config(**changes) -> HerdConfig:
+    """The default Holstein bull herd (the values of config/herd_default.yaml), with changes."""
+    return HerdConfig(**{"diet_program": DEFAULT_DIET_PROGRAM, **changes})
 
 
 def load_herd_config(path: str | Path) -> HerdConfig:

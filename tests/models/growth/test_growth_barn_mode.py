@@ -257,3 +257,8 @@ def test_daily_pressure_overrides_site_pressure(cfg_adult):
     assert a["hr_max_wm2"][0] == pytest.approx(c["hr_max_wm2"][0], abs=0.05)   # config 86.9 kPa
     with pytest.raises(ValueError, match="pressure_kpa"):
         one_day(cfg_adult, dict(MILD, pressure_kpa=870.0))
+
+
+def test_default_config_in_code_equals_the_yaml(cfg):
+    from models.growth.barn_mode import default_herd_config
+    assert default_herd_config() == cfg
