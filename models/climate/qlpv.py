@@ -310,13 +310,14 @@ def identify(spec: BarnSpec, data: dict, dt_s: float = 300.0, ridge: float = 1e-
 def prediction_errors(model: QLPVModel, spec: BarnSpec, data: dict, steps: int = 12) -> dict:
     """One-step and `steps`-ahead (open loop from the true state) errors vs the mechanistic model.
 
-    Returns {cell: {n, rmse_1step_t_in_k, rmse_1h_t_in_k, p95_1h_t_in_k, rmse_1h_w_gkg,
-    rmse_1h_co2_ppm, rmse_1step_co2_ppm}} plus "all".
+    Returns {cell: {n_1step, n_1h, rmse_1step_t_in_k, rmse_1step_co2_ppm, rmse_1h_t_in_k,
+    p95_1h_t_in_k, max_1h_t_in_k, p95_1h_co2_ppm, rmse_1h_w_gkg, rmse_1h_co2_ppm}} plus "all" and
+    "envelope" (one-hour errors only from start states with T_in <= 40 degC and CO2 <= 5000 ppm).
     """
     X, U, W = data["X"], data["U"], data["W"]
     m, horizon = U.shape[:2]
     starts = np.arange(0, horizon - steps + 1, steps)
-    e1, eh, cell_of = [], [], []
+    e1, eh, cell_of, env = [], [], [], []
     for i in range(m):
         load = HerdLoad(120.0, float(data["mass"][i]), float(data["gain"][i]), None, float(data["activity"][i]))
         # one step from every true state (H samples as a batch of N = H, H' = 1)
@@ -327,6 +328,8 @@ def prediction_errors(model: QLPVModel, spec: BarnSpec, data: dict, steps: int =
                               np.stack([W[i, s0:s0 + steps] for s0 in starts]), load, spec)
         eh.append(Xh[:, -1] - X[i, starts + steps])
         cell_of.append(_cells(W[i, starts, IW["t_out_c"]], data["mass"][i]))
+        x_s = X[i, starts]
+        env.append((x_s[:, 0] <= 40.0) & (x_s[:, 3] <= 5000.0))
     e1 = np.concatenate(e1)
     eh = np.concatenate(eh)
     cell_h = np.concatenate(cell_of)
@@ -339,11 +342,17 @@ def prediction_errors(model: QLPVModel, spec: BarnSpec, data: dict, steps: int =
             "rmse_1step_co2_ppm": float(np.sqrt(np.mean(e1[sel1, 3] ** 2))),
             "rmse_1h_t_in_k": float(np.sqrt(np.mean(eh[selh, 0] ** 2))),
             "p95_1h_t_in_k": float(np.quantile(np.abs(eh[selh, 0]), 0.95)),
+            "max_1h_t_in_k": float(np.max(np.abs(eh[selh, 0]))),
+            "p95_1h_co2_ppm": float(np.quantile(np.abs(eh[selh, 3]), 0.95)),
             "rmse_1h_w_gkg": float(np.sqrt(np.mean((eh[selh, 2] * 1000) ** 2))),
             "rmse_1h_co2_ppm": float(np.sqrt(np.mean(eh[selh, 3] ** 2))),
         }
 
-    res = {"all": summary(np.ones(len(e1), bool), np.ones(len(eh), bool))}
+    env_h = np.concatenate(env)
+    res = {"all": summary(np.ones(len(e1), bool), np.ones(len(eh), bool)),
+           # operating envelope: start state T_in <= 40 degC and CO2 <= 5000 ppm (random excitation
+           # also visits barns sealed in summer with the heater on, T_in up to 60 degC)
+           "envelope": summary(np.ones(len(e1), bool), env_h)}
     for c in range(N_CELLS):
         sel1, selh = cell_1 == c, cell_h == c
         if selh.sum() >= 5:
