@@ -383,11 +383,16 @@ class BarnGrowthModel:
                 w_tnz = dict(tnz_slope=np.clip(slope, 0.5, 50.0))
             else:
                 lib = {k: np.array([np.mean(v)]) for k, v in lib.items()}
-                t0 = np.mean(w["lct"]) if "lct" in w else np.mean(t_in)
-                lct, uct, _ = critical_temperatures(np.array([hp0_wm2.mean()]),
-                                                    np.array([bw0.mean()]), np.mean(wx["vpr"]),
-                                                    np.mean(wx["wind"]), lib, hp.thermo,
-                                                    t_start_c=t0)
+                tm = float(np.mean(t_in))
+                start = (float(np.mean(w["lct"])), float(np.mean(w["uct"]))) if "lct" in w \
+                    else (tm, tm)
+                sl = w["tnz_slope"][:, :1] if "tnz_slope" in w and np.ndim(w["tnz_slope"]) == 2 \
+                    else 6.0
+                lct, uct, slope = critical_temperatures(np.array([hp0_wm2.mean()]),
+                                                        np.array([bw0.mean()]), np.mean(wx["vpr"]),
+                                                        np.mean(wx["wind"]), lib, hp.thermo,
+                                                        t_start_c=start, slope0=sl)
+                w_tnz = dict(tnz_slope=np.clip(slope, 0.5, 50.0))
                 lct, uct = np.full(n, lct[0]), np.full(n, uct[0])
         else:
             lct = uct = np.full(n, np.nan)
