@@ -1,0 +1,300 @@
+"""The evaluation KPIs, one definition each (barn-physics-and-metrics.md section 5.3; 5.2).
+
+Notation: K steps of dt = 300 s, commands u in [0, 1] per actuator, days d = 1..D. Every
+function takes plain arrays; `models.evaluation.table` reads them from the episode's step and
+day records. Where the control package already defines a formula (comfort mask, K h discomfort,
+smoothness counts, conflict share: models/control/metrics.py) it is called, not re-written.
+
+Fixed evaluation band (published before any run, docs/metrics.md): 10-20 degC, THI <= 74,
+RH 40-80 % - the episode's ``EVAL_BAND`` (models/episode/loop.py), which is the control
+package's default ``Guidance()`` (sheet 2.2 soft THI target 72-74, 2.5 working band).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from models.climate import psychrometrics as psy
+from models.control import metrics as cm
+from models.control.command import I_COOL, I_DAMPER, I_HEAT, I_VENT, Guidance
+from models.control.cost import SafetyLimits
+from models.episode.loop import E_SCALE_KWH_PER_HEAD_DAY, EVAL_BAND, W_ENERGY, W_GROWTH, W_UNSAFE
+
+DT_S = 300.0
+#: THI thresholds, LWSI (sheet 2.2): normal <= 74, danger >= 79, emergency >= 84
+THI_NORMAL, THI_DANGER, THI_EMERGENCY = 74.0, 79.0, 84.0
+#: fattening window for growth accuracy (sheet 5.3 item 3 "over the fattening window only"):
+#: reference BW from 150 kg, the lower end of calves a fattening barn takes (sheet 0 item 1, 7)
+FATTENING_MIN_BW_KG = 150.0
+#: smoothness thresholds (sheet 5.3 item 6): change eps, sudden delta, and delta = 0.5 as well
+EPS_CHANGE, DELTA_SUDDEN, DELTA_SUDDEN_HALF = 0.01, 0.25, 0.5
+#: the HVAC actuators counted in n_changes / n_sudden / n_reversals; the damper follows the fan
+#: in every controller here (it is set from u_vent), the lights follow a fixed schedule
+SMOOTH_ACTUATORS = {"vent": I_VENT, "heat": I_HEAT, "cool": I_COOL}
+ALL_ACTUATORS = {**SMOOTH_ACTUATORS, "damper": I_DAMPER}
+#: over-ventilation margin of the heating-ventilation conflict (sheet 5.3 item 8)
+CONFLICT_DELTA = 0.1
+#: air heat capacity, J/(kg K) (dry air, ASHRAE Fundamentals ch. 1)
+CP_AIR_J_KGK = 1006.0
+
+REWARD_FORMULA = (
+    f"r_t = 1[T, THI, RH in the band in force] - {W_UNSAFE} 1[unsafe] - {W_ENERGY} E_t / "
+    f"({E_SCALE_KWH_PER_HEAD_DAY} kWh per head-day / 288); "
+    f"r_d = mean_t r_t - {W_GROWTH} max(0, 1 - ADG_d/ADG_ref_d) (docs/episode.md 'Reward')"
+)
+
+
+def _a(x) -> np.ndarray:
+    return np.asarray(x, dtype=float)
+
+
+# ---- 1-2 comfort and violation --------------------------------------------------------------
+def comfort_pct(t_c, thi, rh_pct, band: Guidance = EVAL_BAND) -> float:
+    """Comfort % = 100 (1/K) sum 1[T_low <= T <= T_up, THI <= THI_max, RH_min <= RH <= RH_max]
+    (sheet 5.3 item 1); models.control.metrics.comfort_pct. NaN for an empty trace."""
+    if _a(t_c).size == 0:
+        return math.nan
+    return cm.comfort_pct(t_c, thi, rh_pct, band)
+
+
+def outdoor_comfort_pct(t_out_c, rh_out_pct, band: Guidance = EVAL_BAND) -> float:
+    """The same indicator on outdoor air (NRC 1971 THI from T and RH): the difficulty index
+    (sheet 5.3 item 1) - 'comfort 100 %' means little if outdoor air is in band most of the time."""
+    t, rh = _a(t_out_c), _a(rh_out_pct)
+    return comfort_pct(t, psy.thi_nrc(t, rh), rh, band)
+
+
+def comfort_sensitivity(t_c, thi, rh_pct, band: Guidance = EVAL_BAND) -> dict[str, float]:
+    """Comfort % with the band widened/narrowed by 1 K (both temperature limits) and by 2 THI
+    (sheet 5.3 item 1: report the sensitivity to +-1 K and +-2 THI)."""
+    out = {}
+    for k in (1.0, -1.0):
+        out[f"comfort_pct_t{k:+.0f}k"] = comfort_pct(
+            t_c, thi, rh_pct, band.with_(t_low_c=band.t_low_c - k, t_high_c=band.t_high_c + k))
+    for k in (2.0, -2.0):
+        out[f"comfort_pct_thi{k:+.0f}"] = comfort_pct(t_c, thi, rh_pct, band.with_(thi_max=band.thi_max + k))
+    return out
+
+
+def violation_pct(t_c, thi, rh_pct, band: Guidance = EVAL_BAND) -> float:
+    """Violation rate = 100 - comfort % (time share; sheet 5.3 item 2). Pair with the severities."""
+    return 100.0 - comfort_pct(t_c, thi, rh_pct, band)
+
+
+def violation_kh(t_c, band: Guidance = EVAL_BAND, dt_s: float = DT_S) -> float:
+    """Temperature discomfort tdis, K h = sum [max(0, T_low - T) + max(0, T - T_up)] dt/3600
+    (sheet 5.2, BOPTEST tdis_tot for one zone, rectangle rule on step records)."""
+    return cm.tdis_kh(t_c, band, dt_s)
+
+
+def thi_excess_h(thi, thr: float = THI_NORMAL, dt_s: float = DT_S) -> float:
+    """THI dose, THI h = sum max(0, THI - thr) dt/3600 (sheet 5.2 thidis, thr 74 = LWSI normal)."""
+    return float(np.sum(np.maximum(0.0, _a(thi) - thr)) * dt_s / 3600.0)
+
+
+def hours_at_or_above(x, thr: float, dt_s: float = DT_S) -> float:
+    """Hours with x >= thr (e.g. THI >= 79 danger, >= 84 emergency; sheet 5.2)."""
+    return float(np.sum(_a(x) >= thr) * dt_s / 3600.0)
+
+
+def night_recovery_h(thi, hour_local, thr: float = THI_NORMAL, night=(21.0, 6.0),
+                     dt_s: float = DT_S) -> float:
+    """Night-time recovery hours with THI <= 74 (Hubbard et al. 1999 via sheet 2.2), night
+    21:00-06:00 local."""
+    h = _a(hour_local)
+    is_night = (h >= night[0]) | (h < night[1])
+    return float(np.sum(is_night & (_a(thi) <= thr)) * dt_s / 3600.0)
+
+
+def excess_integral(x, limit: float, dt_s: float = DT_S) -> float:
+    """Exceedance integral sum max(0, x - limit) dt/3600 (e.g. CO2 ppm h above 3000; sheet 5.2)."""
+    return float(np.sum(np.maximum(0.0, _a(x) - limit)) * dt_s / 3600.0)
+
+
+# ---- 3 growth ---------------------------------------------------------------------------------
+def growth_accuracy(bw_sim_kg, bw_ref_kg, window_min_bw_kg: float | None = FATTENING_MIN_BW_KG,
+                    target_bw_kg: float | None = None) -> dict[str, float]:
+    """Growth against the reference path BW_ref,d (sheet 5.3 item 3), over the days whose
+    reference BW >= ``window_min_bw_kg`` (the fattening window; all days if none qualifies,
+    then ``growth_window`` = 0):
+
+    RMSE = sqrt(mean (BW_sim - BW_ref)^2) [kg]; accuracy % = 100 (1 - RMSE/mean BW_ref);
+    R2 = 1 - SS_res/SS_tot; bias = mean(BW_sim - BW_ref); MAPE %; Lin's CCC;
+    ADG RMSE on weekly means of dBW [kg/d]; mean ADG error [kg/d]; final-BW error %;
+    days-to-target error [d] (target default: the reference's last BW; NaN if not reached).
+    """
+    sim, ref = _a(bw_sim_kg), _a(bw_ref_kg)
+    if sim.shape != ref.shape:
+        raise ValueError(f"growth_accuracy: bw_sim ({sim.shape}) and bw_ref ({ref.shape}) differ in length")
+    ok = np.isfinite(sim) & np.isfinite(ref)
+    win = ok & (ref >= window_min_bw_kg) if window_min_bw_kg is not None else ok
+    in_window = 1.0 if win.any() else 0.0
+    if not win.any():
+        win = ok
+    nan = math.nan
+    out = dict(bw_rmse_kg=nan, growth_accuracy_pct=nan, bw_r2=nan, bw_bias_kg=nan, bw_mape_pct=nan,
+               bw_ccc=nan, adg_rmse_weekly_kg_d=nan, adg_error_kg_d=nan, final_bw_error_pct=nan,
+               days_to_target_error_d=nan, growth_days=float(win.sum()), growth_window=in_window)
+    if not win.any():
+        return out
+    s, r = sim[win], ref[win]
+    e = s - r
+    rmse = float(np.sqrt(np.mean(e * e)))
+    out["bw_rmse_kg"] = rmse
+    out["growth_accuracy_pct"] = 100.0 * (1.0 - rmse / float(np.mean(r)))
+    ss_tot = float(np.sum((r - r.mean()) ** 2))
+    out["bw_r2"] = 1.0 - float(np.sum(e * e)) / ss_tot if ss_tot > 0 else nan
+    out["bw_bias_kg"] = float(np.mean(e))
+    out["bw_mape_pct"] = 100.0 * float(np.mean(np.abs(e) / r))
+    vs, vr = s.var(), r.var()
+    cov = float(np.mean((s - s.mean()) * (r - r.mean())))
+    den = vs + vr + (s.mean() - r.mean()) ** 2
+    out["bw_ccc"] = 2.0 * cov / den if den > 0 else nan
+    out["final_bw_error_pct"] = 100.0 * (s[-1] - r[-1]) / r[-1]
+    if s.size >= 2:
+        ds, dr = np.diff(s), np.diff(r)
+        out["adg_error_kg_d"] = float(np.mean(ds - dr))
+        nw = ds.size // 7
+        if nw >= 1:
+            ws = ds[: nw * 7].reshape(nw, 7).mean(axis=1)
+            wr = dr[: nw * 7].reshape(nw, 7).mean(axis=1)
+            out["adg_rmse_weekly_kg_d"] = float(np.sqrt(np.mean((ws - wr) ** 2)))
+    tgt = float(r[-1]) if target_bw_kg is None else float(target_bw_kg)
+    i_s, i_r = np.flatnonzero(sim >= tgt), np.flatnonzero(ref >= tgt)
+    if i_s.size and i_r.size:
+        out["days_to_target_error_d"] = float(i_s[0] - i_r[0])
+    return out
+
+
+# ---- 4 energy ---------------------------------------------------------------------------------
+def energy_per_head_day(e_kwh_total: float, n_head: int, n_days: int) -> float:
+    """E_spec = (E_fan + E_heat,final + E_pad) / sum head-days, kWh/head/d (sheet 5.3 item 4)."""
+    hd = float(n_head) * float(n_days)
+    return float(e_kwh_total) / hd if hd > 0 else math.nan
+
+
+def energy_per_kg_gain(e_kwh_total: float, n_head: int, gain_kg_head: float) -> float:
+    """HVAC energy per kg of herd live-weight gain, kWh/kg (sheet 5.2 'per kg BW gain')."""
+    g = float(n_head) * float(gain_kg_head)
+    return float(e_kwh_total) / g if g > 0 else math.nan
+
+
+def energy_saving_pct(e_base_kwh: float, e_ctrl_kwh: float) -> float:
+    """EP % = 100 (E_base - E_ctrl)/E_base on identical weather and herd (sheet 5.3 item 4);
+    base = B0. Report it beside comfort: saving energy by losing comfort is not better."""
+    return 100.0 * (e_base_kwh - e_ctrl_kwh) / e_base_kwh if e_base_kwh > 0 else math.nan
+
+
+# ---- 5 feed -----------------------------------------------------------------------------------
+def feed_conversion(dmi_kg, gain_kg) -> float:
+    """FCR = sum DMI / sum dBW, kg DM per kg gain (sheet 5.3 item 5). NaN without gain."""
+    g = float(np.nansum(_a(gain_kg)))
+    return float(np.nansum(_a(dmi_kg))) / g if g > 0 else math.nan
+
+
+def feed_performance_pct(fcr_ref: float, fcr_sim: float) -> float:
+    """Feed performance % = 100 FCR_ref / FCR_sim (sheet 5.3 item 5; FCR_ref from the SARG
+    reference path over the same days). 100 = as efficient as the thermoneutral reference."""
+    if not (math.isfinite(fcr_ref) and math.isfinite(fcr_sim)) or fcr_sim <= 0:
+        return math.nan
+    return 100.0 * fcr_ref / fcr_sim
+
+
+def adg_fraction_pct(gain_kg, gain_ref_kg) -> float:
+    """LiGAPS-style fraction of the reference gain, 100 sum ADG / sum ADG_ref (sheet 5.3 item 5,
+    the 'yield gap' alternative)."""
+    r = float(np.nansum(_a(gain_ref_kg)))
+    return 100.0 * float(np.nansum(_a(gain_kg))) / r if r > 0 else math.nan
+
+
+# ---- 6 smoothness -----------------------------------------------------------------------------
+def smoothness_per_actuator(u, actuators: dict[str, int] = ALL_ACTUATORS, eps: float = EPS_CHANGE,
+                            delta: float = DELTA_SUDDEN, n_days: int | None = None) -> dict[str, float]:
+    """Changes, sudden changes (delta 0.25 and 0.5), reversals and total variation for each
+    actuator of a command sequence u (K, 5) (sheet 5.3 item 6), via
+    models.control.metrics.smoothness; keys ``<name>_changes`` etc., and per day with n_days."""
+    u = _a(u)
+    out: dict[str, float] = {}
+    for name, i in actuators.items():
+        s = cm.smoothness(u, eps=eps, delta=delta, actuators=(i,))
+        s5 = cm.smoothness(u, eps=eps, delta=DELTA_SUDDEN_HALF, actuators=(i,))
+        out[f"{name}_changes"] = s["changes"]
+        out[f"{name}_sudden"] = s["sudden"]
+        out[f"{name}_sudden50"] = s5["sudden"]
+        out[f"{name}_reversals"] = s["reversals"]
+        out[f"{name}_tv"] = s["tv"]
+        if n_days:
+            out[f"{name}_changes_per_day"] = s["changes"] / n_days
+    return out
+
+
+def smoothness_total(u, actuators: dict[str, int] = SMOOTH_ACTUATORS, eps: float = EPS_CHANGE,
+                     delta: float = DELTA_SUDDEN) -> dict[str, float]:
+    """The per-actuator counts summed over the HVAC actuators (fan, heater, pad)."""
+    return cm.smoothness(_a(u), eps=eps, delta=delta, actuators=tuple(actuators.values()))
+
+
+# ---- 7 safety ---------------------------------------------------------------------------------
+def unsafe_mask(t_c, rh_pct, thi, co2_ppm, limits: SafetyLimits = SafetyLimits()) -> np.ndarray:
+    """A step is unsafe if CO2 > 3000 ppm, RH > 85 %, THI >= 79, T < T_min,safe or T > T_max,safe
+    (sheet 5.3 item 7 with models.control.cost.SafetyLimits; NH3 is not modelled). Same test as
+    the episode's per-step ``unsafe`` indicator."""
+    t, rh, th, co2 = _a(t_c), _a(rh_pct), _a(thi), _a(co2_ppm)
+    return ((co2 > limits.co2_hard_ppm) | (rh > limits.rh_hard_pct) | (th >= limits.thi_danger)
+            | (t < limits.t_min_safe_c) | (t > limits.t_max_safe_c))
+
+
+def safety_pct(t_c, rh_pct, thi, co2_ppm, limits: SafetyLimits = SafetyLimits()) -> float:
+    """Safety % = 100 (1/K) sum 1[all hard constraints hold] (sheet 5.3 item 7)."""
+    m = unsafe_mask(t_c, rh_pct, thi, co2_ppm, limits)
+    return 100.0 * (1.0 - float(np.mean(m))) if m.size else math.nan
+
+
+# ---- 8 heating-ventilation conflict -------------------------------------------------------------
+@dataclass(frozen=True)
+class ConflictResult:
+    conflict_pct: float       # % of steps heating while ventilating > (1+delta) V_req, or with the pad
+    heat_vent_pct: float      # % of steps heating while ventilating > (1+delta) V_req
+    heat_cool_pct: float      # % of steps heater and pad on together
+    conflict_kwh: float       # sum min(Q_heat dt, rho cp (V - V_req)(T_in - T_out) dt), kWh
+    heating_pct: float        # % of steps with the heater on (how non-trivial the test is)
+
+
+def heat_vent_conflict(u, vent_required_frac, e_heat_kwh=None, t_in_c=None, t_out_c=None,
+                       flow_per_frac_m3s: float | None = None, rho_kg_m3: float = 1.03,
+                       delta: float = CONFLICT_DELTA, dt_s: float = DT_S) -> ConflictResult:
+    """The non-trivial heating-ventilation conflict (sheet 5.3 item 8): with V_req the larger of
+    the CO2, moisture and design-minimum ventilation (models.control.vent_need, as a fraction of
+    fan capacity), time share 100 (1/K) sum 1[Q_heat > 0 and V > (1 + delta) V_req] (combined with
+    heater-with-pad by models.control.metrics.conflict_share_pct) and the conflict energy
+    sum min(Q_heat, rho cp (V - V_req)(T_in - T_out)) dt (only steps in conflict).
+    Fan flow is taken linear in u_vent (as vent_need does); rho 1.03 kg/m3 at 86.9 kPa, 15 degC."""
+    u = _a(u)
+    req = _a(vent_required_frac)
+    if u.shape[0] == 0:
+        return ConflictResult(math.nan, math.nan, math.nan, 0.0, math.nan)
+    heat = u[:, I_HEAT] > 0
+    over = u[:, I_VENT] > (1.0 + delta) * req
+    hv = heat & over
+    hc = heat & (u[:, I_COOL] > 0)
+    e = 0.0
+    if e_heat_kwh is not None and flow_per_frac_m3s is not None and hv.any():
+        q_kwh = _a(e_heat_kwh)[hv]
+        dv = (u[hv, I_VENT] - req[hv]) * flow_per_frac_m3s
+        dT = np.maximum(0.0, _a(t_in_c)[hv] - _a(t_out_c)[hv])
+        loss_kwh = rho_kg_m3 * CP_AIR_J_KGK * dv * dT * dt_s / 3.6e6
+        e = float(np.sum(np.minimum(q_kwh, loss_kwh)))
+    return ConflictResult(
+        conflict_pct=cm.conflict_share_pct(u, req, delta),
+        heat_vent_pct=100.0 * float(np.mean(hv)), heat_cool_pct=100.0 * float(np.mean(hc)),
+        conflict_kwh=e, heating_pct=100.0 * float(np.mean(heat)))
+
+
+# ---- 9 reward ---------------------------------------------------------------------------------
+def reward_mean(step_rewards) -> float:
+    """Mean per-step reward (formula: REWARD_FORMULA, weights from models.episode.loop)."""
+    r = _a(step_rewards)
+    return float(np.mean(r)) if r.size else math.nan

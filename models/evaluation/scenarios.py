@@ -1,0 +1,159 @@
+"""The scenario list (B0-B3 and the B3 ablations) and the runner on identical inputs.
+
+Every scenario is ``base_cfg`` with a few fields replaced (models/episode/config.py), so weather,
+herd entry, horizon, MPC size and seed are the same for all; only the controller and the
+memories differ (source-paper.tex "Baseline and Ablation Design"; sheet 5.4 protocol).
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import os
+from typing import Callable
+
+import pandas as pd
+
+from models.episode import EpisodeConfig, run_episode
+
+#: scenario name -> EpisodeConfig fields replaced in the base config
+SCENARIOS: dict[str, dict] = {
+    "B0": {"scenario": "B0"},                      # thermostat + fixed minimum ventilation
+    "B1": {"scenario": "B1"},                      # climate MPC, no growth feedback
+    "B2": {"scenario": "B2"},                      # climate-growth coupling without memory
+    "B3": {"scenario": "B3"},                      # full SE-TDDT
+    "B3-no_ccll": {"scenario": "B3", "no_ccll": True},
+    "B3-no_sarg": {"scenario": "B3", "no_sarg": True},
+    "B3-no_rl": {"scenario": "B3", "no_rl": True},
+    "B3-no_tuner": {"scenario": "B3", "no_tuner": True},
+    "B3-no_switching_penalty": {"scenario": "B3", "no_switching_penalty": True},
+    "B3-qlpv_predictor": {"scenario": "B3", "qlpv_predictor": True},
+}
+BASELINES = ("B0", "B1", "B2", "B3")
+ABLATIONS = tuple(n for n in SCENARIOS if n.startswith("B3-"))
+#: ablation flags a scenario name may carry; the scenario fields reset them all first
+_FLAGS = ("no_ccll", "no_sarg", "no_rl", "no_tuner", "no_switching_penalty", "qlpv_predictor")
+
+#: step columns the evaluation keeps (metrics, figures); the rest of the record is not needed
+STEP_COLUMNS = (
+    "time_utc", "day", "step", "t_in_c", "rh_in_pct", "thi_in", "co2_ppm", "t_out_c", "rh_out_pct",
+    "ghi_wm2", "u_vent", "u_heat", "u_cool", "u_damper", "u_light", "cost_total", "cost_comfort",
+    "cost_energy", "cost_safety", "cost_conflict", "cost_switching", "bio_benefit", "n_interventions",
+    "t_low_c", "t_high_c", "thi_max", "lambda_comfort", "lambda_energy", "lambda_vent_heat",
+    "beta_bio", "vent_bias", "heat_bias", "hp_load_w_head", "bw_load_kg", "activity",
+    "e_fan_kwh", "e_heat_kwh", "fuel_kwh", "e_cool_kwh", "e_light_kwh", "comfort", "comfort_fixed",
+    "unsafe", "reward", "context_id", "phase",
+)
+
+
+def parse_scenarios(text: str | None) -> list[str]:
+    """'B0,B1' -> ['B0', 'B1']; None/'all' -> every scenario; 'baselines' -> B0..B3;
+    'ablations' -> the B3 ablations. Unknown names raise with the list of known ones."""
+    if text is None or text.strip().lower() in ("", "all"):
+        return list(SCENARIOS)
+    out: list[str] = []
+    for part in (p.strip() for p in text.split(",") if p.strip()):
+        key = part.lower()
+        if key == "baselines":
+            out += list(BASELINES)
+        elif key == "ablations":
+            out += list(ABLATIONS)
+        elif part in SCENARIOS:
+            out.append(part)
+        else:
+            raise ValueError(f"unknown scenario {part!r}; known: {', '.join(SCENARIOS)}, baselines, ablations")
+    return list(dict.fromkeys(out))
+
+
+def scenario_configs(base_cfg: EpisodeConfig, names=None) -> dict[str, EpisodeConfig]:
+    """Each scenario as an EpisodeConfig: base fields, ablation flags cleared, then the scenario's
+    fields (validated again by pydantic). keep_steps off: the runner collects the columns it needs."""
+    names = list(SCENARIOS) if names is None else list(names)
+    base = base_cfg.model_dump()
+    out = {}
+    for n in names:
+        if n not in SCENARIOS:
+            raise ValueError(f"unknown scenario {n!r}; known: {', '.join(SCENARIOS)}")
+        fields = {**base, **{f: False for f in _FLAGS}, **SCENARIOS[n], "keep_steps": False}
+        out[n] = EpisodeConfig(**fields)
+    return out
+
+
+def window_config(cfg: EpisodeConfig, window) -> EpisodeConfig:
+    """The config of a named window run: start at the warm-up start, warm-up + 14 days."""
+    return EpisodeConfig(**{**cfg.model_dump(), "start_date": window.run_start_date,
+                            "n_days": window.run_days})
+
+
+def _slice_weather(weather_5min: pd.DataFrame, cfg: EpisodeConfig) -> pd.DataFrame:
+    """Only the rows the episode reads (+- 1 day), so a worker process is sent little data."""
+    t = pd.to_datetime(weather_5min["time_utc"], utc=True)
+    a = pd.Timestamp(cfg.start_date, tz="UTC") - pd.Timedelta(days=1)
+    b = pd.Timestamp(cfg.start_date, tz="UTC") + pd.Timedelta(days=cfg.n_days + 1)
+    keep = [c for c in ("time_utc", "temp_c", "rh_pct", "t_out_c", "rh_out_pct", "wind_ms", "ghi_wm2",
+                        "pressure_hpa", "obs_backed") if c in weather_5min.columns]
+    return weather_5min.loc[((t >= a) & (t < b)).to_numpy(), keep].reset_index(drop=True)
+
+
+def run_one(name: str, weather_5min: pd.DataFrame, ccll_daily, sarg_ref, cfg: EpisodeConfig,
+            warmup_days: int = 0) -> tuple[str, pd.DataFrame, pd.DataFrame, dict]:
+    """One scenario: the episode with the step columns of STEP_COLUMNS collected day by day
+    (no full step frame is kept); warm-up days are run but dropped from the result."""
+    parts: list[pd.DataFrame] = []
+
+    def on_day(day, steps, row, ck):
+        if day > warmup_days:
+            parts.append(steps[[c for c in STEP_COLUMNS if c in steps.columns]])
+
+    res = run_episode(weather_5min, ccll_daily, sarg_ref, cfg, on_day=on_day)
+    steps = pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=list(STEP_COLUMNS))
+    days = res.days[res.days["day"] > warmup_days].reset_index(drop=True)
+    days.attrs["n_head"] = cfg.n_head
+    days.attrs["scenario"] = name
+    meta = {"wall_s": res.wall_s, "steps_per_s": res.steps_per_s, "decide_s": res.meta.get("decide_s"),
+            "pid": os.getpid()}
+    return name, steps, days, meta
+
+
+def run_scenarios(weather_5min: pd.DataFrame, ccll_daily: pd.DataFrame | None,
+                  sarg_ref: pd.DataFrame | None, base_cfg: EpisodeConfig, scenarios=None,
+                  window=None, progress: Callable | None = None,
+                  max_workers: int = 1) -> dict[str, tuple[pd.DataFrame, pd.DataFrame]]:
+    """Run each scenario on identical weather, herd entry and seed; {name: (steps, days)}.
+
+    window: a models.evaluation.windows.Window (run from its warm-up start, score its 14 days)
+    or None (the base config's horizon). sarg_ref must cover the run's days (day 1 = entry).
+    progress(name, done, total, meta) after each scenario. max_workers > 1 runs scenarios in a
+    ProcessPoolExecutor (bench/bench_evaluation.py measures whether it pays on 2 cores).
+    Results keep the order of ``scenarios``; run metadata is in ``days.attrs``.
+    """
+    cfgs = scenario_configs(base_cfg, scenarios)
+    warm = 0
+    if window is not None:
+        cfgs = {n: window_config(c, window) for n, c in cfgs.items()}
+        warm = window.warmup_days
+    any_cfg = next(iter(cfgs.values()))
+    if sarg_ref is not None and len(sarg_ref) < any_cfg.n_days:
+        raise ValueError(f"sarg_ref has {len(sarg_ref)} days, the run needs {any_cfg.n_days}")
+    w = _slice_weather(weather_5min, any_cfg)
+    out: dict[str, tuple[pd.DataFrame, pd.DataFrame]] = {}
+    total = len(cfgs)
+
+    def done(name, steps, days, meta):
+        days.attrs.update(meta)
+        out[name] = (steps, days)
+        if progress is not None:
+            progress(name, len(out), total, meta)
+
+    if max_workers <= 1 or total == 1:
+        for n, c in cfgs.items():
+            done(*run_one(n, w, ccll_daily, sarg_ref, c, warm))
+    else:
+        with cf.ProcessPoolExecutor(max_workers=max_workers) as ex:
+            futs = [ex.submit(run_one, n, w, ccll_daily, sarg_ref, c, warm) for n, c in cfgs.items()]
+            for f in cf.as_completed(futs):
+                done(*f.result())
+    return {n: out[n] for n in cfgs}
+
+
+__all__ = ["SCENARIOS", "BASELINES", "ABLATIONS", "STEP_COLUMNS", "parse_scenarios",
+           "scenario_configs", "window_config", "run_one", "run_scenarios"]

@@ -1,0 +1,155 @@
+"""The evaluation table: one row per scenario with the KPI vector (docs/metrics.md).
+
+Every number is computed by models.evaluation.metrics from the episode's step and day records;
+nothing is read from the controller's own summaries except as a cross-check.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+
+from models.climate.herd_load import HerdLoad
+from models.climate.spec import default_barn
+from models.control.vent_need import required_vent_frac
+from models.evaluation import metrics as m
+
+#: the issue's required columns, in order (pipelines and tests rely on them)
+TABLE_COLUMNS = ("scenario", "comfort_pct", "violation_kh", "growth_accuracy_pct", "bw_rmse_kg",
+                 "energy_kwh_head_day", "feed_performance_pct", "n_changes", "n_sudden",
+                 "n_reversals", "conflict_pct", "safety_pct")
+
+
+def _col(df: pd.DataFrame, c: str) -> np.ndarray:
+    return df[c].to_numpy(dtype=float, na_value=np.nan) if c in df.columns else np.full(len(df), np.nan)
+
+
+def vent_required(steps: pd.DataFrame, n_head: int, spec=None, only_heated: bool = True) -> np.ndarray:
+    """V_req as a fraction of fan capacity per step (models.control.vent_need: CO2 and moisture
+    balances with the day's herd load, design minimum 0.1). Only steps with the heater on need it
+    for the conflict; the others get 1.0 unless ``only_heated`` is False."""
+    spec = spec or default_barn()
+    req = np.ones(len(steps))
+    heat = _col(steps, "u_heat") > 0
+    idx = np.flatnonzero(heat) if only_heated else np.arange(len(steps))
+    t_in, t_out, rh_out = _col(steps, "t_in_c"), _col(steps, "t_out_c"), _col(steps, "rh_out_pct")
+    hp, bw, act = _col(steps, "hp_load_w_head"), _col(steps, "bw_load_kg"), _col(steps, "activity")
+    for i in idx:
+        load = HerdLoad(n_head, bw[i], 1.0, hp[i], act[i] if math.isfinite(act[i]) else 1.0)
+        req[i] = required_vent_frac(spec, load, t_in[i], t_out[i], rh_out[i])
+    return req
+
+
+def _gain_per_head(days: pd.DataFrame) -> float:
+    bw = _col(days, "bw_kg")
+    adg = _col(days, "adg_kg")
+    if bw.size == 0:
+        return math.nan
+    return float(bw[-1] - (bw[0] - adg[0]))
+
+
+def scenario_row(name: str, steps: pd.DataFrame, days: pd.DataFrame, sarg_ref: pd.DataFrame | None,
+                 n_head: int, spec=None, band=m.EVAL_BAND) -> dict:
+    """The KPI vector of one scenario (see docs/metrics.md for each formula)."""
+    spec = spec or default_barn()
+    t, thi, rh = _col(steps, "t_in_c"), _col(steps, "thi_in"), _col(steps, "rh_in_pct")
+    co2 = _col(steps, "co2_ppm")
+    n_days = int(len(days))
+    row: dict = {"scenario": name}
+    row["comfort_pct"] = m.comfort_pct(t, thi, rh, band)
+    row["violation_pct"] = 100.0 - row["comfort_pct"]
+    row["violation_kh"] = m.violation_kh(t, band)
+    row["thi_excess_h"] = m.thi_excess_h(thi)
+    row["hours_thi_ge_79"] = m.hours_at_or_above(thi, m.THI_DANGER)
+    row["hours_thi_ge_84"] = m.hours_at_or_above(thi, m.THI_EMERGENCY)
+    hour = (_col(steps, "step") * m.DT_S / 3600.0) % 24.0
+    row["night_recovery_h_per_day"] = m.night_recovery_h(thi, hour) / n_days if n_days else math.nan
+    row["outdoor_comfort_pct"] = m.outdoor_comfort_pct(_col(steps, "t_out_c"), _col(steps, "rh_out_pct"), band)
+    row.update(m.comfort_sensitivity(t, thi, rh, band))
+
+    # growth vs the SARG reference path, by episode day
+    bw_ref = np.full(n_days, np.nan)
+    fi_ref = np.full(n_days, np.nan)
+    adg_ref = np.full(n_days, np.nan)
+    if sarg_ref is not None and n_days:
+        r = sarg_ref.set_index("day")
+        dd = days["day"].to_numpy(int)
+        bw_ref = r["bw_ref_kg"].reindex(dd).to_numpy(float)
+        fi_ref = r["fi_ref_kg"].reindex(dd).to_numpy(float)
+        adg_ref = r["adg_ref_kg"].reindex(dd).to_numpy(float)
+    bw = _col(days, "bw_kg")
+    g = m.growth_accuracy(bw, bw_ref)
+    row.update(g)
+    row["bw_final_kg"] = float(bw[-1]) if n_days else math.nan
+    row["bw_ref_final_kg"] = float(bw_ref[-1]) if n_days else math.nan
+
+    # energy (HVAC final energy: fan + heater fuel + pad pump; lights reported apart)
+    e_fan, e_fuel, e_cool = (float(np.nansum(_col(days, c))) for c in ("e_fan_kwh", "fuel_kwh", "e_cool_kwh"))
+    e_light = float(np.nansum(_col(days, "e_light_kwh")))
+    e_hvac = e_fan + e_fuel + e_cool
+    gain = _gain_per_head(days)
+    row["energy_kwh_head_day"] = m.energy_per_head_day(e_hvac, n_head, n_days)
+    row["energy_kwh_per_kg_gain"] = m.energy_per_kg_gain(e_hvac, n_head, gain)
+    row["energy_hvac_kwh"] = e_hvac
+    row["e_fan_kwh"], row["e_fuel_kwh"], row["e_cool_kwh"], row["e_light_kwh"] = e_fan, e_fuel, e_cool, e_light
+    row["gain_kg_head"] = gain
+
+    # feed over the same window as growth
+    win = np.isfinite(bw_ref) & (bw_ref >= m.FATTENING_MIN_BW_KG)
+    if not win.any():
+        win = np.ones(n_days, bool)
+    dmi, adg = _col(days, "dmi_kg"), _col(days, "adg_kg")
+    row["fcr_sim"] = m.feed_conversion(dmi[win], adg[win])
+    row["fcr_ref"] = m.feed_conversion(fi_ref[win], adg_ref[win])
+    row["feed_performance_pct"] = m.feed_performance_pct(row["fcr_ref"], row["fcr_sim"])
+    row["adg_fraction_pct"] = m.adg_fraction_pct(adg[win], adg_ref[win])
+
+    # smoothness
+    U = np.column_stack([_col(steps, c) for c in ("u_vent", "u_heat", "u_cool", "u_damper", "u_light")])
+    tot = m.smoothness_total(U)
+    row["n_changes"], row["n_sudden"], row["n_reversals"] = tot["changes"], tot["sudden"], tot["reversals"]
+    row["tv"] = tot["tv"]
+    row["changes_per_day"] = tot["changes"] / n_days if n_days else math.nan
+    row.update(m.smoothness_per_actuator(U))
+
+    # safety and conflict
+    row["safety_pct"] = m.safety_pct(t, rh, thi, co2)
+    row["co2_excess_ppm_h"] = m.excess_integral(co2, m.SafetyLimits().co2_hard_ppm)
+    row["thi_danger_excess_h"] = m.thi_excess_h(thi, m.THI_DANGER)
+    row["n_interventions"] = int(np.nansum(_col(steps, "n_interventions")))
+    req = vent_required(steps, n_head, spec)
+    c = m.heat_vent_conflict(U, req, _col(steps, "e_heat_kwh"), t, _col(steps, "t_out_c"),
+                             flow_per_frac_m3s=spec.fans.capacity_m3h / 3600.0)
+    row["conflict_pct"], row["heat_vent_pct"], row["heat_cool_pct"] = c.conflict_pct, c.heat_vent_pct, c.heat_cool_pct
+    row["conflict_kwh"], row["heating_pct"] = c.conflict_kwh, c.heating_pct
+
+    # reward (formula: metrics.REWARD_FORMULA)
+    row["reward_mean"] = m.reward_mean(_col(steps, "reward"))
+    row["reward_day_mean"] = float(np.nanmean(_col(days, "reward"))) if n_days else math.nan
+    row["n_days"] = n_days
+    row["steps_per_s"] = float(days.attrs.get("steps_per_s", math.nan))
+    row["wall_s"] = float(days.attrs.get("wall_s", math.nan))
+    return row
+
+
+def evaluation_table(results: dict, sarg_ref: pd.DataFrame | None, weather=None, n_head: int | None = None,
+                     spec=None, base: str = "B0") -> pd.DataFrame:
+    """One row per scenario (the order of ``results``): TABLE_COLUMNS first, then the extras,
+    with energy relative to ``base`` (B0) when it is present.
+
+    results: {name: (steps, days)} from run_scenarios. weather is accepted for the pipeline's
+    call signature; the outdoor difficulty index is computed from the outdoor columns recorded
+    in the steps (the same weather every scenario saw)."""
+    rows = []
+    for name, (steps, days) in results.items():
+        nh = n_head if n_head is not None else int(days.attrs.get("n_head", 120))
+        rows.append(scenario_row(name, steps, days, sarg_ref, nh, spec))
+    df = pd.DataFrame(rows)
+    if len(df) and base in set(df["scenario"]):
+        e0 = float(df.loc[df["scenario"] == base, "energy_kwh_head_day"].iloc[0])
+        df["energy_rel_base_pct"] = 100.0 * df["energy_kwh_head_day"] / e0 if e0 > 0 else math.nan
+        df["energy_saving_vs_base_pct"] = [m.energy_saving_pct(e0, e) for e in df["energy_kwh_head_day"]]
+    extras = [c for c in df.columns if c not in TABLE_COLUMNS]
+    return df[list(TABLE_COLUMNS) + extras] if len(df) else pd.DataFrame(columns=list(TABLE_COLUMNS))

@@ -1,0 +1,121 @@
+"""Named 14-day test windows chosen from weather_daily in the BOPTEST manner.
+
+BOPTEST (Blum et al. 2021; ibpsa/project1-boptest docs/design core_kpi.rst, sheet 5.1) names
+two-week test periods centred on a day of year (peak and typical heating/cooling days, a mixed
+day), each preceded by a one-week warm-up: start = centre - 7 d, end = start + 14 d. BOPTEST picks
+the centre days from the test case's heating/cooling loads under its baseline; the barn analogue
+uses the outdoor climate, which is the same for every controller:
+
+* the score of a candidate window is the mean of daily ``tmean_c`` over its 14 days;
+* peak heat: the window with the highest score; peak cold: the lowest;
+* typical heat: among windows centred in June-August, the score closest to their median;
+  typical cold: the same among windows centred in December-February;
+* shoulder season: among windows centred in April-May or September-October, the score closest
+  to the median of all windows (a mixed period with both cold nights and warm days).
+
+Only complete windows (14 consecutive days with data, plus ``warmup_days`` before them) are
+candidates. Ties go to the earliest window. Rule text: ``RULE``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+WINDOW_DAYS = 14
+WARMUP_DAYS = 7
+WINDOW_NAMES = ("peak_heat", "typical_heat", "peak_cold", "typical_cold", "shoulder")
+RULE = ("score = mean daily tmean_c over 14 days; peak_heat = max score; peak_cold = min score; "
+        "typical_heat / typical_cold = score closest to the median of windows centred in JJA / DJF; "
+        "shoulder = score closest to the all-window median among windows centred in Apr-May or Sep-Oct; "
+        "each window is preceded by a 7-day warm-up (BOPTEST)")
+
+
+@dataclass(frozen=True)
+class Window:
+    """One named test period: evaluation days ``start_date`` .. ``end_date`` (inclusive, local
+    days), preceded by ``warmup_days`` run but not scored."""
+
+    name: str
+    start_date: str
+    end_date: str
+    center_date: str
+    score_tmean_c: float
+    warmup_days: int = WARMUP_DAYS
+    n_days: int = WINDOW_DAYS
+
+    @property
+    def run_start_date(self) -> str:
+        return (pd.Timestamp(self.start_date) - pd.Timedelta(days=self.warmup_days)).strftime("%Y-%m-%d")
+
+    @property
+    def run_days(self) -> int:
+        return self.warmup_days + self.n_days
+
+
+def _closest(scores: np.ndarray, idx: np.ndarray, target: float) -> int:
+    j = int(np.argmin(np.abs(scores[idx] - target)))
+    return int(idx[j])
+
+
+def pick_windows(weather_daily: pd.DataFrame, start: str | None = None, end: str | None = None,
+                 n_days: int = WINDOW_DAYS, warmup_days: int = WARMUP_DAYS) -> dict[str, Window]:
+    """The five named windows (see the module docstring) from a ``weather_daily`` frame with
+    ``date`` and ``tmean_c``, optionally restricted to dates in [start, end] (warm-up included)."""
+    for c in ("date", "tmean_c"):
+        if c not in weather_daily.columns:
+            raise ValueError(f"weather_daily lacks the column {c!r}")
+    d = pd.to_datetime(weather_daily["date"]).dt.tz_localize(None).dt.normalize()
+    t = pd.Series(weather_daily["tmean_c"].to_numpy(float), index=d).groupby(level=0).mean()
+    if start is not None:
+        t = t[t.index >= pd.Timestamp(start)]
+    if end is not None:
+        t = t[t.index <= pd.Timestamp(end)]
+    full = pd.date_range(t.index.min(), t.index.max(), freq="D") if len(t) else pd.DatetimeIndex([])
+    t = t.reindex(full)
+    x = t.to_numpy(float)
+    L = n_days + warmup_days
+    if len(x) < L:
+        raise ValueError(f"weather_daily: need at least {L} consecutive days, got {len(x)}")
+    # candidate k evaluates days k+warmup .. k+warmup+n_days-1 and needs every day k..k+L-1
+    ok = np.isfinite(x)
+    csum = np.concatenate([[0], np.cumsum(ok)])
+    complete = (csum[L:] - csum[:-L]) == L
+    xs = np.where(ok, x, 0.0)
+    s = np.concatenate([[0.0], np.cumsum(xs)])
+    starts = np.arange(len(x) - L + 1) + warmup_days
+    scores = (s[starts + n_days] - s[starts]) / n_days
+    cand = np.flatnonzero(complete)
+    if cand.size == 0:
+        raise ValueError(f"weather_daily: no {L} consecutive days with tmean_c")
+    dates = full
+    center_month = np.array([dates[i + warmup_days + n_days // 2].month for i in range(len(scores))])
+
+    def make(name: str, k: int) -> Window:
+        a = dates[k + warmup_days]
+        return Window(name=name, start_date=a.strftime("%Y-%m-%d"),
+                      end_date=(a + pd.Timedelta(days=n_days - 1)).strftime("%Y-%m-%d"),
+                      center_date=(a + pd.Timedelta(days=n_days // 2)).strftime("%Y-%m-%d"),
+                      score_tmean_c=float(scores[k]), warmup_days=warmup_days, n_days=n_days)
+
+    out = {"peak_heat": make("peak_heat", int(cand[np.argmax(scores[cand])])),
+           "peak_cold": make("peak_cold", int(cand[np.argmin(scores[cand])]))}
+    for name, months in (("typical_heat", (6, 7, 8)), ("typical_cold", (12, 1, 2))):
+        idx = cand[np.isin(center_month[cand], months)]
+        if idx.size == 0:
+            idx = cand
+        out[name] = make(name, _closest(scores, idx, float(np.median(scores[idx]))))
+    idx = cand[np.isin(center_month[cand], (4, 5, 9, 10))]
+    if idx.size == 0:
+        idx = cand
+    out["shoulder"] = make("shoulder", _closest(scores, idx, float(np.median(scores[cand]))))
+    return {n: out[n] for n in WINDOW_NAMES}
+
+
+def windows_table(windows: dict[str, Window]) -> pd.DataFrame:
+    """One row per window (name, run start, evaluation start/end, centre, score) for reports."""
+    return pd.DataFrame([{"window": w.name, "run_start": w.run_start_date, "start": w.start_date,
+                          "end": w.end_date, "center": w.center_date,
+                          "tmean_14d_c": round(w.score_tmean_c, 2)} for w in windows.values()])
