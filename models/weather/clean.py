@@ -301,8 +301,14 @@ def derive_rain_3h(time_utc: pd.Series, rain_mm: np.ndarray, period_h: np.ndarra
 def clean_weather(df: pd.DataFrame, limits: CleaningLimits | None = None) -> CleanResult:
     """Clean a normalized weather frame (see module docstring). Pure: ``df`` is not modified."""
     lim = limits or CleaningLimits()
+    if "time_utc" not in df.columns:
+        raise ValueError(f"clean_weather: frame has no 'time_utc' column (columns: {list(df.columns)})")
     n_in = len(df)
     work = df.reset_index(drop=True).copy()
+    if "source" not in work.columns:
+        work["source"] = pd.Series(["<unknown>"] * n_in, dtype="string")
+    if "source_row" not in work.columns:
+        work["source_row"] = np.arange(1, n_in + 1, dtype=np.int64)
     q = _Quarantine(work)
     counts: dict = {"rows_in": n_in}
 

@@ -241,3 +241,12 @@ def test_hourly_openweather_rain_is_kept_as_interval_amounts():
     t_h = pd.DatetimeIndex(res.clean.time_utc).as_unit("ns").asi8 / 3.6e12
     step = np.diff(t_h)
     assert (res.clean.rain_period_h.to_numpy()[1:] <= step + 1e-6).all()
+
+
+def test_frame_without_time_column_is_a_clear_error():
+    with pytest.raises(ValueError, match="time_utc"):
+        clean_weather(pd.DataFrame({"temp_c": [1.0]}))
+    # a frame without provenance columns still gets one quarantine row per rejection
+    df = _small(3).drop(columns=["source", "source_row"]).assign(temp_c=[10.0, 99.8, 12.0])
+    res = clean_weather(df)
+    assert list(res.quarantine.source_row) == [2] and res.quarantine.source.iloc[0] == "<unknown>"
