@@ -372,6 +372,7 @@ def _run_original(weather, breed, sex, diet, housing, stable_transform, slaughte
     rows = []
     cum_dmi = 0.0
     endday = None
+    dead = False
     for i in range(n):
         t = i + 1
         pot_t = {k: float(v[i]) for k, v in pot.items()}
@@ -387,8 +388,14 @@ def _run_original(weather, breed, sex, diet, housing, stable_transform, slaughte
         beef = s["m"] + s["imf"] + s["mf"]
         carcass = beef + s["b"]
         s = new
+        if new["mf"] < 0:          # the original marks the animal dead (beef = -1; spec 10.4)
+            dead = True
+            beef = carcass = -1.0
+            break
         if slaughter_kg is not None and bw_end > slaughter_kg:
             endday = t
+            break
+        if t >= C.MAX_AGE_D:       # the original ends an animal at 11.36 years
             break
     daily = pd.DataFrame(rows)
     fl = flags(daily.redhp_MJd, daily.hr_min_Wm2, daily.heat_nongrowth_Wm2, daily.fillgit,
@@ -405,7 +412,7 @@ def _run_original(weather, breed, sex, diet, housing, stable_transform, slaughte
                    days=len(daily), bw_end=float(last.bw_end_kg), beef_kg=float(beef),
                    carcass_kg=float(carcass), cum_dmi_kg=float(last.cum_dmi_kg),
                    fe_g_beef_per_kg_dm=float(beef / last.cum_dmi_kg * 1000.0)
-                   if last.cum_dmi_kg > 0 else float("nan"))
+                   if last.cum_dmi_kg > 0 and not dead else float("nan"), dead=dead)
     return RunResult(daily, summary)
 
 

@@ -160,6 +160,17 @@ def _run_barn(indoor, breed, sex, diet, slaughter_kg, head, seed, config):
     return daily, summ
 
 
+def _named_diet(name: str, config: Path):
+    """A named diet (a phase of the herd config's diet program) as a single diet."""
+    from models.growth.barn_mode import load_herd_config
+    cfg = load_herd_config(config)
+    for p in cfg.diet_program:
+        if p.name == name:
+            return p.diet()
+    raise typer.BadParameter(f"diet {name!r}: not 1-5 nor a phase of {config} "
+                             f"({[p.name for p in cfg.diet_program]})")
+
+
 def growth_command(
     weather: Annotated[Path, typer.Option(help="daily weather: the original LiGAPS layout "
                                                "(e.g. data/ligaps/FRACHA19982012.csv) or a daily "
@@ -195,8 +206,8 @@ def growth_command(
             w = data if kind == "original" else _indoor_as_original(data)
             if days is not None:
                 w = w.slice(0, days)
-            res = run_original(w, breed=breed, sex=sex, diet=diet if not diet.isdigit()
-                               else int(diet), housing=housing,
+            res = run_original(w, breed=breed, sex=sex, diet=int(diet) if diet.isdigit()
+                               else _named_diet(diet, config), housing=housing,
                                stable_transform=stable_transform, slaughter_kg=slaughter_kg)
             daily = res.daily
             summ = dict(res.summary, mode="original")

@@ -105,4 +105,5 @@ REDHP_DAMP = 0.1
 DIFFEN_TOL = 0.5              # MJ d-1
 GEST_RETAINED = 0.134
 # slaughter / run limits (10.4)
-MAX_DAYS_ANIMAL = 4000
+MAX_DAYS_ANIMAL = 4000        # the first (animal-level) animal runs at most 4000 days
+MAX_AGE_D = int(11.36 * 365)  # the original ends an animal at 11.36 years

@@ -81,3 +81,13 @@ def test_bxs_outdoor_runs_and_flags_are_consistent(fr_weather):
              | body.lim_protein.astype(bool) | body.lim_energy.astype(bool))
     assert (body.lim_genotype.astype(bool) == geno).all()
     assert not (body.lim_protein.astype(bool) & body.lim_digestion.astype(bool)).any()
+
+
+def test_starved_animal_dies_when_misc_fat_is_used_up(fr_weather):
+    """Spec 10.4: the original marks the animal dead (beef = -1) once MF_BF < 0."""
+    from models.growth.feeds import Diet
+    starve = Diet("starve", ("HAYPOOR",) * 4, (0.3, 0.0, 0.0, 0.0), (1.0, 0.0, 1.0, 1.0))
+    r = run_original(fr_weather, diet=starve, n_days=1500)
+    assert r.summary["dead"] and r.summary["beef_kg"] == -1
+    assert r.daily.miscfat_kg.iloc[-1] < 0 <= r.daily.miscfat_kg.iloc[-2]
+    assert r.daily.day.iloc[-1] > 210          # milk carries the calf to weaning
