@@ -19,11 +19,13 @@ from models.control.forecast import PerfectForecast
 def run_closed_loop(controller, weather: np.ndarray, load, spec, guidance: Guidance | None = None,
                     x0: np.ndarray | None = None, u0: Command | None = None,
                     forecast=None, horizon_steps: int = 12, dt_s: float = 300.0,
-                    start_hour_local: float = 0.0) -> dict[str, np.ndarray]:
+                    start_hour_local: float = 0.0, hours_local: np.ndarray | None = None,
+                    ) -> dict[str, np.ndarray]:
     """Run ``controller`` on weather (K, 5) with the mechanistic simulator as plant.
 
     Returns arrays over K steps: t_in_c, rh_in_pct, thi_in, co2_ppm, u (K, 5), e_kwh (K, 4)
-    (fan, heater fuel, cooler, lights), decide_s, n_interventions, and the states x (K+1, 4).
+    (fan, heater fuel, cooler, lights), decide_s (wall), decide_cpu_s, n_interventions, and the
+    states x (K+1, 4). hours_local (K,) overrides start_hour_local (real weather in local time).
     """
     from models.climate import simulator as sim
 
@@ -34,7 +36,10 @@ def run_closed_loop(controller, weather: np.ndarray, load, spec, guidance: Guida
     u_prev = u0 or Command(0.2, 0.0, 0.0, 0.28, 0.0)
     x = sim.initial_state(weather[0], spec, load, u_prev.as_array()) if x0 is None else np.asarray(x0, float)
     xs = np.empty((K + 1, x.shape[-1])); xs[0] = x
-    U = np.empty((K, 5)); E = np.empty((K, 4)); dec = np.empty(K); nint = np.zeros(K, int)
+    U = np.empty((K, 5)); E = np.empty((K, 4)); dec = np.empty(K); cpu = np.empty(K)
+    nint = np.zeros(K, int)
+    hrs = (start_hour_local + np.arange(K) * dt_s / 3600.0) % 24.0 if hours_local is None \
+        else np.asarray(hours_local, float)
     controller.reset()
     for k in range(K):
         w = weather[k]
@@ -42,10 +47,10 @@ def run_closed_loop(controller, weather: np.ndarray, load, spec, guidance: Guida
         obs = Observation(time_s=k * dt_s, x=x, w=w, W=fc(weather, k, horizon_steps), u_prev=u_prev,
                           load=load, t_in_c=float(x[0]), rh_in_pct=float(d["rh_in_pct"]),
                           co2_ppm=float(x[3]), thi_in=float(d["thi_in"]),
-                          hour_local=(start_hour_local + k * dt_s / 3600.0) % 24.0)
-        t0 = time.perf_counter()
+                          hour_local=float(hrs[k]))
+        t0, c0 = time.perf_counter(), time.process_time()
         cmd = controller.decide(obs, g)
-        dec[k] = time.perf_counter() - t0
+        dec[k], cpu[k] = time.perf_counter() - t0, time.process_time() - c0
         nint[k] = len(cmd.interventions)
         u = cmd.as_array()
         x, fl = sim.step(x, u, w, load, spec, dt_s)
@@ -55,7 +60,7 @@ def run_closed_loop(controller, weather: np.ndarray, load, spec, guidance: Guida
         u_prev = cmd
     d = sim.derived(xs[1:], weather, spec)
     return {"t_in_c": xs[1:, 0], "rh_in_pct": d["rh_in_pct"], "thi_in": d["thi_in"],
-            "co2_ppm": xs[1:, 3], "u": U, "e_kwh": E, "decide_s": dec, "n_interventions": nint, "x": xs}
+            "co2_ppm": xs[1:, 3], "u": U, "e_kwh": E, "decide_s": dec, "decide_cpu_s": cpu, "n_interventions": nint, "x": xs}
 
 
 def synthetic_weather(days: float, t_mean_c: float, t_amp_k: float, rh_mean_pct: float = 40.0,

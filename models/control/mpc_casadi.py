@@ -39,10 +39,13 @@ class CasadiParams:
     comfort_quad: quadratic weight on band slacks (K^2 h) (strict convexity, severity).
     ramp_up / ramp_down: hard limits of |du| per 5-min step for vent, heat, cool.
     deadband: a planned first move smaller than this is not applied (actuator resolution).
+    band_margin_k, rh_margin_pct: constraint back-off - the QP's band is tightened by these
+    (a slack-penalised QP cannot see the comfort indicator, so without a margin it parks at the
+    edge of the band and linearisation error pushes it just outside).
     fd_step: finite-difference perturbation of the commands for the linearisation.
     solver: 'qpoases' | 'osqp' | 'daqp'.
     Air quality enters as a lower bound on ventilation (the CO2/moisture need, vent_need.py),
-    not as a slack: the QP then has only temperature and THI slacks.
+    not as a slack: the QP then has only temperature, THI and RH slacks.
     """
 
     horizon_steps: int = 12
@@ -60,6 +63,8 @@ class CasadiParams:
     u_vent_min: float = 0.1
     damper_min: float = 0.1
     deadband: float = 0.02
+    band_margin_k: float = 0.5
+    rh_margin_pct: float = 2.0
     fd_step: float = 0.02
     solver: str = "qpoases"
     use_bio: bool = True
@@ -92,8 +97,8 @@ class CasadiMPC:
         self.nu = 3 * nb
         self.eval_idx = np.arange(p.eval_every - 1, H, p.eval_every)
         self.ne = len(self.eval_idx)
-        self.nz = self.nu + 3 * self.ne  # u blocks, slacks: t_low, t_high, thi at eval steps
-        self.n_con = self.nu + 3 * self.ne
+        self.nz = self.nu + 5 * self.ne  # u blocks, slacks: t_low, t_high, thi, rh_max, rh_min
+        self.n_con = self.nu + 5 * self.ne
         self.block_start = np.r_[0, np.cumsum(p.blocks)[:-1]]
         E = np.zeros((H, nb))
         for b, (s0, n) in enumerate(zip(self.block_start, p.blocks)):
@@ -143,7 +148,7 @@ class CasadiMPC:
         pred = self.predictor.rollout(np.asarray(obs.x, float), self._full(Usteps, light), W, obs.load)
         hours = (obs.hour_local + p.dt_s / 3600.0 * np.arange(H)) % 24.0
         price = p.tariff.prices(hours)
-        ys = {"t": pred.t_in_c, "thi": pred.thi, "cost_e": (pred.energy_kwh * price[None]).sum(axis=2)}
+        ys = {"t": pred.t_in_c, "thi": pred.thi, "rh": pred.rh_pct, "cost_e": (pred.energy_kwh * price[None]).sum(axis=2)}
         nom = {k: v[0] for k, v in ys.items()}
         jac = {k: ((v[1:] - v[0][None, :]) / h[:, None]).T for k, v in ys.items()}
         return nom, jac
@@ -158,7 +163,7 @@ class CasadiMPC:
             ub[:, 0] = max(lb[0, 0], min(1.0, (1 + p.conflict_delta) * need))
         else:
             ub[:, 1] = 0.0
-        k = (self.block_start + 1)[:, None]
+        k = np.arange(1, self.nb + 1)[:, None]  # one ramp step per block boundary
         reach_lo = u_prev3[None] - k * np.asarray(p.ramp_down)[None]
         reach_hi = u_prev3[None] + k * np.asarray(p.ramp_up)[None]
         lb = np.clip(np.minimum(lb, reach_hi), 0, 1)
@@ -183,15 +188,18 @@ class CasadiMPC:
             sgn = (t_nom > g.tnz_high_c).astype(float) - (t_nom < g.tnz_low_c).astype(float)
             gv[:nu] += w.b_bio * p.dt_s / 3600.0 * (sgn @ jac["t"])
         ei = self.eval_idx
-        lin = (w.a_c * dt_h, w.a_c * dt_h, 0.5 * w.a_c * dt_h)
-        quad = (p.comfort_quad * w.a_c * dt_h, p.comfort_quad * w.a_c * dt_h, 0.25 * p.comfort_quad * w.a_c * dt_h)
+        # same per-unit weights as cost.comfort_cost: K h, 0.5 per THI h, 0.1 per % RH h
+        lin = np.array([1.0, 1.0, 0.5, 0.1, 0.1]) * w.a_c * dt_h
+        quad = np.array([1.0, 1.0, 0.25, 0.01, 0.01]) * p.comfort_quad * w.a_c * dt_h
         A = np.zeros((self.n_con, nz)); lba = np.full(self.n_con, -np.inf); uba = np.full(self.n_con, np.inf)
         A[:nu, :nu] = self.D
         ru = np.tile(np.asarray(p.ramp_up), self.nb); rd = np.tile(np.asarray(p.ramp_down), self.nb)
         lba[:nu] = -rd + d0
         uba[:nu] = ru + d0
-        rows_spec = ((jac["t"], nom["t"], -1.0, g.t_low_c), (jac["t"], nom["t"], 1.0, g.t_high_c),
-                     (jac["thi"], nom["thi"], 1.0, g.thi_max))
+        mk, mr = p.band_margin_k, p.rh_margin_pct  # back-off: the QP sees a tighter band
+        rows_spec = ((jac["t"], nom["t"], -1.0, g.t_low_c + mk), (jac["t"], nom["t"], 1.0, g.t_high_c - mk),
+                     (jac["thi"], nom["thi"], 1.0, g.thi_max - mk), (jac["rh"], nom["rh"], 1.0, g.rh_max_pct - mr),
+                     (jac["rh"], nom["rh"], -1.0, g.rh_min_pct + mr))
         for j, (J, y0, sgn, thr) in enumerate(rows_spec):
             cols = np.arange(nu + j * ne, nu + (j + 1) * ne)
             Hm[cols, cols] += 2.0 * quad[j]

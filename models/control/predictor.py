@@ -47,11 +47,14 @@ class ClimatePredictor:
     def __init__(self, spec, kind: str = "mechanistic", dt_s: float = 300.0,
                  co2_target_ppm: float = 2500.0, rh_target_pct: float = 80.0, u_vent_min: float = 0.1,
                  qlpv_model=None) -> None:
+        from models.climate import psychrometrics as psy
         from models.climate import simulator
 
+        self._psy = psy
         self.spec, self.kind, self.dt_s = spec, kind, float(dt_s)
         self.co2_target_ppm, self.rh_target_pct, self.u_vent_min = co2_target_ppm, rh_target_pct, u_vent_min
         self._derived = simulator.derived
+        self._need_cache: tuple = (None, 0.0)
         if kind == "mechanistic":
             self._rollout = lambda x0, U, W, load: simulator.rollout(x0, U, W, load, spec, self.dt_s)
         elif kind == "qlpv":
@@ -64,11 +67,24 @@ class ClimatePredictor:
     def rollout(self, x0, U, W, load) -> Prediction:
         X, flows = self._rollout(np.asarray(x0, float), U, np.asarray(W, float), load)
         Xs = X[:, 1:, :]
-        d = self._derived(Xs, np.asarray(W, float), self.spec)
-        return Prediction(Xs[..., 0], d["rh_in_pct"], d["thi_in"], Xs[..., 3],
-                          flows_energy_kwh(flows), X)
+        W = np.asarray(W, float)
+        # RH and THI as models.climate.simulator.derived computes them (site pressure from W,
+        # NRC 1971 THI), without the dew point the cost terms do not need
+        p = W[..., 4] * 100.0
+        p = np.where(np.isfinite(p) & (p > 0), p, self.spec.p_site_pa)
+        rh = self._psy.relative_humidity(Xs[..., 0], Xs[..., 2], p)
+        thi = self._psy.thi_nrc(Xs[..., 0], rh)
+        return Prediction(Xs[..., 0], rh, thi, Xs[..., 3], flows_energy_kwh(flows), X)
 
     def vent_need(self, obs) -> float:
+        """Cached per observation object (the MPC cost and the safety filter both ask)."""
+        if self._need_cache[0] is obs:
+            return self._need_cache[1]
+        v = self._vent_need(obs)
+        self._need_cache = (obs, v)
+        return v
+
+    def _vent_need(self, obs) -> float:
         x = np.asarray(obs.x, float)
         t_in = obs.t_in_c if np.isfinite(obs.t_in_c) else float(x[0])
         w = np.asarray(obs.w, float)
