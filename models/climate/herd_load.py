@@ -30,6 +30,19 @@ class HerdLoad:
     hp_total_w_per_head: float | None = None
     activity: float = 1.0
 
+    def __post_init__(self):
+        for name in ("n_head", "mass_kg", "activity"):
+            v = np.asarray(getattr(self, name), dtype=float)
+            if not np.all(np.isfinite(v)) or np.any(v <= 0):
+                raise ValueError(f"HerdLoad.{name} must be finite and > 0, got {getattr(self, name)!r}")
+        g = np.asarray(self.gain_kg_d, dtype=float)
+        if not np.all(np.isfinite(g)) or np.any(g < 0) or np.any(g >= 1.0 / 0.3):
+            raise ValueError(f"HerdLoad.gain_kg_d must be in [0, 3.33) kg/d, got {self.gain_kg_d!r}")
+        if self.hp_total_w_per_head is not None:
+            h = np.asarray(self.hp_total_w_per_head, dtype=float)
+            if not np.all(np.isfinite(h)) or np.any(h < 0):
+                raise ValueError(f"HerdLoad.hp_total_w_per_head must be finite and >= 0, got {self.hp_total_w_per_head!r}")
+
 
 def cigr_total_heat_w(mass_kg, gain_kg_d) -> np.ndarray:
     """Total heat production at 20 degC per head, W, veal calves and beef cattle.

@@ -65,3 +65,12 @@ def test_herd_of_450kg_bulls_sheet_numbers():
 def test_given_total_heat_is_used_as_is():
     load = hl.HerdLoad(10, 450.0, 1.3, hp_total_w_per_head=900.0)
     assert hl.herd_total_heat_w(load, 5.0) == pytest.approx(9000.0)
+
+
+def test_bad_herd_load_is_a_clear_error():
+    with pytest.raises(ValueError, match="mass_kg"):
+        hl.HerdLoad(120, -5.0, 1.0)
+    with pytest.raises(ValueError, match="gain_kg_d"):
+        hl.HerdLoad(120, 400.0, 4.0)
+    with pytest.raises(ValueError, match="n_head"):
+        hl.HerdLoad(0, 400.0, 1.0)

@@ -233,3 +233,21 @@ def test_spec_copy_recomputes_derived_constants(spec):
     tm = spec.thermal_mass.model_copy(update={"ground_u_w_m2k": 0.0})
     sp = spec.model_copy(update={"thermal_mass": tm})
     assert sp.g_ground_w_k == 0.0 and spec.g_ground_w_k > 0.0
+
+
+def test_bad_barn_file_names_file_and_field(tmp_path):
+    import yaml
+
+    from models.climate.spec import BarnSpecError, default_barn_path, load_barn_spec
+
+    raw = yaml.safe_load(default_barn_path().read_text())
+    raw["barn"]["fans"]["capacity_m3h"] = -1.0
+    raw["barn"]["inlet"]["cd"] = "wide"
+    bad = tmp_path / "bad_barn.yaml"
+    bad.write_text(yaml.safe_dump(raw))
+    with pytest.raises(BarnSpecError) as ei:
+        load_barn_spec(bad)
+    msg = str(ei.value)
+    assert "bad_barn.yaml" in msg and "fans.capacity_m3h" in msg and "inlet.cd" in msg
+    with pytest.raises(BarnSpecError, match="cannot read"):
+        load_barn_spec(tmp_path / "missing.yaml")
