@@ -153,6 +153,7 @@ class SensorValidator:
         if t is None:
             flags.append("garbled:time_utc" if t_text else "missing:time_utc")
             critical = True
+            t_use = None
         elif st.last_time_s is not None and t <= st.last_time_s:
             flags.append(f"out_of_order:time {t - st.last_time_s:+.0f}s")
             critical = True
