@@ -356,6 +356,7 @@ class BarnGrowthModel:
         t_in = wx["tair"]
         lib = {k: hp.p[k] for k in ("reflc", "lc", "af", "cbsmax", "rbcsf", "sa", "sb", "sc")}
         bw0 = state.bw_kg
+        hp_state = hp                      # the day's pressure must not persist in the state
         if "Q4" in cfg.corrections and "pressure_kpa" in indoor_day:
             p_day = float(indoor_day["pressure_kpa"]) * 1000.0
             if not 50e3 < p_day < 110e3:
@@ -421,6 +422,7 @@ class BarnGrowthModel:
             beef_kg=beef, batch=state.batch.copy(), **{f"lim_{k}": v for k, v in fl.items()})
         cum = state.cum_dmi_kg + dmi
         batch = state.batch
+        hp = hp_state
         s_next = new
         if slaughter.any():
             cum = np.where(slaughter, 0.0, cum)

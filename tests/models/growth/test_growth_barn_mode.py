@@ -262,3 +262,9 @@ def test_daily_pressure_overrides_site_pressure(cfg_adult):
 def test_default_config_in_code_equals_the_yaml(cfg):
     from models.growth.barn_mode import default_herd_config
     assert default_herd_config() == cfg
+
+
+def test_daily_pressure_does_not_persist_into_the_state(cfg_adult):
+    st = BarnGrowthModel.init(cfg_adult, 2, 0)
+    st, _ = BarnGrowthModel.step_day(st, dict(MILD, pressure_kpa=101.325))
+    assert st.hp.thermo.pressure_pa == pytest.approx(cfg_adult.pressure_pa())
