@@ -393,10 +393,11 @@ def _advance(x: np.ndarray, pr: _Prep, pref, cigr: bool, consts: tuple, spec: Ba
     c1 = c_star + (x[..., 3] - c_star) * np.exp(-pr.kc * (ta0 + T0_K))
     ta1_pre, w1_pre = ta1, w1
     # condensation of any supersaturation (latent heat into the fast air node); cheap screen with
-    # the Magnus saturation pressure (within 0.5 % of eq. 6) before the exact test
+    # the Magnus saturation pressure (within ~1 % of eq. 6 over -40..60 degC; 10 % margin) before
+    # the exact test
     p_v = pr.p_pa * w1 / (EPSILON_W + w1)
     m_cond = 0.0
-    if np.any(p_v > 0.98 * 610.94 * np.exp(17.625 * ta1 / (ta1 + 243.04))):
+    if np.any(p_v > 0.9 * 610.94 * np.exp(17.625 * ta1 / (ta1 + 243.04))):
         over = w1 > w_sat(ta1, pr.p_pa)
         if np.any(over):
             ta1, w1, m_cond = _condense(ta1, w1, over, pr.p_pa, spec)
