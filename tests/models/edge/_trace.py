@@ -83,11 +83,20 @@ def run_closed_loop(ctrl, w: pd.DataFrame, n_head: int = 40, bw_kg: float = 260.
             t = t + pd.Timedelta(seconds=clock_shift)
         rd["time_utc"] = t.isoformat()
         out, _, _ = ctrl.step(rd)
+        g = getattr(ctrl, "g", None)
+        band = (g.t_low_c, g.t_high_c, g.thi_max) if g is not None else (math.nan,) * 3
         u = np.array([out[c] for c in ("u_vent", "u_heat", "u_cool", "u_damper", "u_light")])
         rows.append({"k": k, "injected": injected, **{f"true_{a}": b for a, b in true.items()},
-                     "thi_true": float(psy.thi_nrc(true["t_in_c"], true["rh_in_pct"])), **out})
+                     "thi_true": float(psy.thi_nrc(true["t_in_c"], true["rh_in_pct"])),
+                     "g_t_low_c": band[0], "g_t_high_c": band[1], "g_thi_max": band[2], **out})
         x = np.asarray(sim.step(x, u, W[k], load, spec, 300.0)[0], float)
     return pd.DataFrame(rows)
+
+
+def in_guidance_band(df: pd.DataFrame) -> pd.Series:
+    """Inside the band in force (the guidance the controller was given for that day)."""
+    return ((df["true_t_in_c"] >= df["g_t_low_c"]) & (df["true_t_in_c"] <= df["g_t_high_c"])
+            & (df["thi_true"] <= df["g_thi_max"]))
 
 
 def in_band(df: pd.DataFrame, t_low=10.0, t_high=20.0, thi_max=74.0, rh_lo=40.0, rh_hi=80.0) -> pd.Series:
@@ -95,5 +104,3 @@ def in_band(df: pd.DataFrame, t_low=10.0, t_high=20.0, thi_max=74.0, rh_lo=40.0,
     return ((df["true_t_in_c"] >= t_low) & (df["true_t_in_c"] <= t_high) & (df["thi_true"] <= thi_max)
             & (df["true_rh_in_pct"] >= rh_lo) & (df["true_rh_in_pct"] <= rh_hi))
 
-
-_ = math

@@ -1,0 +1,178 @@
+"""The online edge controller on closed-loop simulator traces: faults flagged and handled by a
+safe fallback, comfort kept outside them, exact restart from the saved state, bounded online
+adaptation, refused packages, and cold start versus package start (numbers printed)."""
+
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _mini_episode import N_HEAD, SMALL_MPC, mini_episode  # noqa: E402
+from _trace import faults_default, in_band, in_guidance_band, run_closed_loop, weather  # noqa: E402
+
+from models.climate.spec import default_barn  # noqa: E402
+from models.control.rl_bias import RLBias  # noqa: E402
+from models.control.tuner import BayesTuner  # noqa: E402
+from models.edge import adapt  # noqa: E402
+from models.edge.runtime import EdgeController, EdgePolicy, HerdConfig, PackageMismatch  # noqa: E402
+from models.edge.state import EdgeState  # noqa: E402
+from models.setd import build_setd_parts  # noqa: E402
+
+HERD = HerdConfig(n_head=N_HEAD, mean_weight_kg=252.0)
+START = "2016-02-01T20:30:00Z"        # local midnight (UTC+03:30)
+U = ["u_vent", "u_heat", "u_cool", "u_damper", "u_light"]
+
+
+@pytest.fixture(scope="module")
+def parts():
+    s, d, m, r, ck, cfg, spec, _ = mini_episode()
+    return build_setd_parts(s, d, m, r, ck, cfg, spec, {"run_id": "test"})
+
+
+@pytest.fixture(scope="module")
+def fault_run(parts):
+    n = 432   # 1.5 days
+    faults = faults_default(n)
+    ctrl = EdgeController(EdgePolicy.from_parts(*parts), HERD)
+    df = run_closed_loop(ctrl, weather(START, n, 4.0), n_head=N_HEAD, bw_kg=252.0, faults=faults, seed=1)
+    return df, faults
+
+
+def test_one_valid_non_conflicting_command_per_reading_through_every_fault(fault_run):
+    df, _ = fault_run
+    assert len(df) == 432
+    u = df[U].to_numpy(float)
+    assert np.isfinite(u).all() and (u >= 0).all() and (u <= 1).all()
+    assert not ((df.u_heat > 0) & (df.u_cool > 0)).any()
+    assert df["reason"].str.len().gt(0).all()
+
+
+def test_every_detectable_fault_reading_gets_the_safe_fallback_with_an_alarm(fault_run):
+    df, f = fault_run
+    must = set(f["dropout"]) | set(f["spike"]) | set(f["clock_fwd"]) | set(list(f["clock_back"])[:3])
+    must |= set(list(f["stuck"])[11:])          # stuck is visible from the 12th identical value
+    fb = df.set_index("k")
+    assert fb.loc[sorted(must), "fallback"].all()
+    sel = fb.loc[sorted(must)]
+    assert sel["alarm"].all()
+    # safe command: minimum ventilation (or more if the safety filter asks), no heat (no frost
+    # risk in this trace: the barn stays above 3 degC), no cooling
+    assert (sel.u_heat == 0).all() and (sel.u_cool == 0).all()
+    assert (sel.u_vent >= 0.1 - 1e-12).all() and (sel.u_vent <= 0.5).all()
+    assert sel["reason"].str.startswith("FALLBACK").all()
+
+
+def test_fallback_happens_only_on_faults_and_the_controller_recovers_right_after(fault_run):
+    df, f = fault_run
+    injected = set(df.loc[df.injected != "", "k"])
+    back_end = max(f["clock_back"]) + 1        # the clock jumps forward again: one stale reading
+    allowed = injected | {back_end}
+    assert set(df.loc[df.fallback, "k"]) <= allowed
+    for window in ("dropout", "stuck", "clock_back"):
+        after = max(f[window]) + 2
+        assert not df.loc[df.k == after, "fallback"].item(), window
+    for k in f["spike"]:
+        assert not df.loc[df.k == k + 1, "fallback"].item()
+
+
+def test_comfort_is_kept_outside_the_faults(fault_run):
+    df, _ = fault_run
+    ok = df[(~df.fallback) & (df.k >= 24)]           # after a 2 h start-up from the initial state
+    share = in_guidance_band(ok).mean()
+    print(f"\ncomfort outside faults: guidance band {100 * share:.1f} %, fixed 10-20 degC band "
+          f"{100 * in_band(ok).mean():.1f} % of {len(ok)} readings")
+    assert share >= 0.9
+
+
+def _readings(n, seed=0):
+    rng = np.random.default_rng(seed)
+    t = pd.date_range(START, periods=n, freq="300s")
+    h = np.arange(n) / 12.0
+    return [{"time_utc": t[i].isoformat(), "t_in_c": 14 + 2 * np.sin(h[i] / 4) + 0.1 * rng.standard_normal(),
+             "rh_in_pct": 60 + rng.standard_normal(), "co2_ppm": 1500 + 30 * rng.standard_normal(),
+             "t_out_c": 3 + 5 * np.sin(h[i] / 4) + 0.2 * rng.standard_normal(), "rh_out_pct": 65.0 + rng.standard_normal(),
+             "wind_ms": 2.0 + 0.1 * rng.standard_normal(), "ghi_wm2": 0.0} for i in range(n)]
+
+
+def test_a_restart_from_the_saved_state_continues_exactly_like_an_uninterrupted_run(parts):
+    rd = _readings(330)                  # crosses a local midnight (adaptation at day end)
+    rd[40]["t_in_c"] = None              # a fault before the cut
+    a = EdgeController(EdgePolicy.from_parts(*parts), HERD)
+    full = [a.step(r)[0] for r in rd]
+    b = EdgeController(EdgePolicy.from_parts(*parts), HERD)
+    first = [b.step(r)[0] for r in rd[:150]]
+    saved = json.loads(json.dumps(b.state().to_dict()))
+    c = EdgeController(EdgePolicy.from_parts(*parts), HERD, EdgeState.from_dict(saved))
+    rest = [c.step(r)[0] for r in rd[150:]]
+    assert first + rest == full
+    assert c.state().day_index == a.state().day_index == 2 and len(c.state().day_rewards) == 1
+
+
+def test_a_state_from_another_package_is_refused(parts):
+    st = EdgeController(EdgePolicy.from_parts(*parts, package_sha256="a" * 64), HERD).state().to_dict()
+    with pytest.raises(ValueError, match="another --state directory"):
+        EdgeState.from_dict(st, package_sha256="b" * 64)
+
+
+def test_online_adaptation_stays_inside_its_documented_limits():
+    ad = adapt.EdgeAdapter(RLBias(seed=1), BayesTuner(seed=1), {"a_c": 1.0, "a_e": 1.0, "a_sw": 1.0, "b_bio": 1.0})
+    rng = np.random.default_rng(0)
+    for day in range(60):
+        _, mult, _ = ad.start_day("C03", "P2")
+        for v in mult.values():
+            assert abs(math.log2(v)) <= adapt.TUNER_TRUST_LOG2 + 1e-12
+        ad.end_day("C03", "P2", float(rng.choice([-50.0, 50.0])), float(rng.random()), float(rng.random()))
+    q = np.array([v for row in ad.rl.q.values() for v in row])
+    assert (np.abs(q) <= adapt.REWARD_CLIP + 1e-12).all()
+    assert all(abs(o) <= adapt.PRIOR_OFFSET_MAX for o in ad.offsets["C03"])
+    assert ad.rl._eps() <= adapt.EPSILON_MAX
+    # warm days push the ventilation prior up and the heating prior down, never past the limit
+    ad2 = adapt.EdgeAdapter(RLBias(seed=1), BayesTuner(seed=1, enabled=False), {})
+    for _ in range(30):
+        ad2.start_day("C09", "P3")
+        ad2.end_day("C09", "P3", 0.5, 0.6, 0.0)
+    assert ad2.offsets["C09"] == [adapt.PRIOR_OFFSET_MAX, -adapt.PRIOR_OFFSET_MAX]
+
+
+def test_mismatched_packages_are_refused(parts):
+    tables, docs = parts
+    other = default_barn().model_dump(mode="json")
+    other["altitude_m"] = 10.0
+    with pytest.raises(PackageMismatch, match="another barn.*altitude_m"):
+        EdgePolicy.from_parts(tables, docs, barn_spec=other)
+    EdgePolicy.from_parts(tables, docs, barn_spec=default_barn().model_dump(mode="json"))   # same barn: ok
+    with pytest.raises(PackageMismatch, match="content"):
+        EdgePolicy.from_parts(tables, {**docs, "setd": {**docs["setd"], "content_version": 2}})
+    with pytest.raises(PackageMismatch, match="every 300"):
+        EdgePolicy.from_parts(tables, {**docs, "runtime": {**docs["runtime"], "dt_s": 600.0}})
+    with pytest.raises(PackageMismatch, match="lacks tables"):
+        EdgePolicy.from_parts({k: v for k, v in tables.items() if k != "coverage"}, docs)
+    bad_cfg = {**docs["runtime"], "episode_config": {**docs["runtime"]["episode_config"], "unknown_knob": 1}}
+    with pytest.raises(PackageMismatch, match="runtime doc unusable"):
+        EdgePolicy.from_parts(tables, {**docs, "runtime": bad_cfg})
+
+
+def test_cold_start_versus_package_start_on_the_same_trace(parts):
+    """Report both; assert only what holds with margin (both keep the band they were given)."""
+    n = 576
+    res = {}
+    for name, pol in (("package", EdgePolicy.from_parts(*parts)),
+                      ("cold", EdgePolicy.cold_start(n_head=N_HEAD, **SMALL_MPC))):
+        ctrl = EdgeController(pol, HERD)
+        df = run_closed_loop(ctrl, weather(START, n, 4.0), n_head=N_HEAD, bw_kg=252.0, seed=2)
+        df["day"] = df.k // 288
+        days = pd.DataFrame(ctrl.state().day_rewards)
+        res[name] = (df, days, ctrl)
+        per_day = df.groupby("day").apply(lambda g: pd.Series({
+            "guidance_band_pct": 100 * in_guidance_band(g).mean(), "fixed_band_pct": 100 * in_band(g).mean(),
+            "heat_mean": g.u_heat.mean()}), include_groups=False)
+        print(f"\n{name}: context day 1 {ctrl.state().context or '-'}\n{per_day.round(2).to_string()}\n"
+              f"daily reward {days['reward'].round(3).tolist()}")
+    for name, (df, _, _) in res.items():
+        assert in_guidance_band(df[df.k >= 24]).mean() >= 0.85, name
+    assert res["package"][2].state().context != "" and res["cold"][2].state().context == ""
