@@ -1,0 +1,294 @@
+"""PNG figures of the evaluation (matplotlib, Agg backend), each at a fixed pixel size.
+
+Figures (issue 8): comfort tracking inside the bounds, climate-energy-comfort response,
+ventilation/heating/cooling intensity, actuator switching and reversal events, growth trajectory
+against the reference, feed-growth radar per phase P1..P5, CCLL clusters, and the decision flow
+from context and guidance to commands and outcomes. Each function takes plain frames and a path
+and writes one PNG; ``make_figures`` writes all of them that its inputs allow.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from models.evaluation.metrics import EVAL_BAND, SMOOTH_ACTUATORS  # noqa: E402
+
+#: every figure is FIG_W_IN x FIG_H_IN inches at DPI -> 1000 x 600 pixels
+FIG_W_IN, FIG_H_IN, DPI = 10.0, 6.0, 100
+FIG_PX = (int(FIG_H_IN * DPI), int(FIG_W_IN * DPI))     # (rows, columns) as imread returns
+PHASES = ("P1", "P2", "P3", "P4", "P5")
+
+
+def _new(nrows=1, ncols=1, **kw):
+    fig, ax = plt.subplots(nrows, ncols, figsize=(FIG_W_IN, FIG_H_IN), dpi=DPI, **kw)
+    return fig, ax
+
+
+def _save(fig, path: Path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=DPI)          # no bbox_inches="tight": the pixel size stays fixed
+    plt.close(fig)
+    return path
+
+
+def _daily_steps(steps: pd.DataFrame) -> pd.DataFrame:
+    """Daily means/min/max of the step columns the figures use."""
+    g = steps.groupby("day")
+    out = pd.DataFrame({
+        "t_in_mean": g["t_in_c"].mean(), "t_in_min": g["t_in_c"].min(), "t_in_max": g["t_in_c"].max(),
+        "t_out_mean": g["t_out_c"].mean(), "t_out_min": g["t_out_c"].min(), "t_out_max": g["t_out_c"].max(),
+        "t_low": g["t_low_c"].mean(), "t_high": g["t_high_c"].mean(),
+        "u_vent": g["u_vent"].mean(), "u_heat": g["u_heat"].mean(), "u_cool": g["u_cool"].mean(),
+        "comfort": 100.0 * g["comfort_fixed"].mean(),
+    })
+    return out.reset_index()
+
+
+def comfort_tracking(results: dict, path: Path, focus: str = "B3", band=EVAL_BAND) -> Path:
+    """Indoor temperature (daily min-max and mean) inside the fixed evaluation band and the
+    band in force, with outdoor temperature, for the focus scenario and B0."""
+    fig, ax = _new()
+    names = [n for n in (focus, "B0") if n in results] or list(results)[:1]
+    colors = {names[0]: "tab:blue"}
+    if len(names) > 1:
+        colors[names[1]] = "tab:red"
+    d0 = _daily_steps(results[names[0]][0])
+    ax.fill_between(d0["day"], d0["t_out_min"], d0["t_out_max"], color="0.85", label="outdoor min-max")
+    for n in names:
+        d = _daily_steps(results[n][0])
+        ax.fill_between(d["day"], d["t_in_min"], d["t_in_max"], color=colors[n], alpha=0.25)
+        ax.plot(d["day"], d["t_in_mean"], color=colors[n], lw=1.2, label=f"{n} indoor (mean, min-max)")
+    ax.plot(d0["day"], d0["t_low"], "k:", lw=1, label=f"{names[0]} band in force")
+    ax.plot(d0["day"], d0["t_high"], "k:", lw=1)
+    ax.axhline(band.t_low_c, color="green", ls="--", lw=1, label=f"evaluation band {band.t_low_c:g}-{band.t_high_c:g} degC")
+    ax.axhline(band.t_high_c, color="green", ls="--", lw=1)
+    ax.set_xlabel("episode day")
+    ax.set_ylabel("temperature, degC")
+    ax.set_title("Comfort tracking inside the bounds")
+    ax.legend(loc="upper left", fontsize=8, ncol=2)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def climate_energy_comfort(results: dict, path: Path, n_head: int = 120) -> Path:
+    """Daily HVAC energy per head and daily comfort % against the daily outdoor mean temperature,
+    one colour per scenario (the climate-energy-comfort response)."""
+    fig, (a1, a2) = _new(1, 2)
+    cmap = plt.get_cmap("tab10")
+    for i, (n, (steps, days)) in enumerate(results.items()):
+        if len(days) == 0:
+            continue
+        e = (days["e_fan_kwh"] + days["fuel_kwh"] + days["e_cool_kwh"]) / n_head
+        a1.scatter(days["t_out_mean_c"], e, s=6, color=cmap(i % 10), label=n, alpha=0.6)
+        a2.scatter(days["t_out_mean_c"], days["comfort_pct"], s=6, color=cmap(i % 10), label=n, alpha=0.6)
+    a1.set_xlabel("outdoor daily mean, degC")
+    a1.set_ylabel("HVAC energy, kWh per head-day")
+    a2.set_xlabel("outdoor daily mean, degC")
+    a2.set_ylabel("comfort %, fixed band")
+    a1.legend(fontsize=7, markerscale=2)
+    fig.suptitle("Climate - energy - comfort response")
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def actuator_intensity(results: dict, path: Path, focus: str = "B3") -> Path:
+    """Mean ventilation/heating/cooling command per scenario (bars) and the focus scenario's
+    daily means over the run (lines)."""
+    fig, (a1, a2) = _new(1, 2, gridspec_kw={"width_ratios": [1, 1.6]})
+    names = list(results)
+    x = np.arange(len(names))
+    for j, (a, c) in enumerate((("u_vent", "tab:blue"), ("u_heat", "tab:red"), ("u_cool", "tab:cyan"))):
+        v = [float(results[n][0][a].mean()) if len(results[n][0]) else 0.0 for n in names]
+        a1.bar(x + (j - 1) * 0.27, v, 0.27, color=c, label=a)
+    a1.set_xticks(x, names, rotation=60, ha="right", fontsize=7)
+    a1.set_ylabel("mean command, fraction of capacity")
+    a1.legend(fontsize=8)
+    f = focus if focus in results else names[0]
+    d = _daily_steps(results[f][0])
+    for a, c in (("u_vent", "tab:blue"), ("u_heat", "tab:red"), ("u_cool", "tab:cyan")):
+        a2.plot(d["day"], d[a], color=c, lw=1, label=a)
+    a2.set_xlabel("episode day")
+    a2.set_title(f"{f}: daily mean command", fontsize=9)
+    a2.legend(fontsize=8)
+    fig.suptitle("Ventilation / heating / cooling intensity")
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def switching_events(results: dict, table: pd.DataFrame, path: Path, focus: str = "B3") -> Path:
+    """Changes, sudden changes and reversals per scenario (bars, log scale) and the focus
+    scenario's changes and reversals per day."""
+    fig, (a1, a2) = _new(1, 2)
+    names = list(table["scenario"])
+    x = np.arange(len(names))
+    for j, (c, col) in enumerate((("n_changes", "tab:blue"), ("n_sudden", "tab:orange"), ("n_reversals", "tab:red"))):
+        a1.bar(x + (j - 1) * 0.27, np.maximum(table[c].to_numpy(float), 0.5), 0.27, color=col, label=c)
+    a1.set_yscale("log")
+    a1.set_xticks(x, names, rotation=60, ha="right", fontsize=7)
+    a1.set_ylabel("events over the run (fan, heater, pad)")
+    a1.legend(fontsize=8)
+    f = focus if focus in results else next(iter(results))
+    s = results[f][0]
+    if len(s):
+        U = s[["u_vent", "u_heat", "u_cool"]].to_numpy(float)
+        du = np.diff(U, axis=0, prepend=U[:1])
+        chg = np.abs(du) > 0.01
+        per_day = pd.DataFrame({"day": s["day"].to_numpy(), "chg": chg.sum(axis=1)}).groupby("day")["chg"].sum()
+        rev = np.zeros(len(s), int)
+        for j in range(U.shape[1]):
+            idx = np.flatnonzero(chg[:, j])
+            sg = np.sign(du[idx, j])
+            rev[idx[1:][sg[1:] * sg[:-1] < 0]] += 1
+        rpd = pd.DataFrame({"day": s["day"].to_numpy(), "rev": rev}).groupby("day")["rev"].sum()
+        a2.bar(per_day.index, per_day.to_numpy(), color="tab:blue", label="changes / day")
+        a2.bar(rpd.index, rpd.to_numpy(), color="tab:red", label="reversals / day")
+    a2.set_xlabel("episode day")
+    a2.set_title(f"{f}: switching and reversal events", fontsize=9)
+    a2.legend(fontsize=8)
+    fig.suptitle(f"Actuator switching (|du| > {0.01:g}; sudden >= 0.25; actuators {', '.join(SMOOTH_ACTUATORS)})")
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def growth_trajectory(results: dict, sarg_ref: pd.DataFrame | None, path: Path) -> Path:
+    """Body weight of every scenario against the SARG reference path, and the BW difference."""
+    fig, (a1, a2) = _new(1, 2)
+    ref = sarg_ref.set_index("day")["bw_ref_kg"] if sarg_ref is not None else None
+    for n, (steps, days) in results.items():
+        if len(days) == 0:
+            continue
+        a1.plot(days["day"], days["bw_kg"], lw=1, label=n)
+        if ref is not None:
+            a2.plot(days["day"], days["bw_kg"].to_numpy() - ref.reindex(days["day"]).to_numpy(), lw=1, label=n)
+    if ref is not None:
+        dd = next(iter(results.values()))[1]["day"]
+        a1.plot(dd, ref.reindex(dd).to_numpy(), "k--", lw=1.5, label="SARG reference")
+    a1.set_xlabel("episode day")
+    a1.set_ylabel("body weight, kg/head")
+    a1.legend(fontsize=7)
+    a2.axhline(0, color="k", lw=0.8)
+    a2.set_xlabel("episode day")
+    a2.set_ylabel("BW - BW_ref, kg")
+    fig.suptitle("Growth trajectory against the reference")
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def feed_growth_radar(days: pd.DataFrame, sarg_ref: pd.DataFrame | None, path: Path, title: str = "") -> Path:
+    """Radar per phase P1..P5: ADG, DMI, FE, HP, heat-stress share and feed per gain, each
+    normalised by its maximum over the phases (phase labels from the SARG reference by day)."""
+    d = days.copy()
+    if sarg_ref is not None and "phase" in sarg_ref.columns:
+        d["phase_ref"] = sarg_ref.set_index("day")["phase"].reindex(d["day"]).to_numpy()
+    else:
+        d["phase_ref"] = d.get("phase", "")
+    d["fpg"] = d["dmi_kg"] / d["adg_kg"].where(d["adg_kg"] > 0)
+    axes = [("adg_kg", "ADG"), ("dmi_kg", "DMI"), ("fe", "FE"), ("hp_w_head", "HP"),
+            ("heat_frac", "heat stress"), ("fpg", "feed/gain")]
+    g = d.groupby("phase_ref")[[a for a, _ in axes]].mean()
+    g = g.reindex([p for p in PHASES if p in g.index])
+    fig = plt.figure(figsize=(FIG_W_IN, FIG_H_IN), dpi=DPI)
+    ax = fig.add_subplot(111, polar=True)
+    ang = np.linspace(0, 2 * np.pi, len(axes), endpoint=False)
+    mx = g.abs().max().replace(0, np.nan)
+    for p, r in g.iterrows():
+        v = (r / mx).fillna(0).to_numpy(float)
+        ax.plot(np.r_[ang, ang[:1]], np.r_[v, v[:1]], lw=1.5, label=p)
+        ax.fill(np.r_[ang, ang[:1]], np.r_[v, v[:1]], alpha=0.1)
+    ax.set_xticks(ang, [lab for _, lab in axes])
+    ax.set_ylim(0, 1.05)
+    ax.set_title(f"Feed-growth radar per phase (normalised by the max over phases) {title}", fontsize=10)
+    if len(g):
+        ax.legend(loc="upper right", bbox_to_anchor=(1.25, 1.05), fontsize=8)
+    return _save(fig, path)
+
+
+def ccll_clusters(ccll_daily: pd.DataFrame, weather_daily: pd.DataFrame, path: Path) -> Path:
+    """Daily outdoor mean temperature against mean RH, coloured by CCLL context."""
+    w = weather_daily[["date", "tmean_c", "rh_mean_pct"]].copy()
+    c = ccll_daily[["date", "context_id"]].copy()
+    w["date"] = pd.to_datetime(w["date"]).dt.strftime("%Y-%m-%d")
+    c["date"] = pd.to_datetime(c["date"]).dt.strftime("%Y-%m-%d")
+    j = w.merge(c, on="date", how="inner")
+    fig, ax = _new()
+    cmap = plt.get_cmap("tab20")
+    for i, (cid, g) in enumerate(j.groupby(j["context_id"].astype(str))):
+        ax.scatter(g["tmean_c"], g["rh_mean_pct"], s=5, color=cmap(i % 20), label=f"{cid} ({len(g)} d)")
+        ax.annotate(cid, (g["tmean_c"].mean(), g["rh_mean_pct"].mean()), fontsize=8, weight="bold")
+    ax.set_xlabel("outdoor daily mean temperature, degC")
+    ax.set_ylabel("outdoor daily mean RH, %")
+    ax.set_title("CCLL climate contexts")
+    ax.legend(fontsize=7, ncol=2, markerscale=3, loc="upper right")
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def decision_flow(steps: pd.DataFrame, path: Path, day: int | None = None, title: str = "") -> Path:
+    """One day of the focus scenario, top to bottom: context and guidance (band in force, comfort
+    and energy weights), commands (fan, heater, pad), outcomes (indoor T and THI, chosen cost)."""
+    if day is None:
+        # the day with the most changes of command: where the decisions are visible
+        s = steps
+        du = s[["u_vent", "u_heat", "u_cool"]].diff().abs().sum(axis=1)
+        day = int(s.assign(du=du).groupby("day")["du"].sum().idxmax()) if len(s) else 1
+    s = steps[steps["day"] == day]
+    h = s["step"].to_numpy() * 300 / 3600.0
+    fig, ax = _new(3, 1, sharex=True)
+    ax[0].fill_between(h, s["t_low_c"], s["t_high_c"], color="tab:green", alpha=0.2, label="band in force")
+    ax[0].plot(h, s["t_out_c"], color="0.4", lw=1, label="outdoor T")
+    a0 = ax[0].twinx()
+    a0.plot(h, s["lambda_comfort"], "m-", lw=1, label="lambda_comfort")
+    a0.plot(h, s["lambda_energy"], "c-", lw=1, label="lambda_energy")
+    a0.set_ylabel("weight")
+    ctx = s["context_id"].iloc[0] if len(s) and "context_id" in s else ""
+    ph = s["phase"].iloc[0] if len(s) and "phase" in s else ""
+    ax[0].set_title(f"context {ctx} phase {ph}: guidance", fontsize=9)
+    ax[0].set_ylabel("degC")
+    ax[0].legend(fontsize=7, loc="upper left")
+    a0.legend(fontsize=7, loc="upper right")
+    for a, c in (("u_vent", "tab:blue"), ("u_heat", "tab:red"), ("u_cool", "tab:cyan")):
+        ax[1].step(h, s[a], where="post", color=c, lw=1, label=a)
+    ax[1].set_ylabel("command")
+    ax[1].set_title("commands (MPC, after the safety filter)", fontsize=9)
+    ax[1].legend(fontsize=7, loc="upper left")
+    ax[2].plot(h, s["t_in_c"], "k-", lw=1, label="indoor T")
+    a2 = ax[2].twinx()
+    a2.plot(h, s["thi_in"], color="tab:orange", lw=1, label="indoor THI")
+    a2.set_ylabel("THI")
+    ax[2].set_ylabel("degC")
+    ax[2].set_xlabel("local hour")
+    ax[2].set_title("outcomes", fontsize=9)
+    ax[2].legend(fontsize=7, loc="upper left")
+    a2.legend(fontsize=7, loc="upper right")
+    fig.suptitle(f"Decision flow, day {day} {title}")
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def make_figures(results: dict, table: pd.DataFrame, sarg_ref: pd.DataFrame | None, out_dir: Path,
+                 weather_daily: pd.DataFrame | None = None, ccll_daily: pd.DataFrame | None = None,
+                 focus: str = "B3", n_head: int = 120) -> dict[str, Path]:
+    """All figures into ``out_dir``; {figure name: path}. The CCLL figure needs both
+    weather_daily and ccll_daily; the others need only the results."""
+    out = Path(out_dir)
+    f = focus if focus in results else next(iter(results))
+    figs = {
+        "comfort_tracking": comfort_tracking(results, out / "comfort_tracking.png", f),
+        "climate_energy_comfort": climate_energy_comfort(results, out / "climate_energy_comfort.png", n_head),
+        "actuator_intensity": actuator_intensity(results, out / "actuator_intensity.png", f),
+        "switching_events": switching_events(results, table, out / "switching_events.png", f),
+        "growth_trajectory": growth_trajectory(results, sarg_ref, out / "growth_trajectory.png"),
+        "feed_growth_radar": feed_growth_radar(results[f][1], sarg_ref, out / "feed_growth_radar.png", f"({f})"),
+        "decision_flow": decision_flow(results[f][0], out / "decision_flow.png", title=f"({f})"),
+    }
+    if weather_daily is not None and ccll_daily is not None:
+        figs["ccll_clusters"] = ccll_clusters(ccll_daily, weather_daily, out / "ccll_clusters.png")
+    return figs

@@ -1,0 +1,83 @@
+"""The Markdown evaluation report: the band, the table, the paper comparison and the figures."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pandas as pd
+
+from models.evaluation import metrics as m
+from models.evaluation.paper import compare_with_paper
+from models.evaluation.table import TABLE_COLUMNS
+
+EXTRA_COLUMNS = ("outdoor_comfort_pct", "thi_excess_h", "hours_thi_ge_79", "bw_r2", "final_bw_error_pct",
+                 "adg_error_kg_d", "energy_kwh_per_kg_gain", "energy_saving_vs_base_pct", "fcr_sim",
+                 "fcr_ref", "adg_fraction_pct", "heating_pct", "conflict_kwh", "reward_mean", "n_days")
+
+
+def _fmt(v) -> str:
+    if isinstance(v, str):
+        return v
+    try:
+        f = float(v)
+    except (TypeError, ValueError):
+        return str(v)
+    if math.isnan(f):
+        return "-"
+    if f == int(f) and abs(f) < 1e7:
+        return f"{int(f)}"
+    return f"{f:.4g}" if abs(f) < 1e4 else f"{f:,.0f}"
+
+
+def md_table(df: pd.DataFrame) -> str:
+    """A DataFrame as a GitHub Markdown table (no tabulate dependency)."""
+    cols = list(df.columns)
+    lines = ["| " + " | ".join(map(str, cols)) + " |", "|" + "---|" * len(cols)]
+    for _, r in df.iterrows():
+        lines.append("| " + " | ".join(_fmt(r[c]).replace("|", "/") for c in cols) + " |")
+    return "\n".join(lines)
+
+
+def write_report(table: pd.DataFrame, figures: dict, out_dir, title: str = "barn-twin evaluation",
+                 notes: list[str] | None = None, windows: pd.DataFrame | None = None,
+                 window_tables: dict | None = None, focus: str = "B3") -> Path:
+    """Write ``out_dir/report.md``; figure paths are made relative to ``out_dir``. Returns the path."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    b = m.EVAL_BAND
+    lines = [f"# {title}", ""]
+    lines += ["## The band, fixed before the run", "",
+              f"Comfort band: {b.t_low_c:g}-{b.t_high_c:g} degC, THI <= {b.thi_max:g} (NRC 1971), "
+              f"RH {b.rh_min_pct:g}-{b.rh_max_pct:g} % (barn-physics-and-metrics.md 2.2, 2.5; the episode's "
+              "EVAL_BAND). Safety: CO2 <= 3000 ppm, RH <= 85 %, 0 <= T <= 35 degC, THI < 79. "
+              "Formulas: docs/metrics.md.", ""]
+    for n in notes or []:
+        lines.append(f"- {n}")
+    if notes:
+        lines.append("")
+    lines += ["## Scenarios (full run)", "", md_table(table[list(TABLE_COLUMNS)]), ""]
+    extra = [c for c in EXTRA_COLUMNS if c in table.columns]
+    if extra:
+        lines += ["### Further KPIs", "", md_table(table[["scenario"] + extra]), ""]
+    sens = [c for c in table.columns if c.startswith("comfort_pct_")]
+    if sens:
+        lines += ["### Comfort sensitivity to the band (+-1 K, +-2 THI)", "",
+                  md_table(table[["scenario", "comfort_pct"] + sens]), ""]
+    if windows is not None and len(windows):
+        lines += ["## Named 14-day windows (BOPTEST manner, 7-day warm-up)", "", md_table(windows), ""]
+        for name, t in (window_tables or {}).items():
+            lines += [f"### {name}", "", md_table(t[list(TABLE_COLUMNS)]), ""]
+    if focus in set(table["scenario"]):
+        lines += [f"## Beside the source paper's figures ({focus})", "",
+                  md_table(compare_with_paper(table, focus)), ""]
+    lines += ["## Reward", "", f"`{m.REWARD_FORMULA}`", ""]
+    if figures:
+        lines += ["## Figures", ""]
+        for name, p in figures.items():
+            p = Path(p)
+            rel = p.relative_to(out) if p.is_relative_to(out) else p
+            lines += [f"### {name.replace('_', ' ')}", "", f"![{name}]({rel.as_posix()})", ""]
+    path = out / "report.md"
+    path.write_text("\n".join(lines), encoding="utf-8")
+    return path
