@@ -268,3 +268,23 @@ def test_daily_pressure_does_not_persist_into_the_state(cfg_adult):
     st = BarnGrowthModel.init(cfg_adult, 2, 0)
     st, _ = BarnGrowthModel.step_day(st, dict(MILD, pressure_kpa=101.325))
     assert st.hp.thermo.pressure_pa == pytest.approx(cfg_adult.pressure_pa())
+
+
+def test_limit_curves_and_their_crossings_agree_with_the_direct_solves():
+    from models.growth.thermoregulation import crossing_temperature, limit_curves
+    lib = lib_thermo_params(library("holstein"))
+    opt = ThermoOptions(pressure_pa=86900, humidity_ratio_quotient=True, clip_rh=True,
+                        grashof_kinematic=True, solver="newton")
+    bw = np.array([150.0, 400.0, 650.0])
+    grid = np.arange(-30.0, 45.01, 2.5)
+    mx, mn = limit_curves(bw, grid, 1.0, 0.5, lib, opt)
+    d = heat_release_limits(bw, 20.0, 1.0, 0.5, 0, 0, 0, 0, 0, lib, opt, ARRAY)
+    i = int(np.flatnonzero(grid == 20.0)[0])
+    np.testing.assert_allclose(mx[i], d[0], atol=1e-5)
+    np.testing.assert_allclose(mn[i], d[1], atol=1e-5)
+    cool = grid <= 35.0          # both limits fall with air temperature (up to skin temperature)
+    assert (np.diff(mx[cool], axis=0) < 0).all() and (np.diff(mn[cool], axis=0) < 0).all()
+    hp = np.array([120.0, 140.0, 150.0])
+    lct, uct, _ = critical_temperatures(hp, bw, 1.0, 0.5, lib, opt)
+    np.testing.assert_allclose(crossing_temperature(grid, mn, hp), lct, atol=0.3)
+    np.testing.assert_allclose(crossing_temperature(grid, mx, hp), uct, atol=0.3)
