@@ -284,7 +284,7 @@ def test_limit_curves_and_their_crossings_agree_with_the_direct_solves():
     np.testing.assert_allclose(mn[i], d[1], atol=1e-5)
     cool = grid <= 35.0          # both limits fall with air temperature (up to skin temperature)
     assert (np.diff(mx[cool], axis=0) < 0).all() and (np.diff(mn[cool], axis=0) < 0).all()
-    hp = np.array([120.0, 140.0, 150.0])
+    hp = np.array([160.0, 150.0, 150.0])
     lct, uct, _ = critical_temperatures(hp, bw, 1.0, 0.5, lib, opt)
     np.testing.assert_allclose(crossing_temperature(grid, mn, hp), lct, atol=0.3)
     np.testing.assert_allclose(crossing_temperature(grid, mx, hp), uct, atol=0.3)
