@@ -122,8 +122,12 @@ def main() -> None:
         ("B0 thermostat (floor: plant + loop + growth)", {"scenario": "B0"}, days),
         ("B3 default MPC (46 cand x H12, mechanistic)", {"scenario": "B3"}, min(days, 3)),
         ("B3 small MPC (7 cand x H6, mechanistic)", {"scenario": "B3", **small}, days),
-        ("B3 small MPC, long", {"scenario": "B3", **small}, a.long_days if not a.quick else days),
+        ("B3 small MPC, long (RL table, tuner GP grow)", {"scenario": "B3", **small},
+         a.long_days if not a.quick else days),
         ("B3 default MPC, QLPV predictor", {"scenario": "B3", "qlpv_predictor": True}, min(days, 3)),
+        ("B3 default MPC, decides every 3rd step", {"scenario": "B3", "decide_every_steps": 3}, min(days, 3)),
+        ("B3 small MPC + QLPV + every 6th step", {"scenario": "B3", **small, "qlpv_predictor": True,
+                                                  "decide_every_steps": 6}, days),
         ("B2 default MPC", {"scenario": "B2"}, min(days, 3)),
     ]
     with tempfile.TemporaryDirectory() as tmp:

@@ -26,7 +26,9 @@ BW_MIN_KG, BW_MAX_KG = 30.0, 1400.0          # birth weight .. above a mature Ho
 ADG_MIN_KG, ADG_MAX_KG = -2.0, 3.0           # > 3 kg/d or losing > 2 kg/d is not physiological
 DMI_MAX_PCT_BW = 4.0                         # intake above 4 % of BW is impossible (sec. 7: 1.6-2.6 %)
 FE_MIN, FE_MAX = -0.3, 0.6                   # ADG/DMI outside this is abnormal (sec. 7: FCR 5.5-12)
-FE_MIN_DMI_PCT_BW = 0.5                      # below this solid intake FE is not checked (milk calf)
+FE_MIN_DMI_PCT_BW = 1.5                      # below this solid intake FE is not checked: a calf
+                                             # still on milk (default herd: to day 70) lives on milk
+                                             # energy, so ADG/DMI of solid feed is meaningless
 HP_RATIO_MIN, HP_RATIO_MAX = 0.5, 2.0        # HP vs CIGR 2002 for the same mass and gain (sec. 1.2)
 
 
@@ -49,7 +51,7 @@ def clean_bio_row(r: dict) -> tuple[bool, str]:
         f.append("adg_out_of_range")
     if not math.isfinite(dmi) or dmi < 0 or (math.isfinite(bw) and bw > 0 and dmi > DMI_MAX_PCT_BW / 100 * bw):
         f.append("dmi_impossible")
-    # FE of solid feed is undefined for a milk-fed calf: checked only once DMI >= 0.5 % of BW
+    # FE of solid feed is undefined for a milk-fed calf: checked only once DMI >= 1.5 % of BW
     solid = math.isfinite(dmi) and math.isfinite(bw) and bw > 0 and dmi >= FE_MIN_DMI_PCT_BW / 100 * bw
     if solid and (not math.isfinite(fe) or not FE_MIN <= fe <= FE_MAX):
         f.append("fe_abnormal")
