@@ -1,0 +1,140 @@
+"""The evaluation on a short horizon: scenarios on identical synthetic weather, the table's
+columns, the report files and the PNG sizes."""
+
+import matplotlib.image as mpimg
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+from models.episode import EpisodeConfig, default_growth
+from models.evaluation import metrics as m
+from models.evaluation.figures import FIG_PX, make_figures
+from models.evaluation.paper import PAPER_FIGURES, compare_with_paper
+from models.evaluation.report import write_report
+from models.evaluation.scenarios import SCENARIOS, parse_scenarios, run_scenarios, scenario_configs
+from models.evaluation.table import TABLE_COLUMNS, evaluation_table
+from models.evaluation.windows import Window
+from models.guidance.sarg import sarg_reference
+
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[3]
+START = "2017-01-10"
+
+
+def _weather(start=START, days=4):
+    # local midnight of START in UTC+03:30, one day of margin each side
+    t0 = pd.Timestamp(start, tz="UTC") - pd.Timedelta(hours=3.5) - pd.Timedelta(days=1)
+    t = pd.date_range(t0, periods=(days + 2) * 288, freq="5min")
+    h = (np.arange(len(t)) * 5 / 60.0) % 24
+    return pd.DataFrame({"time_utc": t, "temp_c": 2.0 + 6.0 * np.sin(2 * np.pi * (h - 9) / 24),
+                         "rh_pct": 70.0 - 15.0 * np.sin(2 * np.pi * (h - 9) / 24),
+                         "wind_ms": 2.0, "ghi_wm2": np.maximum(0, 500 * np.sin(np.pi * (h - 6) / 12)),
+                         "pressure_hpa": 869.0})
+
+
+@pytest.fixture(scope="module")
+def base():
+    herd = yaml.safe_load((REPO / "config" / "herd_default.yaml").read_text())["herd"]
+    return EpisodeConfig(n_days=2, start_date=START, growth=herd, seed=3)
+
+
+@pytest.fixture(scope="module")
+def ref(base):
+    return sarg_reference(default_growth(base), 3)
+
+
+@pytest.fixture(scope="module")
+def run(base, ref):
+    w = _weather()
+    res = run_scenarios(w, None, ref, base, ["B0", "B1"])
+    return res, evaluation_table(res, ref, None)
+
+
+def test_scenario_list_and_configs(base):
+    assert parse_scenarios(None) == list(SCENARIOS)
+    assert parse_scenarios("baselines") == ["B0", "B1", "B2", "B3"]
+    assert len(parse_scenarios("ablations")) == 6
+    with pytest.raises(ValueError, match="unknown scenario"):
+        parse_scenarios("B9")
+    cfgs = scenario_configs(base.model_copy(update={"no_rl": True}))
+    # every scenario shares weather window, herd, seed and horizon; flags come only from its own row
+    for c in cfgs.values():
+        assert (c.start_date, c.n_days, c.seed, c.growth, c.n_head) == (START, 2, 3, base.growth, 120)
+    assert cfgs["B3"].no_rl is False and cfgs["B3-no_rl"].no_rl is True
+    assert cfgs["B3-qlpv_predictor"].qlpv_predictor and not cfgs["B3-qlpv_predictor"].no_ccll
+    assert cfgs["B0"].scenario == "B0" and cfgs["B3-no_sarg"].use_sarg is False
+
+
+def test_table_has_the_required_columns_one_row_per_scenario(run):
+    res, tab = run
+    assert list(tab.columns[: len(TABLE_COLUMNS)]) == list(TABLE_COLUMNS)
+    assert list(tab["scenario"]) == ["B0", "B1"]
+    assert tab["n_days"].tolist() == [2, 2]
+    assert (tab["energy_rel_base_pct"].iloc[0]) == pytest.approx(100.0)
+    for c in ("comfort_pct", "safety_pct", "outdoor_comfort_pct"):
+        assert tab[c].between(0, 100).all()
+
+
+def test_same_weather_for_every_scenario_and_cross_checks(run):
+    res, tab = run
+    s0, s1 = res["B0"][0], res["B1"][0]
+    assert len(s0) == len(s1) == 2 * 288
+    np.testing.assert_array_equal(s0["t_out_c"].to_numpy(), s1["t_out_c"].to_numpy())
+    assert tab["outdoor_comfort_pct"].nunique() == 1
+    for name, (steps, days) in res.items():
+        row = tab[tab["scenario"] == name].iloc[0]
+        # the loop's own per-step indicators agree with the evaluation's functions
+        assert row["comfort_pct"] == pytest.approx(100.0 * steps["comfort_fixed"].mean())
+        assert row["safety_pct"] == pytest.approx(100.0 * (1 - steps["unsafe"].mean()))
+        assert row["reward_mean"] == pytest.approx(steps["reward"].mean())
+        e = (days["e_fan_kwh"] + days["fuel_kwh"] + days["e_cool_kwh"]).sum()
+        assert row["energy_kwh_head_day"] == pytest.approx(e / (120 * 2))
+
+
+def test_window_run_scores_only_the_days_after_warmup(base, ref):
+    w = Window("test", start_date="2017-01-11", end_date="2017-01-11", center_date="2017-01-11",
+               score_tmean_c=0.0, warmup_days=1, n_days=1)
+    res = run_scenarios(_weather(), None, ref, base, ["B0"], window=w)
+    steps, days = res["B0"]
+    assert days["day"].tolist() == [2]
+    assert set(steps["day"]) == {2} and len(steps) == 288
+    t = pd.to_datetime(steps["time_utc"]).iloc[0]
+    assert t == pd.Timestamp("2017-01-11", tz="UTC") - pd.Timedelta(hours=3.5)
+
+
+def test_report_and_figures(run, ref, tmp_path):
+    res, tab = run
+    d = pd.date_range("2017-01-01", periods=60, freq="D")
+    wd = pd.DataFrame({"date": d, "tmean_c": np.linspace(-2, 12, 60), "rh_mean_pct": np.linspace(80, 50, 60)})
+    cd = pd.DataFrame({"date": d, "context_id": np.where(np.arange(60) < 30, "C00", "C01")})
+    figs = make_figures(res, tab, ref, tmp_path / "figures", wd, cd, focus="B1")
+    assert set(figs) == {"comfort_tracking", "climate_energy_comfort", "actuator_intensity", "switching_events",
+                         "growth_trajectory", "feed_growth_radar", "decision_flow", "ccll_clusters"}
+    for p in figs.values():
+        img = mpimg.imread(p)
+        assert img.shape[:2] == FIG_PX == (600, 1000)
+        assert float(img[..., :3].std()) > 0.01       # not a blank canvas
+    path = write_report(tab, figs, tmp_path)
+    text = path.read_text()
+    assert "| scenario | comfort_pct |" in text
+    for name, p in figs.items():
+        assert f"![{name}](figures/{p.name})" in text
+    assert "0.5 1[unsafe]" in text
+
+
+def test_paper_figures_are_the_published_ones(run):
+    _, tab = run
+    paper = {f["metric"]: f["paper"] for f in PAPER_FIGURES}
+    assert paper["comfort %"] == 100.0 and paper["growth accuracy %"] == 96.91
+    assert paper["energy %"] == 92.61 and paper["feed %"] == 51.0
+    assert (paper["command changes"], paper["sudden changes"], paper["reversals"]) == (2484, 695, 246)
+    c = compare_with_paper(tab, "B1")
+    assert len(c) == len(PAPER_FIGURES) and set(c["definition_match"]) <= {"yes", "partly", "no", "unknown"}
+    assert c.loc[c["metric"] == "comfort %", "ours_B1"].iloc[0] == pytest.approx(tab["comfort_pct"].iloc[1])
+
+
+def test_band_is_published_before_the_run():
+    b = m.EVAL_BAND
+    assert (b.t_low_c, b.t_high_c, b.thi_max, b.rh_min_pct, b.rh_max_pct) == (10.0, 20.0, 74.0, 40.0, 80.0)
