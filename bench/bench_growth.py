@@ -21,9 +21,9 @@ import pandas as pd
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from models.growth.barn_mode import BarnGrowthModel, load_herd_config  # noqa: E402
-from models.growth.simulate import run_original  # noqa: E402
-from models.growth.weather_input import read_original_weather  # noqa: E402
+from models.growth.barn_mode import BarnGrowthModel, load_herd_config
+from models.growth.simulate import run_original
+from models.growth.weather_input import read_original_weather
 
 R_SIM_S_615_DAYS = 2.094     # the original's runtime_s for case a (see docstring)
 
@@ -38,7 +38,7 @@ def cpu(fn):
 def indoor(days: int) -> pd.DataFrame:
     doy = np.arange(days)
     t = 18 + 8 * np.sin(2 * np.pi * (doy - 100) / 365)        # Qazvin-like barn year
-    return pd.DataFrame(dict(t_mean_c=t, rh_pct=55.0, air_speed_ms=0.6))
+    return pd.DataFrame({"t_mean_c": t, "rh_pct": 55.0, "air_speed_ms": 0.6})
 
 
 def main() -> None:
@@ -56,8 +56,8 @@ def main() -> None:
     c, wall, _ = cpu(lambda: BarnGrowthModel.run(cfg, ind, n_head=1, seed=0))
     rows.append(("barn mode, 1 animal", a.days, 1, c, wall))
     for tnz in ("per_animal", "herd_mean", "off"):
-        cf = cfg.model_copy(update=dict(tnz=tnz))
-        c, wall, _ = cpu(lambda: BarnGrowthModel.run(cf, ind, n_head=a.head, seed=0))
+        cf = cfg.model_copy(update={"tnz": tnz})
+        c, wall, _ = cpu(lambda cf=cf: BarnGrowthModel.run(cf, ind, n_head=a.head, seed=0))
         rows.append((f"barn mode, herd (tnz={tnz})", a.days, a.head, c, wall))
     print(f"{'case':44s} {'days':>5s} {'head':>5s} {'cpu_s':>8s} {'wall_s':>8s} "
           f"{'ms/day':>8s} {'herd-yr_s':>9s} {'x orig/day':>10s}")

@@ -58,7 +58,7 @@ class _ScalarOps:
         try:
             return a / b
         except ZeroDivisionError:
-            if a != a or a == 0:
+            if math.isnan(a) or a == 0:
                 return _NAN
             return math.copysign(_INF, a) * math.copysign(1.0, b)
 
@@ -84,7 +84,7 @@ class _ScalarOps:
 
     @staticmethod
     def isnan(x):
-        return x != x
+        return math.isnan(x)
 
 
 class _ArrayOps:

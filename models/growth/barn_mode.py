@@ -25,9 +25,8 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator
 from .constants import physics as C
 from .constants.breeds import library
 from .feeds import FEED_INDEX, Diet, register_blend
-from .herd import (DietProgram, HerdParams, Variation, herd_day, initial_state,
-                   make_herd_params)
-from .simulate import FLAG_NAMES, TISSUES, LoopOptions
+from .herd import DietProgram, HerdParams, Variation, herd_day, initial_state, make_herd_params
+from .simulate import FLAG_NAMES, LoopOptions
 from .thermoregulation import ThermoOptions, critical_temperatures
 
 #: named corrections of section-14 quirks applied in barn mode (id -> what changes)
@@ -157,15 +156,15 @@ class HerdConfig(BaseModel):
 
 #: the default barn diet program (same as config/herd_default.yaml; a test keeps them equal)
 DEFAULT_DIET_PROGRAM = (
-    dict(name="starter", from_age_d=1, slots=[
-        dict(feed="CONCENTRATE", q_kg=20, fr=0.90), dict(feed="HAY", q_kg=20, fr=0.10)]),
-    dict(name="grower", from_age_d=91, slots=[
-        dict(feed="GROWER_CONC", blend={"CONCENTRATE": 0.7, "BARLEY": 0.3}, q_kg=20, fr=0.60),
-        dict(feed="GROWER_FORAGE", blend={"MAIZESILAGE": 0.6, "HAY": 0.4}, q_kg=20, fr=0.40)]),
-    dict(name="finisher", from_age_d=91, from_bw_kg=350, slots=[
-        dict(feed="FINISH_CONC", blend={"BARLEY": 0.55, "CONCENTRATE": 0.30, "MAIZE": 0.15},
-             q_kg=20, fr=0.75),
-        dict(feed="MAIZESILAGE", q_kg=20, fr=0.25)]),
+    {"name": "starter", "from_age_d": 1, "slots": [
+        {"feed": "CONCENTRATE", "q_kg": 20, "fr": 0.90}, {"feed": "HAY", "q_kg": 20, "fr": 0.10}]},
+    {"name": "grower", "from_age_d": 91, "slots": [
+        {"feed": "GROWER_CONC", "blend": {"CONCENTRATE": 0.7, "BARLEY": 0.3}, "q_kg": 20, "fr": 0.60},
+        {"feed": "GROWER_FORAGE", "blend": {"MAIZESILAGE": 0.6, "HAY": 0.4}, "q_kg": 20, "fr": 0.40}]},
+    {"name": "finisher", "from_age_d": 91, "from_bw_kg": 350, "slots": [
+        {"feed": "FINISH_CONC", "blend": {"BARLEY": 0.55, "CONCENTRATE": 0.30, "MAIZE": 0.15},
+             "q_kg": 20, "fr": 0.75},
+        {"feed": "MAIZESILAGE", "q_kg": 20, "fr": 0.25}]},
 )
 
 
@@ -214,13 +213,13 @@ class HerdState:
 
     def to_dict(self) -> dict:
         """JSON-able checkpoint (floats as lists; parameters rebuilt from cfg, seed and batch)."""
-        return dict(s={k: v.tolist() for k, v in self.s.items()},
-                    cum_dmi_kg=self.cum_dmi_kg.tolist(), batch=self.batch.tolist(),
-                    day=self.day, seed=self.seed, cfg=self.cfg.model_dump(mode="json"),
-                    warm={k: np.asarray(v).tolist() for k, v in self.warm.items()})
+        return {"s": {k: v.tolist() for k, v in self.s.items()},
+                    "cum_dmi_kg": self.cum_dmi_kg.tolist(), "batch": self.batch.tolist(),
+                    "day": self.day, "seed": self.seed, "cfg": self.cfg.model_dump(mode="json"),
+                    "warm": {k: np.asarray(v).tolist() for k, v in self.warm.items()}}
 
     @classmethod
-    def from_dict(cls, d: dict) -> "HerdState":
+    def from_dict(cls, d: dict) -> HerdState:
         cfg = HerdConfig(**d["cfg"])
         batch = np.asarray(d["batch"], dtype=int)
         hp = _params_for(cfg, len(batch), d["seed"], batch)
@@ -248,8 +247,8 @@ def _params_for(cfg: HerdConfig, n: int, seed: int, batch: np.ndarray, slots=Non
     n = len(slots)
     lib = library(cfg.breed, cfg.sex)
     var = Variation(cfg.birth_weight_cv, cfg.potential_cv)
-    kw = dict(thermo=cfg.thermo_options(), loop=cfg.loop_options(), q11_fix="Q11" in cfg.corrections,
-              need_milk_c=False)
+    kw = {"thermo": cfg.thermo_options(), "loop": cfg.loop_options(), "q11_fix": "Q11" in cfg.corrections,
+              "need_milk_c": False}
     if not (var.birth_weight_cv or var.potential_cv):
         return make_herd_params(lib, n, cfg.horizon_days, seed, var, **kw)
     # one seeded draw per (slot, batch): reproducible independent of restock order
@@ -268,8 +267,8 @@ def _params_for(cfg: HerdConfig, n: int, seed: int, batch: np.ndarray, slots=Non
     if np.isnan(p["cm"]).any():
         raise ValueError(f"breed {cfg.breed!r} lacks lactation C (element 27); barn mode needs it "
                          "for the calf milk unless entry is after milk_end_d")
-    from .potential import potential_path
     from .herd import _POT_KEYS
+    from .potential import potential_path
     pot = potential_path({k: p[k] for k in _POT_KEYS}, cfg.horizon_days, q11_fix=kw["q11_fix"])
     return HerdParams(p, pot, cfg.horizon_days, kw["thermo"], kw["loop"], kw["q11_fix"])
 
@@ -305,8 +304,8 @@ def indoor_day_arrays(indoor_day: dict, n: int) -> dict:
     v = get("air_speed_ms")
     if np.any(v < 0):
         raise ValueError("indoor day: air_speed_ms must be >= 0")
-    return dict(tair=t, vpr=vp, wind=np.minimum(v, C.WINDMAX), rad=0.0, rain=0.0, okta=0.0,
-                aha=0.0)
+    return {"tair": t, "vpr": vp, "wind": np.minimum(v, C.WINDMAX), "rad": 0.0, "rain": 0.0, "okta": 0.0,
+                "aha": 0.0}
 
 
 def _sensible_fraction(t_c, split):
@@ -381,7 +380,7 @@ class BarnGrowthModel:
                 lct, uct, slope = critical_temperatures(
                     hp0_wm2, bw0, wx["vpr"], wx["wind"], lib, hp.thermo,
                     t_start_c=(w.get("lct", tm), w.get("uct", tm)), slope0=w.get("tnz_slope", 6.0))
-                w_tnz = dict(tnz_slope=np.clip(slope, 0.5, 50.0))
+                w_tnz = {"tnz_slope": np.clip(slope, 0.5, 50.0)}
             else:
                 lib = {k: np.array([np.mean(v)]) for k, v in lib.items()}
                 tm = float(np.mean(t_in))
@@ -393,7 +392,7 @@ class BarnGrowthModel:
                                                         np.array([bw0.mean()]), np.mean(wx["vpr"]),
                                                         np.mean(wx["wind"]), lib, hp.thermo,
                                                         t_start_c=start, slope0=sl)
-                w_tnz = dict(tnz_slope=np.clip(slope, 0.5, 50.0))
+                w_tnz = {"tnz_slope": np.clip(slope, 0.5, 50.0)}
                 lct, uct = np.full(n, lct[0]), np.full(n, uct[0])
         else:
             lct = uct = np.full(n, np.nan)
@@ -436,10 +435,10 @@ class BarnGrowthModel:
                     s_next[k][idx] = fresh[k]
                 pmix = {k: v.copy() for k, v in hp.p.items()}
                 potmix = {k: v.copy() for k, v in hp.pot.items()}
-                for k in pmix:
-                    pmix[k][idx] = hp_new.p[k]
-                for k in potmix:
-                    potmix[k][idx] = hp_new.pot[k]
+                for k, v in pmix.items():
+                    v[idx] = hp_new.p[k]
+                for k, v in potmix.items():
+                    v[idx] = hp_new.pot[k]
                 hp = replace(hp, p=pmix, pot=potmix)
             else:
                 raise NotImplementedError("restock=False: slaughtered slots stay empty (not yet)")
@@ -479,7 +478,6 @@ def _hourly_limits(indoor_day: dict, bw, lib, thermo, w):
     """Daily HRmax/HRmin as the mean of the hourly (or per-step) limits (optional extension of
     spec 2.4: afternoon heat peaks count). Keys: t_hourly_c (k values), vp_hourly_kpa or
     rh_hourly_pct (else the daily vapour pressure), air_speed_hourly_ms (else the daily one)."""
-    from .thermoregulation import limit_curves
     t = np.asarray(indoor_day["t_hourly_c"], float)
     if t.ndim != 1 or t.size == 0 or not np.isfinite(t).all():
         raise ValueError("indoor day: field t_hourly_c must be a finite 1-d sequence")
@@ -494,8 +492,8 @@ def _hourly_limits(indoor_day: dict, bw, lib, thermo, w):
     v = np.minimum(np.broadcast_to(v, t.shape), C.WINDMAX)
     guess = (w["hourly_max"], w["hourly_min"]) if "hourly_max" in w and \
         np.shape(w["hourly_max"]) == (t.size, np.size(bw)) else None
-    from .thermoregulation import _joint, _newton_joint, _prepare
     from ._ops import ARRAY
+    from .thermoregulation import _joint, _newton_joint, _prepare
     with np.errstate(all="ignore"):
         dd, _ = _prepare(bw, t[:, None], vp[:, None], v[:, None], 0.0, 0.0, 0.0, 0.0, 0, lib,
                          thermo, ARRAY)
@@ -512,22 +510,22 @@ def _hourly_limits(indoor_day: dict, bw, lib, thermo, w):
 def _herd_summary(a: dict, t_in) -> dict:
     n = len(a["bw_kg"])
     lab = a["limiting"]
-    out = dict(
-        t_in_c=float(np.mean(t_in)), n_head=n, bw_mean_kg=float(a["bw_kg"].mean()),
-        bw_total_kg=float(a["bw_kg"].sum()), adg_mean_kg=float(a["adg_kg"].mean()),
-        dmi_mean_kg=float(a["dmi_kg"].mean()), dmi_total_kg=float(a["dmi_kg"].sum()),
-        fe_herd_kg_kg=float(a["adg_kg"].sum() / a["dmi_kg"].sum()) if a["dmi_kg"].sum() > 0
+    out = {
+        "t_in_c": float(np.mean(t_in)), "n_head": n, "bw_mean_kg": float(a["bw_kg"].mean()),
+        "bw_total_kg": float(a["bw_kg"].sum()), "adg_mean_kg": float(a["adg_kg"].mean()),
+        "dmi_mean_kg": float(a["dmi_kg"].mean()), "dmi_total_kg": float(a["dmi_kg"].sum()),
+        "fe_herd_kg_kg": float(a["adg_kg"].sum() / a["dmi_kg"].sum()) if a["dmi_kg"].sum() > 0
         else float("nan"),
-        hp_total_kw=float(a["hp_total_w"].sum() / 1000), hp_sensible_kw=float(a["hp_sensible_w"].sum() / 1000),
-        hp_latent_kw=float(a["hp_latent_w"].sum() / 1000), hp_mean_w_head=float(a["hp_total_w"].mean()),
-        moisture_kg_h=float(a["moisture_g_h"].sum() / 1000), co2_mol_h=float(a["co2_mol_h"].sum()),
-        co2_kg_d=float(a["co2_kg_d"].sum()), lct_mean_c=float(np.mean(a["lct_c"])),
-        lct_max_c=float(np.max(a["lct_c"])), uct_mean_c=float(np.mean(a["uct_c"])),
-        uct_min_c=float(np.min(a["uct_c"])), n_slaughtered=int(a["slaughtered"].sum()),
-        beef_kg=float(a["beef_kg"].sum()),
-        limiting=max(set(lab), key=lambda x: (np.sum(lab == x), -LABEL_PRIORITY.index(x)
+        "hp_total_kw": float(a["hp_total_w"].sum() / 1000), "hp_sensible_kw": float(a["hp_sensible_w"].sum() / 1000),
+        "hp_latent_kw": float(a["hp_latent_w"].sum() / 1000), "hp_mean_w_head": float(a["hp_total_w"].mean()),
+        "moisture_kg_h": float(a["moisture_g_h"].sum() / 1000), "co2_mol_h": float(a["co2_mol_h"].sum()),
+        "co2_kg_d": float(a["co2_kg_d"].sum()), "lct_mean_c": float(np.mean(a["lct_c"])),
+        "lct_max_c": float(np.max(a["lct_c"])), "uct_mean_c": float(np.mean(a["uct_c"])),
+        "uct_min_c": float(np.min(a["uct_c"])), "n_slaughtered": int(a["slaughtered"].sum()),
+        "beef_kg": float(a["beef_kg"].sum()),
+        "limiting": max(set(lab), key=lambda x: (np.sum(lab == x), -LABEL_PRIORITY.index(x)
                                              if x in LABEL_PRIORITY else 0)),
-    )
+    }
     for k in ("heat_stress", "cold_stress", "cold_thermogenesis", "digestion_capacity",
               "energy_deficiency", "protein_deficiency", "genotype"):
         out[f"frac_{k}"] = float(np.mean(a[f"lim_{k}"]))

@@ -42,7 +42,7 @@ def digest(q, feeds, pr, t, ops, q17_cp_bug: bool = True):
     nothing = dmi == 0
     hif = ops.where(nothing, 0.3, ops.div(hif_s, dmi))
     cpavg = ops.where(nothing, 0.0, ops.div(cp_t, dmi))
-    return dict(me=me, qd=qd, hif=hif, protupt=protupt, cpavg=cpavg, dmi=dmi, geup=geup, dig=dig)
+    return {"me": me, "qd": qd, "hif": hif, "protupt": protupt, "cpavg": cpavg, "dmi": dmi, "geup": geup, "dig": dig}
 
 
 def dmi_capacity(q, fu, dmi, fucap, t, ops):
@@ -67,7 +67,7 @@ def linear_coefficients(feeds, q17_cp_bug: bool = True):
     rows = np.stack([np.asarray(f, float) for f in feeds])          # (4, ncol, n)
     if rows.ndim == 2:
         rows = rows[:, :, None]
-    g = lambda c: rows[:, COL[c], :]                                 # noqa: E731  (4, n)
+    g = lambda c: rows[:, COL[c], :]
     kdi, kdn, kpass = g("kdINSC"), g("kdPNDF"), g("kdPASS")
     by_class = np.empty((4, 2) + kdi.shape)
     with np.errstate(all="ignore"):
@@ -107,5 +107,5 @@ def digest_linear(qs, by_class, fixed, cls, fucap, t):
     cpavg = np.where(nothing, 0.0, cp_t / dmi)
     zero = (t <= 14) | nothing
     dmicap = fucap / np.where(zero, 0.0, fill / dmi)
-    return dict(me=me, qd=qd, hif=hif, protupt=protupt, cpavg=cpavg, dmi=dmi, geup=geup,
-                dig=dig), dmicap
+    return {"me": me, "qd": qd, "hif": hif, "protupt": protupt, "cpavg": cpavg, "dmi": dmi, "geup": geup,
+                "dig": dig}, dmicap

@@ -8,7 +8,7 @@ advances every animal in the barn by one day with the same equations as original
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -17,8 +17,16 @@ from .constants import physics as C
 from .constants.breeds import BreedLibrary
 from .feeds import FEED_COLUMNS, Diet, feed_row
 from .potential import potential_path
-from .simulate import (ORIGINAL_LOOP, TISSUES, LoopOptions, animal_params, day_post, day_pre,
-                       flags, run_loop_array)
+from .simulate import (
+    ORIGINAL_LOOP,
+    TISSUES,
+    LoopOptions,
+    animal_params,
+    day_post,
+    day_pre,
+    flags,
+    run_loop_array,
+)
 from .thermoregulation import ORIGINAL, ThermoOptions
 
 _POT_KEYS = ("w0", "maxw", "bw0g", "c", "d", "e", "wad", "lb", "cf", "mb")
@@ -72,12 +80,6 @@ def make_herd_params(lib: BreedLibrary, n: int, horizon_days: int, seed: int | N
     p["maxw"] = np.where(fp == 1.0, p["maxw"], p["wad"] + p["e"])
     pot = potential_path({k: p[k] for k in _POT_KEYS}, horizon_days, q11_fix=q11_fix)
     return HerdParams(p, pot, horizon_days, thermo, loop, q11_fix)
-
-
-def subset(hp: HerdParams, idx) -> HerdParams:
-    """The parameters of some animals only (index array or mask)."""
-    return replace(hp, p={k: v[idx] for k, v in hp.p.items()},
-                   pot={k: v[idx] for k, v in hp.pot.items()})
 
 
 def initial_state(hp: HerdParams, entry_age_d=1, entry_bw_kg=None) -> dict:

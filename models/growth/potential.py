@@ -34,8 +34,8 @@ def gompertz_tbw(t_days, p):
 
 def gompertz_params(lib) -> dict:
     """Growth elements of a breed library as floats (spec 5: LIB[5-10], [13], [20-22])."""
-    return dict(w0=lib[5], maxw=lib[6], bw0g=lib[7], c=lib[8], d=lib[9], e=lib[10], wad=lib[13],
-                lb=lib[20], cf=lib[21], mb=lib[22])
+    return {"w0": lib[5], "maxw": lib[6], "bw0g": lib[7], "c": lib[8], "d": lib[9], "e": lib[10], "wad": lib[13],
+                "lb": lib[20], "cf": lib[21], "mb": lib[22]}
 
 
 def potential_path(p: dict, n_days: int, q11_fix: bool = False) -> dict:
@@ -85,10 +85,10 @@ def potential_path(p: dict, n_days: int, q11_fix: bool = False) -> dict:
     engr_mf = dmf * C.LIPFRACFAT * C.EN_LIP + (dmf if q11_fix else dimf) * C.PROTFRACFAT * C.EN_PROT  # [Q11]
     engr_nc = dnc * (lip_nc * C.EN_LIP + prot_nc * C.EN_PROT)
     engr_pot = engr_b + engr_m + engr_imf + engr_mf + engr_nc
-    return {k: (v[0] if scalar else v) for k, v in dict(
-        tbw=tbw, cw=cw, b=b, m=m, imf=imf, mf=mf, nc=nc, db=db, dm=dm, dimf=dimf, dmf=dmf,
-        dnc=dnc, engr_b=engr_b, engr_m=engr_m, engr_imf=engr_imf, engr_mf=engr_mf,
-        engr_nc=engr_nc, engr_pot=engr_pot).items()}
+    return {k: (v[0] if scalar else v) for k, v in {
+        "tbw": tbw, "cw": cw, "b": b, "m": m, "imf": imf, "mf": mf, "nc": nc, "db": db, "dm": dm, "dimf": dimf, "dmf": dmf,
+        "dnc": dnc, "engr_b": engr_b, "engr_m": engr_m, "engr_imf": engr_imf, "engr_mf": engr_mf,
+        "engr_nc": engr_nc, "engr_pot": engr_pot}.items()}
 
 
 def compensatory_engr(t, engr_pot, engrhigh, bw, tbw_t, ops):

@@ -19,7 +19,7 @@ from .constants import physics as C
 from .constants.breeds import BreedLibrary, library
 from .feeds import COL, Diet, diet_day_arrays, original_diet
 from .potential import compensatory_engr, gompertz_params, potential_path
-from .thermoregulation import ORIGINAL, ThermoOptions, heat_release_limits, lib_thermo_params
+from .thermoregulation import ORIGINAL, heat_release_limits, lib_thermo_params
 from .weather_input import DailyWeather, apply_housing_climate, day_of_year, housing_schedule
 
 PROT_PER_NE = energy.PROT_PER_NE
@@ -226,19 +226,19 @@ def iterate(d, s, ops, lopt: LoopOptions = ORIGINAL_LOOP):
         stop = (reps >= 2) & (diffen <= C.DIFFEN_TOL) & ~reset
     else:
         stop = reps >= 2 and diffen <= C.DIFFEN_TOL and not reset
-    return dict(fi=fi_new, redhp=redhp, coldx=coldx, redmaint=redmaint, cls=cls_new, reps=reps,
-                stop=stop, q=q, dmi=dmi, me=me, qd=qd, hif=hif, hf=hf, protupt=protupt,
-                cpavg=cpavg, geup=dg["geup"], dmicap=dmicap, fillgit=fillgit, cls_used=cls,
-                hng=hng, hng_w=hng_w, hgmax=hgmax, enfg=enfg, en=en, r=r, hg=hg, eg=eg,
-                protgross=protgross, protnongm=protnongm, protbal=protbal,
-                protredfact=protredfact, diffen=diffen, mereq=mereq, neresp_c=neresp_c)
+    return {"fi": fi_new, "redhp": redhp, "coldx": coldx, "redmaint": redmaint, "cls": cls_new, "reps": reps,
+                "stop": stop, "q": q, "dmi": dmi, "me": me, "qd": qd, "hif": hif, "hf": hf, "protupt": protupt,
+                "cpavg": cpavg, "geup": dg["geup"], "dmicap": dmicap, "fillgit": fillgit, "cls_used": cls,
+                "hng": hng, "hng_w": hng_w, "hgmax": hgmax, "enfg": enfg, "en": en, "r": r, "hg": hg, "eg": eg,
+                "protgross": protgross, "protnongm": protnongm, "protbal": protbal,
+                "protredfact": protredfact, "diffen": diffen, "mereq": mereq, "neresp_c": neresp_c}
 
 
 def loop_start(d, ops):
     """Start values of the loop (spec 9.2): REDHP 0, COLDX 0, FI 20, REDMAINT 0, reps 0."""
     z = 0.0 * d["bw"]
-    return dict(fi=z + C.FI_START, redhp=z, coldx=z, redmaint=z, cls=d["cls0"],
-                reps=(z * 0).astype(int) if ops is ARRAY else 0)
+    return {"fi": z + C.FI_START, "redhp": z, "coldx": z, "redmaint": z, "cls": d["cls0"],
+                "reps": (z * 0).astype(int) if ops is ARRAY else 0}
 
 
 def run_loop_scalar(d, lopt=ORIGINAL_LOOP, max_reps=10000):
@@ -314,8 +314,8 @@ def flags(redhp, hrmin, hng_w, fillgit, protbal, qoffer, dmi):
     prot = (np.asarray(protbal) < 0) & ~dig
     en = (np.asarray(qoffer) - np.asarray(dmi)) + 4.5 * heat + 0.5 * prot + 2.5 * dig <= 1e-5
     geno = ~(heat | dig | prot | en)
-    return dict(lim_genotype=geno, lim_heat=heat, lim_cold=cold, lim_digestion=dig,
-                lim_energy=en, lim_protein=prot)
+    return {"lim_genotype": geno, "lim_heat": heat, "lim_cold": cold, "lim_digestion": dig,
+                "lim_energy": en, "lim_protein": prot}
 
 
 FLAG_NAMES = {"lim_genotype": "genotype", "lim_heat": "heat_stress", "lim_cold": "cold_stress",
@@ -376,9 +376,9 @@ def _run_original(weather, breed, sex, diet, housing, stable_transform, slaughte
     for i in range(n):
         t = i + 1
         pot_t = {k: float(v[i]) for k, v in pot.items()}
-        wx = dict(tair=float(tair[i]), vpr=float(w.vpr_kpa[i]), wind=float(w.wind_ms[i]),
-                  rad=float(w.rad_kjm2d[i]), rain=float(w.rain_mm[i]), okta=float(w.okta[i]),
-                  aha=float(w.aha[i]))
+        wx = {"tair": float(tair[i]), "vpr": float(w.vpr_kpa[i]), "wind": float(w.wind_ms[i]),
+                  "rad": float(w.rad_kjm2d[i]), "rain": float(w.rain_mm[i]), "okta": float(w.okta[i]),
+                  "aha": float(w.aha[i])}
         h = int(hcode[i])
         d = day_pre(t, s, pot_t, p, wx, h, diet_day_arrays(dt, t), ORIGINAL, SCALAR)
         L = run_loop_scalar(d)
@@ -406,13 +406,13 @@ def _run_original(weather, breed, sex, diet, housing, stable_transform, slaughte
         daily.loc[daily.index[-1], ["lim_energy", "lim_genotype"]] = 0
     daily["limiting"] = [limiting_label(r) for r in daily[list(FLAG_NAMES)].to_dict("records")]
     last = daily.iloc[-1]
-    summary = dict(breed=breed, sex=sex, diet=dt.name, housing=housing if isinstance(housing, str)
-                   else "custom", stable_transform=stable_transform,
-                   slaughter_weight_target=slaughter_kg, endday=int(last.day) if endday else None,
-                   days=len(daily), bw_end=float(last.bw_end_kg), beef_kg=float(beef),
-                   carcass_kg=float(carcass), cum_dmi_kg=float(last.cum_dmi_kg),
-                   fe_g_beef_per_kg_dm=float(beef / last.cum_dmi_kg * 1000.0)
-                   if last.cum_dmi_kg > 0 and not dead else float("nan"), dead=dead)
+    summary = {"breed": breed, "sex": sex, "diet": dt.name, "housing": housing if isinstance(housing, str)
+                   else "custom", "stable_transform": stable_transform,
+                   "slaughter_weight_target": slaughter_kg, "endday": int(last.day) if endday else None,
+                   "days": len(daily), "bw_end": float(last.bw_end_kg), "beef_kg": float(beef),
+                   "carcass_kg": float(carcass), "cum_dmi_kg": float(last.cum_dmi_kg),
+                   "fe_g_beef_per_kg_dm": float(beef / last.cum_dmi_kg * 1000.0)
+                   if last.cum_dmi_kg > 0 and not dead else float("nan"), "dead": dead}
     return RunResult(daily, summary)
 
 
@@ -421,23 +421,23 @@ def _row(t, h, wx, w, i, d, L, new, bw_end, tbw_end, cum_dmi):
     hp = L["hng"] + L["hg"] + L["eg"] * L["hf"]
     dmi = L["dmi"]
     adg = bw_end - d["bw"]
-    return dict(
-        day=t, doy=int(day_of_year(t)), housing=h, tmin_C=float(w.mint_c[i]),
-        tmax_C=float(w.maxt_c[i]), tavg_C=wx["tair"], vpr_kPa=wx["vpr"],
-        rh_pct=d["thermo_extras"]["rh_pct"], wind_ms=wx["wind"], rad_kJm2d=wx["rad"],
-        rain_mm=wx["rain"], okta=wx["okta"], aha=wx["aha"], bw_start_kg=d["bw"], bw_end_kg=bw_end,
-        bw_potential_end_kg=float(tbw_end), adg_kg=adg, dmi_kg=dmi, feed1_kg=L["q"][0],
-        feed2_kg=L["q"][1], feed3_kg=L["q"][2], feed4_kg=L["q"][3], cum_dmi_kg=cum_dmi,
-        fe_day_kg_per_kg=adg / dmi if dmi > 0 else float("nan"), hp_total_MJd=hp,
-        hp_total_Wm2=hp / ka, heat_nongrowth_MJd=L["hng"], heat_nongrowth_Wm2=L["hng_w"],
-        heat_growth_MJd=L["hg"], ne_growth_actual_MJd=L["eg"], hr_max_Wm2=d["hrmax"],
-        hr_min_Wm2=d["hrmin"], area_m2=d["area"], redhp_MJd=L["redhp"], diffen_MJd=L["diffen"],
-        coldextra_MJd=L["coldx"], redmaint_MJd=L["redmaint"], nemaint_kJd=d["nemaint"],
-        nephysact_kJd=d["nephysact"], neresp_kJd=d["neresp"], me_intake_MJd=L["me"],
-        me_req_MJd=L["mereq"], ne_growth_avail_MJd=L["enfg"],
-        ne_growth_pot_MJd=d["engr"], hif=L["hif"], q_energy_dig=L["qd"],
-        ge_uptake=L["geup"], cp_gkg=L["cpavg"], fu_capacity=d["fucap"],
-        dmi_capacity_kg=L["dmicap"], fillgit=L["fillgit"], passage_class=int(L["cls"]),
-        prot_uptake_g=L["protupt"], prot_gross_req_g=L["protgross"], prot_bal_g=L["protbal"],
-        prot_redfact=L["protredfact"], reps=int(L["reps"]), bone_kg=new["b"], muscle_kg=new["m"],
-        imf_kg=new["imf"], miscfat_kg=new["mf"], noncarc_kg=new["nc"], qoffer_kg=d["qoffer"])
+    return {
+        "day": t, "doy": int(day_of_year(t)), "housing": h, "tmin_C": float(w.mint_c[i]),
+        "tmax_C": float(w.maxt_c[i]), "tavg_C": wx["tair"], "vpr_kPa": wx["vpr"],
+        "rh_pct": d["thermo_extras"]["rh_pct"], "wind_ms": wx["wind"], "rad_kJm2d": wx["rad"],
+        "rain_mm": wx["rain"], "okta": wx["okta"], "aha": wx["aha"], "bw_start_kg": d["bw"], "bw_end_kg": bw_end,
+        "bw_potential_end_kg": float(tbw_end), "adg_kg": adg, "dmi_kg": dmi, "feed1_kg": L["q"][0],
+        "feed2_kg": L["q"][1], "feed3_kg": L["q"][2], "feed4_kg": L["q"][3], "cum_dmi_kg": cum_dmi,
+        "fe_day_kg_per_kg": adg / dmi if dmi > 0 else float("nan"), "hp_total_MJd": hp,
+        "hp_total_Wm2": hp / ka, "heat_nongrowth_MJd": L["hng"], "heat_nongrowth_Wm2": L["hng_w"],
+        "heat_growth_MJd": L["hg"], "ne_growth_actual_MJd": L["eg"], "hr_max_Wm2": d["hrmax"],
+        "hr_min_Wm2": d["hrmin"], "area_m2": d["area"], "redhp_MJd": L["redhp"], "diffen_MJd": L["diffen"],
+        "coldextra_MJd": L["coldx"], "redmaint_MJd": L["redmaint"], "nemaint_kJd": d["nemaint"],
+        "nephysact_kJd": d["nephysact"], "neresp_kJd": d["neresp"], "me_intake_MJd": L["me"],
+        "me_req_MJd": L["mereq"], "ne_growth_avail_MJd": L["enfg"],
+        "ne_growth_pot_MJd": d["engr"], "hif": L["hif"], "q_energy_dig": L["qd"],
+        "ge_uptake": L["geup"], "cp_gkg": L["cpavg"], "fu_capacity": d["fucap"],
+        "dmi_capacity_kg": L["dmicap"], "fillgit": L["fillgit"], "passage_class": int(L["cls"]),
+        "prot_uptake_g": L["protupt"], "prot_gross_req_g": L["protgross"], "prot_bal_g": L["protbal"],
+        "prot_redfact": L["protredfact"], "reps": int(L["reps"]), "bone_kg": new["b"], "muscle_kg": new["m"],
+        "imf_kg": new["imf"], "miscfat_kg": new["mf"], "noncarc_kg": new["nc"], "qoffer_kg": d["qoffer"]}

@@ -147,10 +147,10 @@ def _prepare(bw, tair, vpr, wind, rad, rain, okta, aha, housing, lib, opt, ops):
                lwr_in=lwr_in, swr_net=swr - rainevap, mu=mu, re=re, ka=ka, ea=10.0 * vpr,
                tn_max=tg_max - ne_max, tn_min=tg_min, sa=lib["sa"], sb=lib["sb"], sc=lib["sc"],
                p_hpa=p / 100.0, visc2=(mu / rho) ** 2 if opt.grashof_kinematic else mu ** 2)
-    extras = dict(area_m2=area, diameter_m=d, neresp_kjd=ne_max / k, rh_pct=rh,
-                  resp_latent_max_wm2=lh_max, resp_sensible_max_wm2=ch_max,
-                  resp_latent_min_wm2=lh_min, resp_sensible_min_wm2=ch_min, swr_wm2=swr,
-                  rainevap_wm2=rainevap)
+    extras = {"area_m2": area, "diameter_m": d, "neresp_kjd": ne_max / k, "rh_pct": rh,
+                  "resp_latent_max_wm2": lh_max, "resp_sensible_max_wm2": ch_max,
+                  "resp_latent_min_wm2": lh_min, "resp_sensible_min_wm2": ch_min, "swr_wm2": swr,
+                  "rainevap_wm2": rainevap}
     return day, extras
 
 
@@ -188,7 +188,7 @@ def _balance(hp, dd: _Day, maxcase: bool, ops, parts=False):
     conv = dd.ka * nu / dd.d * (tcoat - dd.tair) / (1.0 - dd.rainf)
     bal = qcoat + dd.swr_net + lwr - conv
     if parts:
-        return bal, dict(tskin=tskin, tcoat=tcoat, actsw=actsw, conv=conv, lwr=lwr)
+        return bal, {"tskin": tskin, "tcoat": tcoat, "actsw": actsw, "conv": conv, "lwr": lwr}
     return bal
 
 
@@ -196,9 +196,32 @@ class _Joint:
     """Both cases of the balance stacked along one axis (first half max, second half min),
     with the HP-independent factors precomputed (fast vectorised path of barn mode)."""
 
-    __slots__ = ("mc", "tn", "inv_condbs", "tair", "lc_eff", "diffc", "k154", "sa_l", "sb", "sc",
-                 "rhocp_g", "vpair", "inv_csc", "ea", "lwr_in", "one_m_rainf", "gd3p", "inv_den",
-                 "reh", "rel", "nu_forced", "ka_d", "inv_1mr", "swr_net")
+    __slots__ = (
+        "diffc",
+        "ea",
+        "gd3p",
+        "inv_1mr",
+        "inv_condbs",
+        "inv_csc",
+        "inv_den",
+        "k154",
+        "ka_d",
+        "lc_eff",
+        "lwr_in",
+        "mc",
+        "nu_forced",
+        "one_m_rainf",
+        "reh",
+        "rel",
+        "rhocp_g",
+        "sa_l",
+        "sb",
+        "sc",
+        "swr_net",
+        "tair",
+        "tn",
+        "vpair",
+    )
 
 
 def _joint(dd: _Day, mc: np.ndarray, n2=None) -> _Joint:
@@ -288,7 +311,7 @@ def _solve_scalar(dd, maxcase):
         bal = _balance(hp, dd, maxcase, SCALAR)
         if abs(bal) < C.BAL_TOL:
             return hp
-        if bal != bal:
+        if math.isnan(bal):
             raise FloatingPointError("heat balance became NaN (original would stop)")
         hp = hp - step * bal
     raise RuntimeError("heat-balance iteration did not converge")
@@ -306,27 +329,6 @@ def _solve_array_damped(dd, maxcase, n):
             return hp
         hp = np.where(active, hp - step * bal, hp)
     raise RuntimeError("heat-balance iteration did not converge")
-
-
-def _solve_array_newton(dd, maxcase, n, tol, hp0=None):
-    """Safeguarded Newton on BAL(HP) (increasing in HP) with a bisection fallback bracket."""
-    hp = (np.full(n, C.HRMAX_START if maxcase else C.HRMIN_START) if hp0 is None
-          else np.array(np.broadcast_to(hp0, (n,)), float))
-    lo = np.full(n, -2000.0)
-    hi = np.full(n, 3000.0)
-    h = 1e-3
-    for _ in range(60):
-        bal = _balance(hp, dd, maxcase, ARRAY)
-        # BAL increases with HP (more heat conducted to the coat): BAL > 0 -> HP above the root
-        hi = np.where(bal > 0, np.minimum(hi, hp), hi)
-        lo = np.where(bal < 0, np.maximum(lo, hp), lo)
-        if np.all(np.abs(bal) < tol):
-            return hp
-        dbal = (_balance(hp + h, dd, maxcase, ARRAY) - bal) / h
-        new = hp - bal / dbal
-        bad = ~np.isfinite(new) | (new <= lo) | (new >= hi)
-        hp = np.where(bad, 0.5 * (lo + hi), new)
-    return hp
 
 
 def heat_release_limits(bw, tair, vpr, wind, rad, rain, okta, aha, housing, lib: dict,
@@ -369,8 +371,8 @@ def heat_release_limits(bw, tair, vpr, wind, rad, rain, okta, aha, housing, lib:
 
 def lib_thermo_params(lib) -> dict:
     """The thermoregulation elements of a breed library (spec 4: LIB[1-4], [23-26])."""
-    return dict(reflc=lib[1], lc=lib[2], af=lib[3], cbsmax=lib[4], rbcsf=lib[23], sa=lib[24],
-                sb=lib[25], sc=lib[26])
+    return {"reflc": lib[1], "lc": lib[2], "af": lib[3], "cbsmax": lib[4], "rbcsf": lib[23], "sa": lib[24],
+                "sb": lib[25], "sc": lib[26]}
 
 
 def critical_temperatures(hp_wm2, bw, vpr, wind, lib: dict, opt: ThermoOptions = ORIGINAL,

@@ -34,7 +34,7 @@ class DailyWeather:
     def __len__(self) -> int:
         return len(self.mint_c)
 
-    def slice(self, start: int, stop: int) -> "DailyWeather":
+    def slice(self, start: int, stop: int) -> DailyWeather:
         return DailyWeather(*(getattr(self, f)[start:stop] for f in self.__dataclass_fields__))
 
     def to_frame(self) -> pd.DataFrame:

@@ -8,7 +8,7 @@ summaries (also printed).
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated
 
 import numpy as np
 import pandas as pd
@@ -83,9 +83,9 @@ def _original_as_indoor(w, stable_transform: str) -> pd.DataFrame:
     from models.growth.weather_input import apply_housing_climate
     if stable_transform == "every-day":
         w = apply_housing_climate(w, np.zeros(len(w), int), "every-day")
-    return pd.DataFrame(dict(t_mean_c=(w.mint_c + w.maxt_c) / 2, t_min_c=w.mint_c,
-                             t_max_c=w.maxt_c, vp_kpa=w.vpr_kpa,
-                             air_speed_ms=np.minimum(w.wind_ms, 5.0)))
+    return pd.DataFrame({"t_mean_c": (w.mint_c + w.maxt_c) / 2, "t_min_c": w.mint_c,
+                             "t_max_c": w.maxt_c, "vp_kpa": w.vpr_kpa,
+                             "air_speed_ms": np.minimum(w.wind_ms, 5.0)})
 
 
 def _run_barn(indoor, breed, sex, diet, slaughter_kg, head, seed, config):
@@ -94,7 +94,7 @@ def _run_barn(indoor, breed, sex, diet, slaughter_kg, head, seed, config):
     from models.growth.simulate import FLAG_NAMES
 
     cfg = load_herd_config(config)
-    upd = dict(breed=breed or cfg.breed, sex=sex)
+    upd = {"breed": breed or cfg.breed, "sex": sex}
     if slaughter_kg is not None:
         upd["slaughter_kg"] = slaughter_kg
     if diet not in (None, "default", "config"):
@@ -103,14 +103,14 @@ def _run_barn(indoor, breed, sex, diet, slaughter_kg, head, seed, config):
             if callable(d.feeds[1]) or callable(d.feeds[2]):
                 raise typer.BadParameter(f"diet {diet}: its feeds switch by day of life; in barn "
                                          "mode use a named diet from the config")
-            slots = [dict(feed=f, q_kg=q, fr=fr) for f, q, fr in zip(d.feeds, d.q_kg, d.fr)]
+            slots = [{"feed": f, "q_kg": q, "fr": fr} for f, q, fr in zip(d.feeds, d.q_kg, d.fr)]
             upd["diet_program"] = (DietPhaseCfg(name=d.name, slots=slots),)
         else:
             ph = [p for p in cfg.diet_program if p.name == diet]
             if not ph:
                 raise typer.BadParameter(f"diet {diet!r}: not 1-5 nor a phase of {config} "
                                          f"({[p.name for p in cfg.diet_program]})")
-            upd["diet_program"] = (ph[0].model_copy(update=dict(from_age_d=1, from_bw_kg=None)),)
+            upd["diet_program"] = (ph[0].model_copy(update={"from_age_d": 1, "from_bw_kg": None}),)
     cfg = cfg.model_copy(update=upd)
     n = head or cfg.n_head
     state = BarnGrowthModel.init(cfg, n, seed)
@@ -128,16 +128,16 @@ def _run_barn(indoor, breed, sex, diet, slaughter_kg, head, seed, config):
         a, h = out.animals, out.herd
         cum += float(a["dmi_kg"].mean())
         ka = a["area_m2"] * 0.0864
-        row = dict(day=i + 1, age_d=float(a["age_d"].mean()), housing=0, tavg_C=h["t_in_c"],
-                   bw_start_kg=float(a["bw_start_kg"].mean()), bw_end_kg=h["bw_mean_kg"],
-                   adg_kg=h["adg_mean_kg"], dmi_kg=h["dmi_mean_kg"], cum_dmi_kg=cum,
-                   fe_day_kg_per_kg=h["fe_herd_kg_kg"],
-                   hp_total_MJd=float(a["hp_total_mj_d"].mean()),
-                   hp_total_Wm2=float((a["hp_total_mj_d"] / ka).mean()),
-                   hr_max_Wm2=float(a["hr_max_wm2"].mean()), hr_min_Wm2=float(a["hr_min_wm2"].mean()),
-                   redhp_MJd=float(a["redhp_mj_d"].mean()), coldextra_MJd=float(a["coldx_mj_d"].mean()),
-                   fillgit=float(a["fillgit"].mean()), prot_bal_g=float(a["prot_bal_g"].mean()),
-                   reps=int(a["reps"].max()))
+        row = {"day": i + 1, "age_d": float(a["age_d"].mean()), "housing": 0, "tavg_C": h["t_in_c"],
+                   "bw_start_kg": float(a["bw_start_kg"].mean()), "bw_end_kg": h["bw_mean_kg"],
+                   "adg_kg": h["adg_mean_kg"], "dmi_kg": h["dmi_mean_kg"], "cum_dmi_kg": cum,
+                   "fe_day_kg_per_kg": h["fe_herd_kg_kg"],
+                   "hp_total_MJd": float(a["hp_total_mj_d"].mean()),
+                   "hp_total_Wm2": float((a["hp_total_mj_d"] / ka).mean()),
+                   "hr_max_Wm2": float(a["hr_max_wm2"].mean()), "hr_min_Wm2": float(a["hr_min_wm2"].mean()),
+                   "redhp_MJd": float(a["redhp_mj_d"].mean()), "coldextra_MJd": float(a["coldx_mj_d"].mean()),
+                   "fillgit": float(a["fillgit"].mean()), "prot_bal_g": float(a["prot_bal_g"].mean()),
+                   "reps": int(a["reps"].max())}
         for k, v in FLAG_NAMES.items():
             row[k] = float(a[f"lim_{v}"].mean())
         row["limiting"] = h["limiting"]
@@ -151,12 +151,12 @@ def _run_barn(indoor, breed, sex, diet, slaughter_kg, head, seed, config):
             break
     daily = pd.DataFrame(rows)
     last = daily.iloc[-1]
-    summ = dict(breed=cfg.breed, sex=sex, diet=",".join(p.name for p in cfg.diet_program),
-                housing="stable", mode="barn", slaughter_weight_target=cfg.slaughter_kg,
-                endday=endday, days=len(daily), bw_end=float(last.bw_end_kg),
-                beef_kg=beef if beef else None, cum_dmi_kg=float(last.cum_dmi_kg),
-                fe_g_beef_per_kg_dm=beef / float(last.cum_dmi_kg) * 1000 if beef and n == 1
-                else None)
+    summ = {"breed": cfg.breed, "sex": sex, "diet": ",".join(p.name for p in cfg.diet_program),
+                "housing": "stable", "mode": "barn", "slaughter_weight_target": cfg.slaughter_kg,
+                "endday": endday, "days": len(daily), "bw_end": float(last.bw_end_kg),
+                "beef_kg": beef if beef else None, "cum_dmi_kg": float(last.cum_dmi_kg),
+                "fe_g_beef_per_kg_dm": beef / float(last.cum_dmi_kg) * 1000 if beef and n == 1
+                else None}
     return daily, summ
 
 
@@ -184,9 +184,9 @@ def growth_command(
     housing: Annotated[str, typer.Option(help="stable|seasonal-fr|outdoor")] = "stable",
     mode: Annotated[str, typer.Option(help="original (published program) | barn")] = "original",
     stable_transform: Annotated[str, typer.Option(help="day1 (the original, Q6) | every-day")] = "day1",
-    slaughter_kg: Annotated[Optional[float], typer.Option(help="slaughter weight (kg)")] = None,
-    days: Annotated[Optional[int], typer.Option(help="simulate at most N days")] = None,
-    head: Annotated[Optional[int], typer.Option(help="animals (barn mode; default config)")] = None,
+    slaughter_kg: Annotated[float | None, typer.Option(help="slaughter weight (kg)")] = None,
+    days: Annotated[int | None, typer.Option(help="simulate at most N days")] = None,
+    head: Annotated[int | None, typer.Option(help="animals (barn mode; default config)")] = None,
     seed: Annotated[int, typer.Option(help="seed of the individual variation (barn)")] = 0,
     config: Annotated[Path, typer.Option(help="herd config (barn mode)")] = DEFAULT_CONFIG,
 ) -> None:

@@ -126,7 +126,7 @@ class BreedLibrary:
     def is_original(self) -> bool:
         return self.library_id in _ORIGINAL_LIBRARIES
 
-    def with_values(self, **changes) -> "BreedLibrary":
+    def with_values(self, **changes) -> BreedLibrary:
         """A copy with named elements changed (names from ``ELEMENTS``)."""
         vals = list(self.values)
         for k, v in changes.items():

@@ -6,8 +6,6 @@ Derived values are computed from their parts (e.g. 39.6/0.74) rather than rounde
 """
 from __future__ import annotations
 
-import math
-
 # --- 11.1 physics and thermoregulation -------------------------------------------------------
 CTOK = 273.15                 # K
 P_SEA_PA = 101325.0           # Pa, the original's fixed pressure [Q4]

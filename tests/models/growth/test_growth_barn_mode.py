@@ -1,26 +1,37 @@
 """Barn mode: API, corrections of section-14 quirks (each tested for its effect), heat split,
 CO2, moisture, thermoneutral zone, checkpoints, input errors."""
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from models.growth import intake
 from models.growth._ops import ARRAY, SCALAR
-from models.growth.barn_mode import (CO2_M3_H_PER_HPU, CORRECTIONS, BarnGrowthModel, HerdState,
-                                     indoor_day_arrays, load_herd_config, site_pressure_pa)
+from models.growth.barn_mode import (
+    CO2_M3_H_PER_HPU,
+    CORRECTIONS,
+    BarnGrowthModel,
+    HerdState,
+    indoor_day_arrays,
+    load_herd_config,
+    site_pressure_pa,
+)
 from models.growth.constants.breeds import library
 from models.growth.digestion import digest
 from models.growth.feeds import feed_row
 from models.growth.potential import gompertz_params, potential_path
 from models.growth.simulate import day_post
-from models.growth.thermoregulation import (ThermoOptions, air_properties, critical_temperatures,
-                                            heat_release_limits, lib_thermo_params)
-
-from pathlib import Path
+from models.growth.thermoregulation import (
+    ThermoOptions,
+    air_properties,
+    critical_temperatures,
+    heat_release_limits,
+    lib_thermo_params,
+)
 
 CFG_PATH = Path(__file__).resolve().parents[3] / "config" / "herd_default.yaml"
-MILD = dict(t_mean_c=15.0, rh_pct=60.0, air_speed_ms=0.5)
+MILD = {"t_mean_c": 15.0, "rh_pct": 60.0, "air_speed_ms": 0.5}
 
 
 @pytest.fixture(scope="module")
@@ -30,11 +41,11 @@ def cfg():
 
 @pytest.fixture(scope="module")
 def cfg_adult(cfg):
-    return cfg.model_copy(update=dict(entry_age_d=300, birth_weight_cv=0.0, potential_cv=0.0))
+    return cfg.model_copy(update={"entry_age_d": 300, "birth_weight_cv": 0.0, "potential_cv": 0.0})
 
 
 def one_day(cfg, indoor, n=2, corrections=None):
-    c = cfg if corrections is None else cfg.model_copy(update=dict(corrections=corrections))
+    c = cfg if corrections is None else cfg.model_copy(update={"corrections": corrections})
     st = BarnGrowthModel.init(c, n, 0)
     return BarnGrowthModel.step_day(st, indoor)
 
@@ -47,7 +58,7 @@ def test_q4_site_pressure_lowers_air_density_and_heat_release():
     _, _, _, rho_sea, _ = air_properties(20.0, 1.2)
     _, _, _, rho_site, _ = air_properties(20.0, 1.2, ThermoOptions(pressure_pa=86900))
     tk = 293.15
-    ideal = lambda p: (p - 1200) / (287.058 * tk) + 1200 / (461.495 * tk)   # noqa: E731
+    ideal = lambda p: (p - 1200) / (287.058 * tk) + 1200 / (461.495 * tk)
     assert rho_site == pytest.approx(ideal(86900), rel=1e-12)
     assert rho_site / rho_sea == pytest.approx(ideal(86900) / ideal(101325), rel=1e-12)
     lib = lib_thermo_params(library("holstein"))
@@ -110,7 +121,7 @@ def test_q17_slot4_crude_protein():
 
 
 def test_q18_redmaint_accumulated_caps_heat_production_at_hrmax(cfg_adult):
-    hot = dict(t_mean_c=45.0, rh_pct=80.0, air_speed_ms=0.5)
+    hot = {"t_mean_c": 45.0, "rh_pct": 80.0, "air_speed_ms": 0.5}
     _, fixed = one_day(cfg_adult, hot)
     _, orig = one_day(cfg_adult, hot, corrections=tuple(c for c in CORRECTIONS if c != "Q18"))
     a, b = fixed.animals, orig.animals
@@ -119,7 +130,7 @@ def test_q18_redmaint_accumulated_caps_heat_production_at_hrmax(cfg_adult):
 
 
 def test_q12_panting_cost_counts_in_heat(cfg_adult):
-    hot = dict(t_mean_c=30.0, rh_pct=60.0, air_speed_ms=0.5)
+    hot = {"t_mean_c": 30.0, "rh_pct": 60.0, "air_speed_ms": 0.5}
     _, fixed = one_day(cfg_adult, hot)
     _, orig = one_day(cfg_adult, hot, corrections=tuple(c for c in CORRECTIONS if c != "Q12"))
     assert fixed.animals["redhp_mj_d"][0] < 0                  # heat stress: panting is paid
@@ -127,11 +138,11 @@ def test_q12_panting_cost_counts_in_heat(cfg_adult):
 
 
 def test_q19_mobilised_noncarcass_leaves_its_pools():
-    from models.growth.simulate import LoopOptions, TISSUES
-    s = dict(b=50.0, m=150.0, imf=5.0, mf=30.0, nc=100.0, lipnc=20.0, protnc=15.0, engrhigh=0.0)
-    d = dict(d_x=[0.1] * 5, lip_nc_bf=0.2, prot_nc_bf=0.15, engrhigh=0.0)
-    L = dict(protredfact=1.0, r=[0.0] * 5, protgross=100.0, protbal=0.0, redmaint=0.0, hif=0.3,
-             enfg=-5.0)
+    from models.growth.simulate import LoopOptions
+    s = {"b": 50.0, "m": 150.0, "imf": 5.0, "mf": 30.0, "nc": 100.0, "lipnc": 20.0, "protnc": 15.0, "engrhigh": 0.0}
+    d = {"d_x": [0.1] * 5, "lip_nc_bf": 0.2, "prot_nc_bf": 0.15, "engrhigh": 0.0}
+    L = {"protredfact": 1.0, "r": [0.0] * 5, "protgross": 100.0, "protbal": 0.0, "redmaint": 0.0, "hif": 0.3,
+             "enfg": -5.0}
     new_o, _ = day_post(d, s, L, SCALAR)
     new_f, _ = day_post(d, s, L, SCALAR, LoopOptions(q19_fix=True))
     assert new_o["lipnc"] == s["lipnc"] and new_o["nc"] < s["nc"]
@@ -162,7 +173,7 @@ def test_heat_split_co2_and_moisture_closed_forms(cfg_adult):
 
 
 def test_sensible_fraction_falls_with_temperature(cfg_adult):
-    f = [one_day(cfg_adult, dict(t_mean_c=t, rh_pct=50.0, air_speed_ms=0.5))[1].animals
+    f = [one_day(cfg_adult, {"t_mean_c": t, "rh_pct": 50.0, "air_speed_ms": 0.5})[1].animals
          for t in (5.0, 20.0, 30.0)]
     fr = [x["hp_sensible_w"][0] / x["hp_total_w"][0] for x in f]
     assert fr[0] > fr[1] > fr[2]
@@ -185,16 +196,16 @@ def test_thermoneutral_zone_brackets_heat_production(cfg_adult):
 
 def test_hot_barn_limits_growth_cold_barn_does_not(cfg_adult):
     mild = one_day(cfg_adult, MILD)[1].animals
-    hot = one_day(cfg_adult, dict(t_mean_c=34.0, rh_pct=60.0, air_speed_ms=0.5))[1].animals
+    hot = one_day(cfg_adult, {"t_mean_c": 34.0, "rh_pct": 60.0, "air_speed_ms": 0.5})[1].animals
     assert hot["lim_heat_stress"].all() and hot["dmi_kg"][0] < mild["dmi_kg"][0]
     assert hot["limiting"][0] == "heat_stress"
-    more_air = one_day(cfg_adult, dict(t_mean_c=34.0, rh_pct=60.0, air_speed_ms=2.5))[1].animals
+    more_air = one_day(cfg_adult, {"t_mean_c": 34.0, "rh_pct": 60.0, "air_speed_ms": 2.5})[1].animals
     assert more_air["dmi_kg"][0] > hot["dmi_kg"][0]       # fans relieve heat stress
 
 
 def test_checkpoint_resume_is_bit_identical(cfg):
     st = BarnGrowthModel.init(cfg, 5, seed=3)
-    days = [dict(t_mean_c=10 + i, rh_pct=55.0, air_speed_ms=0.4) for i in range(6)]
+    days = [{"t_mean_c": 10 + i, "rh_pct": 55.0, "air_speed_ms": 0.4} for i in range(6)]
     for d in days[:3]:
         st, _ = BarnGrowthModel.step_day(st, d)
     ck = json.loads(json.dumps(st.to_dict()))
@@ -217,11 +228,11 @@ def test_seeded_variation_reproducible(cfg):
 
 def test_bad_indoor_input_names_the_field():
     with pytest.raises(ValueError, match="air_speed_ms"):
-        indoor_day_arrays(dict(t_mean_c=10.0, rh_pct=50.0), 3)
+        indoor_day_arrays({"t_mean_c": 10.0, "rh_pct": 50.0}, 3)
     with pytest.raises(ValueError, match="rh_pct"):
-        indoor_day_arrays(dict(t_mean_c=10.0, rh_pct=150.0, air_speed_ms=0.3), 3)
+        indoor_day_arrays({"t_mean_c": 10.0, "rh_pct": 150.0, "air_speed_ms": 0.3}, 3)
     with pytest.raises(ValueError, match="t_mean_c"):
-        indoor_day_arrays(dict(t_mean_c=float("nan"), vp_kpa=1.0, air_speed_ms=0.3), 3)
+        indoor_day_arrays({"t_mean_c": float("nan"), "vp_kpa": 1.0, "air_speed_ms": 0.3}, 3)
 
 
 def test_unknown_correction_and_feed_refused(cfg):
@@ -233,10 +244,10 @@ def test_unknown_correction_and_feed_refused(cfg):
 
 
 def test_hourly_thermoregulation_is_the_mean_of_hourly_limits(cfg_adult):
-    c = cfg_adult.model_copy(update=dict(hourly_thermo=True))
+    c = cfg_adult.model_copy(update={"hourly_thermo": True})
     h = np.arange(24)
     t = 24 + 8 * np.sin(2 * np.pi * (h - 9) / 24)
-    day = dict(t_mean_c=24.0, vp_kpa=1.4, air_speed_ms=0.5)
+    day = {"t_mean_c": 24.0, "vp_kpa": 1.4, "air_speed_ms": 0.5}
     flat = one_day(c, dict(day, t_hourly_c=np.full(24, 24.0)))[1].animals
     daily = one_day(c, day)[1].animals
     np.testing.assert_allclose(flat["hr_max_wm2"], daily["hr_max_wm2"], atol=1e-6)

@@ -38,7 +38,7 @@ def test_original_mode_csv_has_reference_columns_and_summary(app, tmp_path):
 
 def test_barn_mode_on_indoor_table(app, tmp_path):
     ind = tmp_path / "indoor.csv"
-    pd.DataFrame(dict(t_mean_c=[15.0] * 20, rh_pct=60.0, air_speed_ms=0.5)).to_csv(ind, index=False)
+    pd.DataFrame({"t_mean_c": [15.0] * 20, "rh_pct": 60.0, "air_speed_ms": 0.5}).to_csv(ind, index=False)
     out = tmp_path / "b.csv"
     r = CliRunner().invoke(app, ["growth", "--weather", str(ind), "--breed", "holstein",
                                  "--mode", "barn", "--head", "4", "--out", str(out)])

@@ -25,8 +25,8 @@ def test_vectorised_herd_reproduces_reference_run(fr_weather):
     w = apply_housing_climate(fr_weather.slice(0, nd), housing_schedule("stable", nd), "day1")
     prog = single_diet(original_diet(2))
     for i in range(nd):
-        wx = dict(tair=(w.mint_c[i] + w.maxt_c[i]) / 2, vpr=w.vpr_kpa[i], wind=w.wind_ms[i],
-                  rad=w.rad_kjm2d[i], rain=w.rain_mm[i], okta=w.okta[i], aha=w.aha[i])
+        wx = {"tair": (w.mint_c[i] + w.maxt_c[i]) / 2, "vpr": w.vpr_kpa[i], "wind": w.wind_ms[i],
+                  "rad": w.rad_kjm2d[i], "rain": w.rain_mm[i], "okta": w.okta[i], "aha": w.aha[i]}
         s, out = herd_day(hp, s, wx, 0, prog)
         r = ref.iloc[i]
         np.testing.assert_allclose(out["bw_end_kg"], r.bw_end_kg, rtol=1e-9)
@@ -46,11 +46,11 @@ def test_individual_variation_changes_animals_not_the_mean_much():
 
 
 def test_restock_replaces_slaughtered_bull_with_a_calf():
-    cfg = load_herd_config(CFG_PATH).model_copy(update=dict(slaughter_kg=55.0, tnz="off"))
+    cfg = load_herd_config(CFG_PATH).model_copy(update={"slaughter_kg": 55.0, "tnz": "off"})
     st = BarnGrowthModel.init(cfg, 3, seed=0)
     seen = False
     for _ in range(40):
-        st, out = BarnGrowthModel.step_day(st, dict(t_mean_c=15.0, rh_pct=60.0, air_speed_ms=0.5))
+        st, out = BarnGrowthModel.step_day(st, {"t_mean_c": 15.0, "rh_pct": 60.0, "air_speed_ms": 0.5})
         k = np.flatnonzero(out.animals["slaughtered"])
         if k.size:
             seen = True
@@ -64,7 +64,7 @@ def test_restock_replaces_slaughtered_bull_with_a_calf():
 def test_herd_totals_are_sums_of_animals():
     cfg = load_herd_config(CFG_PATH)
     st = BarnGrowthModel.init(cfg, 12, seed=1)
-    st, out = BarnGrowthModel.step_day(st, dict(t_mean_c=12.0, vp_kpa=0.9, air_speed_ms=0.3))
+    st, out = BarnGrowthModel.step_day(st, {"t_mean_c": 12.0, "vp_kpa": 0.9, "air_speed_ms": 0.3})
     a, h = out.animals, out.herd
     assert h["dmi_total_kg"] == pytest.approx(a["dmi_kg"].sum())
     assert h["bw_mean_kg"] == pytest.approx(a["bw_kg"].mean())

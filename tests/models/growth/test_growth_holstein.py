@@ -9,10 +9,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from models.growth._ops import SCALAR
 from models.growth.barn_mode import BarnGrowthModel, load_herd_config
 from models.growth.constants.breeds import library
 from models.growth.energy import maintenance
-from models.growth._ops import SCALAR
 
 CFG_PATH = Path(__file__).resolve().parents[3] / "config" / "herd_default.yaml"
 DAYS = 460
@@ -20,8 +20,8 @@ DAYS = 460
 
 @pytest.fixture(scope="module")
 def herd():
-    cfg = load_herd_config(CFG_PATH).model_copy(update=dict(slaughter_kg=5000.0, tnz="off"))
-    indoor = pd.DataFrame(dict(t_mean_c=np.full(DAYS, 15.0), rh_pct=60.0, air_speed_ms=0.5))
+    cfg = load_herd_config(CFG_PATH).model_copy(update={"slaughter_kg": 5000.0, "tnz": "off"})
+    indoor = pd.DataFrame({"t_mean_c": np.full(DAYS, 15.0), "rh_pct": 60.0, "air_speed_ms": 0.5})
     _, an = BarnGrowthModel.run(cfg, indoor, n_head=6, seed=2, keep_animals=True)
     return an
 

@@ -40,10 +40,10 @@ def test_n3_initial_tissues_charolais_bull():
 
 
 @pytest.mark.parametrize("inputs,hrmax,hrmin,area", [
-    (dict(bw=629.0808, tair=9.5, vpr=0.713, wind=4.8, rad=2585, rain=0, okta=6.7026,
-          aha=0.92479), 327.97, 105.30, 5.5130),
-    (dict(bw=391.5419, tair=27.0, vpr=1.888, wind=2.5, rad=20492, rain=0.4, okta=2.8679,
-          aha=0.45341), 158.64, 47.05, None),
+    ({"bw": 629.0808, "tair": 9.5, "vpr": 0.713, "wind": 4.8, "rad": 2585, "rain": 0, "okta": 6.7026,
+          "aha": 0.92479}, 327.97, 105.30, 5.5130),
+    ({"bw": 391.5419, "tair": 27.0, "vpr": 1.888, "wind": 2.5, "rad": 20492, "rain": 0.4, "okta": 2.8679,
+          "aha": 0.45341}, 158.64, 47.05, None),
 ])
 def test_n2_n3_thermoregulation_unit_checks(inputs, hrmax, hrmin, area):
     lib = lib_thermo_params(library("charolais"))
@@ -72,7 +72,7 @@ def test_n4_to_n7_diet1_housed(run_a):
     assert d.hp_total_MJd.loc[2:615].mean() == pytest.approx(63.15, abs=5e-3)
     counts = {k: int(d[f"lim_{k}"].sum()) for k in ("genotype", "cold", "protein", "digestion",
                                                    "heat", "energy")}
-    assert counts == dict(genotype=412, cold=270, protein=164, digestion=32, heat=6, energy=0)
+    assert counts == {"genotype": 412, "cold": 270, "protein": 164, "digestion": 32, "heat": 6, "energy": 0}
     assert d.redmaint_MJd.eq(0).all()      # "0 in all these runs" (reference README)
 
 
