@@ -288,6 +288,7 @@ def replay_day(policy: EdgePolicy, steps: pd.DataFrame, day: int, pressure_hpa=N
     fc = make_forecast(cfg.forecast, cfg.seed)
     hours = (np.arange(spd) * dt / 3600.0) % 24.0
     mpc = policy.mpc
+    ke = int(getattr(cfg, "decide_every_steps", 1))
     mem = ActuatorMemory()
     u_prev = np.array(U0)
     U_rec = s[list(U_COLS)].to_numpy(float)
@@ -299,9 +300,12 @@ def replay_day(policy: EdgePolicy, steps: pd.DataFrame, day: int, pressure_hpa=N
         if first > 0:
             u_prev = U_rec[first - 1].copy()
     else:
+        steps_i = s["step"].to_numpy(np.int64)
         for i in range(first):
-            mem.update(u_prev, U_rec[i])
+            if steps_i[i] % ke == 0:
+                mem.update(u_prev, U_rec[i])
             u_prev = U_rec[i].copy()
+    held = u_prev.copy()
     rows = s.iloc[first:][s["day"].iloc[first:] == day]
     recs = rows.to_dict("records")
     n_head = cfg.n_head
@@ -322,14 +326,18 @@ def replay_day(policy: EdgePolicy, steps: pd.DataFrame, day: int, pressure_hpa=N
                                if policy.base_params is not None else None)
         mpc.memory.steps_since_change = mem.steps_since_change.copy()
         mpc.memory.last_dir = mem.last_dir.copy()
-        cmd = policy.decide(obs, g, mult)
+        if int(r["step"]) % ke == 0:
+            cmd = policy.decide(obs, g, mult)
+            held = cmd.as_array()
+            mem.update(u_prev, U_rec[i])
+        else:   # move blocking in time (EpisodeConfig.decide_every_steps): the decision held
+            cmd = policy.safety.apply(Command.from_array(held), obs, mpc._guidance(g))
         d = float(np.max(np.abs(cmd.as_array() - U_rec[i])))
         max_diff = max(max_diff, d)
         if d <= tol:
             agree += 1
         elif first_diff is None:
             first_diff = {"step": int(r["step"]), "recorded": U_rec[i].tolist(), "replayed": cmd.as_array().tolist()}
-        mem.update(u_prev, U_rec[i])
         u_prev = U_rec[i].copy()
     n = len(recs)
     share = agree / n if n else 0.0
@@ -381,6 +389,7 @@ class EdgeController:
         self.herd_rec: dict | None = None
         self.utc_offset_h = float(policy.cfg.utc_offset_h)
         self.H = policy.cfg.horizon_steps
+        self.ke = int(getattr(policy.cfg, "decide_every_steps", 1))
         if self.day is not None and self.day.date:
             self.herd_rec = policy.herd_day(herd, self.day.date, self.st.first_date or self.day.date)
 
@@ -500,7 +509,14 @@ class EdgeController:
                               u_prev=Command.from_array(u_prev), load=load, t_in_c=v["t_in_c"],
                               rh_in_pct=v["rh_in_pct"], co2_ppm=v["co2_ppm"],
                               thi_in=float(psy.thi_nrc(v["t_in_c"], v["rh_in_pct"])), hour_local=hour)
-            cmd = pol.decide(obs, g, st.multipliers)
+            slot = int(((rd.time_s + 3600.0 * self.utc_offset_h) % 86400.0) // EDGE_DT_S)
+            if self.ke > 1 and slot % self.ke != 0 and st.u_held is not None and not st.in_fallback:
+                # move blocking in time, as trained (EpisodeConfig.decide_every_steps)
+                cmd = pol.safety.apply(Command.from_array(np.asarray(st.u_held, float), reason="held"),
+                                       obs, pol.mpc._guidance(g))
+            else:
+                cmd = pol.decide(obs, g, st.multipliers)
+                st.u_held = [float(a) for a in cmd.as_array()]
             L = getattr(pol.mpc, "last", {}) or {}
             terms = " ".join(f"{k}={float(L[k]):.3g}" for k in ("J", "comfort", "energy", "switching", "bio")
                              if k in L and np.ndim(L[k]) == 0)

@@ -51,6 +51,7 @@ class EdgeState:
     x_est: list | None = None
     u_prev: list = field(default_factory=lambda: [0.2, 0.0, 0.0, 0.28, 0.0])
     memory: dict | None = None
+    u_held: list | None = None                         # last MPC decision (decide_every_steps > 1)
     in_fallback: bool = False
     day: dict = field(default_factory=dict)            # DayAccumulator of the day in progress
     yesterday: dict = field(default_factory=dict)      # DayAccumulator of the last finished day
