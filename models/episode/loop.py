@@ -276,7 +276,7 @@ def run_episode(weather_5min: pd.DataFrame, ccll_daily: pd.DataFrame | None,
     ccll = _ccll_map(ccll_daily)          # context labels are recorded in every scenario;
     use_prior = cfg.use_ccll              # the soft priors reach the MPC only in B3
     if cfg.use_sarg and sarg_ref is None:
-        sarg_ref = sarg_reference(_fresh_growth_like(growth, cfg), cfg.n_days)
+        sarg_ref = sarg_reference(growth, cfg.n_days)   # growth models are stateless objects
     ref = _ref_map(sarg_ref) if cfg.use_sarg else {}
     ctrl, base_params = _build_controller(cfg, spec)
     if controller is not None:
@@ -522,22 +522,15 @@ def run_episode(weather_5min: pd.DataFrame, ccll_daily: pd.DataFrame | None,
         )
         rec_prev = rec
         guidance = guidance_next
-        state_box["ck"] = None
-        _day, _g_state, _x, _u, _gd = day, g_state, x.copy(), u_cmd.as_array(), guidance
-
-        def _ck(_day=_day, _g_state=_g_state, _x=_x, _u=_u, _gd=_gd, _rec=dict(rec),
-                _ctrl=_ctrl_state(ctrl), _rl=rl.to_dict(), _tu=tuner.to_dict(), _tm=dict(tuner_m),
-                _ta=list(tuner_acc), _tot=dict(totals), _gu=growth_updates,
-                _rng=rng.bit_generator.state):
-            return {"kind": CHECKPOINT_KIND, "version": CHECKPOINT_VERSION,
-                    "config_hash": cfg.config_hash(), "day": _day,
-                    "x": [float(v) for v in _x], "u_prev": [float(v) for v in _u],
-                    "growth_state": growth.state_to_json(_g_state), "rec_prev": _jsonable(_rec),
-                    "guidance": _guidance_to_dict(_gd), "controller": _ctrl, "rl": _rl,
-                    "tuner": _tu, "tuner_m": _tm, "tuner_acc": _ta, "totals": _tot,
-                    "growth_updates": _gu, "rng": _rng}
-
-        state_box["ck"] = _ck()
+        # the state after day `day`, as JSON-able plain data (everything the next day reads)
+        state_box["ck"] = {
+            "kind": CHECKPOINT_KIND, "version": CHECKPOINT_VERSION, "config_hash": cfg.config_hash(),
+            "day": day, "x": [float(v) for v in x], "u_prev": [float(v) for v in u_cmd.as_array()],
+            "growth_state": growth.state_to_json(g_state), "rec_prev": _jsonable(rec),
+            "guidance": _guidance_to_dict(guidance), "controller": _ctrl_state(ctrl),
+            "rl": rl.to_dict(), "tuner": tuner.to_dict(), "tuner_m": dict(tuner_m),
+            "tuner_acc": list(tuner_acc), "totals": dict(totals), "growth_updates": growth_updates,
+            "rng": rng.bit_generator.state}
         if on_day is not None:
             on_day(day, steps_df, day_row, checkpoint_fn)
         day_rows.append(day_row)
@@ -573,11 +566,6 @@ def _make_guidance(cfg: EpisodeConfig, rec: dict, feat: dict | None, phase: str,
         feat = None if feat is None else {**feat, "hp_ratio": math.nan, "fe_ratio": math.nan,
                                           "adg_ratio": math.nan}
     return guidance_for_day(rec, feat, phase or None, agg, prior if cfg.use_ccll else None)
-
-
-def _fresh_growth_like(growth, cfg: EpisodeConfig):
-    """A growth model of the same kind for the reference run (same herd, own state)."""
-    return growth
 
 
 def _check_resume(resume: dict, cfg: EpisodeConfig) -> None:
