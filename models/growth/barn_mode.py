@@ -402,9 +402,11 @@ class BarnGrowthModel:
         label = np.full(n, "none", dtype=object)
         for name in reversed(LABEL_PRIORITY):
             label = np.where(fl[name], name, label)
-        slaughter = o["bw_end_kg"] > cfg.slaughter_kg
+        died = new["mf"] < 0           # the original's death rule (misc fat used up; spec 10.4)
+        slaughter = (o["bw_end_kg"] > cfg.slaughter_kg) & ~died
         beef = np.where(slaughter, o["beef_end_kg"] if "Q20" in cfg.corrections
                         else o["beef_start_kg"], 0.0)
+        leave = slaughter | died
         dmi = o["dmi_kg"]
         animals = dict(
             age_d=o["age_d"], bw_start_kg=o["bw_start_kg"], bw_kg=o["bw_end_kg"], adg_kg=o["adg_kg"],
@@ -418,16 +420,17 @@ class BarnGrowthModel:
             hp_total_wm2=o["hp_total_mj_d"] / kA, lct_c=lct, uct_c=uct,
             redhp_mj_d=o["redhp_mj_d"], coldx_mj_d=o["coldx_mj_d"], fillgit=o["fillgit"],
             prot_bal_g=o["prot_bal_g"], reps=o["reps"], limiting=label, slaughtered=slaughter,
+            died=died,
             beef_kg=beef, batch=state.batch.copy(), **{f"lim_{k}": v for k, v in fl.items()})
         cum = state.cum_dmi_kg + dmi
         batch = state.batch
         hp = hp_state
         s_next = new
-        if slaughter.any():
-            cum = np.where(slaughter, 0.0, cum)
+        if leave.any():
+            cum = np.where(leave, 0.0, cum)
             if cfg.restock:
-                batch = batch + slaughter.astype(int)
-                idx = np.flatnonzero(slaughter)
+                batch = batch + leave.astype(int)
+                idx = np.flatnonzero(leave)
                 hp_new = _params_for(cfg, n, state.seed, batch, idx)
                 fresh = initial_state(hp_new, cfg.entry_age_d, cfg.entry_bw_kg)
                 s_next = {k: v.copy() for k, v in new.items()}
@@ -522,6 +525,7 @@ def _herd_summary(a: dict, t_in) -> dict:
         "co2_kg_d": float(a["co2_kg_d"].sum()), "lct_mean_c": float(np.mean(a["lct_c"])),
         "lct_max_c": float(np.max(a["lct_c"])), "uct_mean_c": float(np.mean(a["uct_c"])),
         "uct_min_c": float(np.min(a["uct_c"])), "n_slaughtered": int(a["slaughtered"].sum()),
+        "n_died": int(a["died"].sum()),
         "beef_kg": float(a["beef_kg"].sum()),
         "limiting": max(set(lab), key=lambda x: (np.sum(lab == x), -LABEL_PRIORITY.index(x)
                                              if x in LABEL_PRIORITY else 0)),

@@ -299,3 +299,15 @@ def test_limit_curves_and_their_crossings_agree_with_the_direct_solves():
     lct, uct, _ = critical_temperatures(hp, bw, 1.0, 0.5, lib, opt)
     np.testing.assert_allclose(crossing_temperature(grid, mn, hp), lct, atol=0.3)
     np.testing.assert_allclose(crossing_temperature(grid, mx, hp), uct, atol=0.3)
+
+
+def test_bull_dies_when_extreme_heat_uses_up_its_fat_and_the_slot_is_restocked(cfg_adult):
+    """At 45 degC / 80 % heat production is capped at HRmax (Q18), intake stops and fat is
+    mobilised until MF < 0: the original's death rule (spec 10.4); the slot gets a new animal."""
+    st = BarnGrowthModel.init(cfg_adult, 2, 0)
+    for _ in range(60):
+        st, out = BarnGrowthModel.step_day(st, dict(t_mean_c=45.0, rh_pct=80.0, air_speed_ms=0.2))
+        if out.herd["n_died"]:
+            break
+    assert out.animals["died"].all() and not out.animals["slaughtered"].any()
+    assert (st.batch == 1).all() and (st.s["mf"] > 0).all()
