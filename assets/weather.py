@@ -126,7 +126,8 @@ def weather_synced(context: dg.AssetExecutionContext, weather_clean: pd.DataFram
 def weather_5min(context: dg.AssetExecutionContext, weather_synced: pd.DataFrame) -> dg.Output[pd.DataFrame]:
     """Regular 5-minute grid: short gaps interpolated, long gaps from climatology, each slot flagged."""
     s = context.resources.twin.settings()
-    df = to_5min(weather_synced, max_interp_gap_h=s.weather.max_interp_gap_h)
+    df = to_5min(weather_synced, max_interp_gap_h=s.weather.max_interp_gap_h,
+                 lat_deg=s.site.lat_deg, lon_deg=s.site.lon_deg)  # GHI follows the sun between obs
     df = df.assign(year=df["time_utc"].dt.year.astype("int32"))
     log_lineage(context, context.resources.twin, {"weather_synced_rows": len(weather_synced)}, len(df),
                 details={"max_interp_gap_h": s.weather.max_interp_gap_h})

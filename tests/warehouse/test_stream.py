@@ -25,6 +25,13 @@ def _run(kstore: Path, sleep_s: float = 0.0) -> subprocess.Popen:
                             cwd=REPO, env={**os.environ, "PYTHONPATH": str(REPO)})
 
 
+def _days_done(kstore: Path) -> int:
+    try:
+        return int(run_readonly_sql(KStore(kstore), "SELECT max(days_done) AS d FROM episode_run")["d"].item() or 0)
+    except Exception:  # no snapshot yet
+        return 0
+
+
 def _final(kstore: Path) -> tuple[pd.DataFrame, pd.DataFrame]:
     ks = KStore(kstore)
     steps = run_readonly_sql(ks, "SELECT run_id, day, step, t_in_c FROM ss_step ORDER BY day, step")
@@ -41,14 +48,16 @@ def test_sigkill_then_resume_equals_uninterrupted_run(tmp_path):
 
     ks = tmp_path / "killed.duckdb"
     kills = 0
-    for delay in (1.5, 1.2):
-        proc = _run(ks, sleep_s=0.15)
-        time.sleep(delay)
+    for target in (4, 10):  # kill once past day 4, then (resumed) once past day 10
+        proc = _run(ks, sleep_s=0.3)
+        t0 = time.time()
+        while time.time() - t0 < 120 and proc.poll() is None and _days_done(ks) < target:
+            time.sleep(0.05)
         if proc.poll() is None:
             proc.send_signal(signal.SIGKILL)
             kills += 1
         proc.wait(30)
-    assert kills >= 1
+    assert kills == 2
     # mid-way state is consistent: only whole committed days are visible
     mid = run_readonly_sql(KStore(ks), "SELECT count(*) AS n, count(DISTINCT day) AS d FROM ss_step")
     assert mid["n"].item() == 288 * mid["d"].item() and mid["d"].item() < N_DAYS
