@@ -53,7 +53,7 @@ class BayesTuner:
             length_scale=np.full(self.dim, 0.5 * self.bound), length_scale_bounds=(1e-2, 1e2), nu=2.5
         ) + WhiteKernel(1e-2, (1e-6, 1.0))
         gp = GaussianProcessRegressor(kernel=kern, normalize_y=True, random_state=self.seed,
-                                      n_restarts_optimizer=1)
+                                      n_restarts_optimizer=0)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ConvergenceWarning)
             gp.fit(np.array(self.X), np.array(self.y))

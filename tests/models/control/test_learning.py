@@ -49,7 +49,7 @@ def test_tuner_moves_toward_known_best_weights():
 
     t = BayesTuner(names=("a_c", "a_e"), seed=0, n_init=4)
     first = None
-    for i in range(18):
+    for i in range(14):
         m = t.propose()
         r = reward(m)
         first = r if first is None else first

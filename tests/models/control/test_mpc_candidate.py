@@ -15,38 +15,56 @@ from models.control.metrics import comfort_pct, smoothness, tdis_kh
 from models.control.mpc_candidate import CandidateMPC, MPCParams
 
 G = Guidance()
-SUMMER = synthetic_weather(2, 27.0, 8.0, 30.0, 12.0)
-WINTER = synthetic_weather(2, -3.0, 6.0, 70.0, 15.0, 400.0)
 
 
-@pytest.fixture(scope="module")
-def runs(spec, load):
-    out = {}
-    for season, wx in (("summer", SUMMER), ("winter", WINTER)):
-        for name in ("mpc", "constant:vent=0.3,damper=0.37,light=1"):
-            c = make_controller(name, spec)
-            out[season, name.split(":")[0]] = run_closed_loop(c, wx, load, spec, G)
-    return out
-
-
-def test_mpc_keeps_more_time_in_band_than_constant_command(runs):
+def test_mpc_keeps_more_time_in_band_than_constant_command(real_runs):
+    """Real Qazvin days: in winter more comfort % (section 5.3 item 1); in both seasons less
+    temperature discomfort (tdis, K h). (In the real summer days the band 10-20 degC is out of
+    reach for every controller - outdoor 18-37 degC - so comfort % is ~0 for all; severity is the
+    honest comparison there.)"""
+    m, c = real_runs["winter", "mpc"], real_runs["winter", "constant"]
+    assert comfort_pct(m["t_in_c"], m["thi_in"], m["rh_in_pct"], G) > comfort_pct(
+        c["t_in_c"], c["thi_in"], c["rh_in_pct"], G)
     for season in ("summer", "winter"):
-        m, c = runs[season, "mpc"], runs[season, "constant"]
-        cm = comfort_pct(m["t_in_c"], m["thi_in"], m["rh_in_pct"], G)
-        cc = comfort_pct(c["t_in_c"], c["thi_in"], c["rh_in_pct"], G)
-        assert cm > cc, (season, cm, cc)
-        assert tdis_kh(m["t_in_c"], G) < tdis_kh(c["t_in_c"], G)
+        m, c = real_runs[season, "mpc"], real_runs[season, "constant"]
+        assert tdis_kh(m["t_in_c"], G) < tdis_kh(c["t_in_c"], G), season
 
 
-def test_mpc_keeps_hard_limits(runs):
-    for season in ("summer", "winter"):
-        r = runs[season, "mpc"]
-        assert r["co2_ppm"].max() <= 3000.0
-        assert r["rh_in_pct"].max() <= 85.0
-        assert r["t_in_c"].min() >= 0.0
-        assert r["thi_in"].max() < 79.0
+def test_every_controller_keeps_hard_limits_on_real_weather(real_runs):
+    """CO2 <= 3000 ppm, RH <= 85 %, T >= 0 degC, THI < 79 (section 5.3 item 7), never heat+cool."""
+    for (season, name), r in real_runs.items():
+        if name == "constant":
+            continue
+        assert r["co2_ppm"].max() <= 3000.0, (season, name)
+        assert r["rh_in_pct"].max() <= 85.0, (season, name)
+        assert r["t_in_c"].min() >= 0.0, (season, name)
+        assert r["thi_in"].max() < 79.0, (season, name)
         u = r["u"]
-        assert not np.any((u[:, 1] > 0) & (u[:, 2] > 0))
+        assert not np.any((u[:, 1] > 0) & (u[:, 2] > 0)), (season, name)
+
+
+def test_b1_vs_b0_energy_and_comfort(real_runs):
+    """B1 against B0 on the same real days. Winter: equal or better comfort, and energy within
+    5 % of B0 (B1 spends a little pad-pump energy humidifying against the RH >= 40 % criterion,
+    which B0 ignores). Summer: less temperature discomfort than B0."""
+    b0, b1 = real_runs["winter", "b0"], real_runs["winter", "b1"]
+    assert comfort_pct(b1["t_in_c"], b1["thi_in"], b1["rh_in_pct"], G) >= comfort_pct(
+        b0["t_in_c"], b0["thi_in"], b0["rh_in_pct"], G)
+    assert b1["e_kwh"].sum() <= 1.05 * b0["e_kwh"].sum()
+    assert b1["e_kwh"][:, 1].sum() <= b0["e_kwh"][:, 1].sum() + 1e-9  # no more heater fuel
+    s0, s1 = real_runs["summer", "b0"], real_runs["summer", "b1"]
+    assert tdis_kh(s1["t_in_c"], G) < tdis_kh(s0["t_in_c"], G)
+
+
+def test_mpc_output_respects_ramp_limits(real_runs):
+    cfg = CandidateConfig()
+    for season in ("summer", "winter"):
+        r = real_runs[season, "mpc"]
+        du = np.diff(r["u"], axis=0)
+        ok = r["n_interventions"][1:] == 0
+        for a in (0, 1, 2):
+            assert np.all(du[ok, a] <= cfg.ramp_up[a] + 1e-9)
+            assert np.all(-du[ok, a] <= cfg.ramp_down[a] + 1e-9)
 
 
 def test_hot_afternoon_ventilates_and_cools_more_than_night(spec, load):
@@ -58,17 +76,6 @@ def test_hot_afternoon_ventilates_and_cools_more_than_night(spec, load):
     night = (h >= 1) & (h < 5)
     act = r["u"][:, I_VENT] + r["u"][:, I_COOL]
     assert act[day].mean() > act[night].mean() + 0.2
-
-
-def test_mpc_output_respects_ramp_limits(runs):
-    cfg = CandidateConfig()
-    for season in ("summer", "winter"):
-        r = runs[season, "mpc"]
-        du = np.diff(r["u"], axis=0)
-        ok = r["n_interventions"][1:] == 0
-        for a in (0, 1, 2):
-            assert np.all(du[ok, a] <= cfg.ramp_up[a] + 1e-9)
-            assert np.all(-du[ok, a] <= cfg.ramp_down[a] + 1e-9)
 
 
 def test_switching_penalty_reduces_changes_and_reversals(spec, load, predictor):

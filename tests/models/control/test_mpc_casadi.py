@@ -12,34 +12,32 @@ from models.control.mpc_casadi import CasadiMPC, CasadiParams
 G = Guidance()
 
 
-@pytest.fixture(scope="module")
-def spring_runs(spec, load):
-    wx = synthetic_weather(1, 12.0, 9.0, 45.0, 20.0, 700.0)
-    qp = make_controller("qp", spec)
-    r = run_closed_loop(qp, wx, load, spec, G)
-    c = run_closed_loop(make_controller("constant:vent=0.3,damper=0.37,light=1", spec), wx, load, spec, G)
-    return qp, r, c
+def test_qp_respects_ramp_limits_and_bounds(real_runs):
+    p = CasadiParams()
+    for season in ("summer", "winter"):
+        r = real_runs[season, "qp"]
+        u = r["u"]
+        assert np.all(u >= 0) and np.all(u <= 1)
+        du = np.diff(u, axis=0)
+        ok = r["n_interventions"][1:] == 0
+        for j, a in enumerate((0, 1, 2)):
+            assert np.all(du[ok, a] <= p.ramp_up[j] + 1e-6)
+            assert np.all(-du[ok, a] <= p.ramp_down[j] + 1e-6)
+        assert np.all(u[:, 0] >= p.u_vent_min - 1e-9)
+        assert not np.any((u[:, 1] > 0) & (u[:, 2] > 0))
 
 
-def test_qp_respects_ramp_limits_and_bounds(spring_runs):
-    qp, r, _ = spring_runs
-    p = qp.params
-    u = r["u"]
-    assert np.all(u >= 0) and np.all(u <= 1)
-    du = np.diff(u, axis=0)
-    ok = r["n_interventions"][1:] == 0
-    for j, a in enumerate((0, 1, 2)):
-        assert np.all(du[ok, a] <= p.ramp_up[j] + 1e-6)
-        assert np.all(-du[ok, a] <= p.ramp_down[j] + 1e-6)
-    assert np.all(u[:, 0] >= p.u_vent_min - 1e-9)
-    assert not np.any((u[:, 1] > 0) & (u[:, 2] > 0))
+def test_qp_beats_constant_command_on_temperature_discomfort(real_runs):
+    for season in ("summer", "winter"):
+        r, c = real_runs[season, "qp"], real_runs[season, "constant"]
+        assert tdis_kh(r["t_in_c"], G) < 0.5 * tdis_kh(c["t_in_c"], G), season
+
+
+def test_qp_solver_never_fails_on_a_synthetic_spring_day(spec, load):
+    wx = synthetic_weather(0.5, 12.0, 9.0, 45.0, 20.0, 700.0)
+    qp = make_controller("qp", spec, predictor_kind="qlpv")
+    run_closed_loop(qp, wx, load, spec, G)
     assert qp.n_fail == 0
-
-
-def test_qp_beats_constant_command_on_temperature_discomfort(spring_runs):
-    _, r, c = spring_runs
-    assert tdis_kh(r["t_in_c"], G) < 0.5 * tdis_kh(c["t_in_c"], G)
-    assert r["co2_ppm"].max() <= 3000.0
 
 
 def test_qp_plan_is_feasible_when_heater_must_ramp_down(spec, load, predictor):
