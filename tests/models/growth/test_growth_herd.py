@@ -70,3 +70,16 @@ def test_herd_totals_are_sums_of_animals():
     assert h["bw_mean_kg"] == pytest.approx(a["bw_kg"].mean())
     assert h["moisture_kg_h"] == pytest.approx(a["moisture_g_h"].sum() / 1000)
     assert h["n_head"] == 12
+
+
+def test_mid_life_entry_scales_potential_tissues_and_keeps_compensation_memory():
+    """Spec 15 option 1: tissues = potential tissues at the entry age x entry BW / potential BW;
+    ENGRHIGH = running maximum of the potential NE for growth from weaning to entry."""
+    hp = make_herd_params(library("holstein"), 2, 600)
+    s = initial_state(hp, entry_age_d=np.array([300, 150]), entry_bw_kg=np.array([350.0, 180.0]))
+    bw = (s["b"] + s["m"] + s["imf"] + s["mf"] + s["nc"]) / 0.9
+    np.testing.assert_allclose(bw, [350.0, 180.0])
+    f = 350.0 / hp.pot["tbw"][0, 299]
+    np.testing.assert_allclose(s["m"][0], hp.pot["m"][0, 299] * f)
+    assert s["engrhigh"][0] == pytest.approx(hp.pot["engr_pot"][0, 210:299].max())
+    assert s["engrhigh"][1] == 0.0 and (s["age"] == [300, 150]).all()
