@@ -1,0 +1,201 @@
+"""Benchmark: SETD package build, write and load, and the edge controller's latency per reading.
+
+Targets (issue 7): load < 200 ms, decision < 2 ms per reading (median and p99), on 2 cores and on
+one core (`taskset -c 0`, the barn computer is small). The baseline measured in the same run is
+the B0 thermostat's decision on the same readings.
+
+The package comes from a real 2-day B3 episode (real climate, MPC and growth barn mode, default
+MPC size unless --small) on a synthetic winter sine; for the build time at full size its step
+records are tiled to 1000 days (288,000 rows) spread over the 12 x 5 context-phase grid, since
+the build cost depends on rows and cells, not on the values.
+
+    .venv/bin/python bench/bench_edge.py [--readings 600] [--small] [--no-taskset]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+
+def _weather(start_date: str, n_days: int, t_mean_c: float = 4.0):
+    import numpy as np
+    import pandas as pd
+
+    start = pd.Timestamp(start_date, tz="UTC") - pd.Timedelta(hours=3.5)
+    n = n_days * 288 + 24
+    t = pd.date_range(start, periods=n, freq="300s")
+    h = (np.arange(n) * 300 / 3600.0) % 24.0
+    return pd.DataFrame({"time_utc": t, "temp_c": t_mean_c - 6 * np.cos(2 * np.pi * (h - 5) / 24),
+                         "rh_pct": 60.0, "wind_ms": 2.0,
+                         "ghi_wm2": np.maximum(0.0, 700 * np.sin(np.pi * (h - 6) / 12)), "pressure_hpa": 868.0})
+
+
+def child(readings: int, small: bool, tmp: str) -> dict:
+    import numpy as np
+    import pandas as pd
+    import yaml
+
+    from models.climate.spec import default_barn
+    from models.control.baselines import Thermostat
+    from models.control.command import Command, Observation
+    from models.edge.runtime import EdgeController, EdgePolicy, HerdConfig
+    from models.episode import EpisodeConfig, run_episode
+    from models.episode.loop import default_growth
+    from models.guidance.ccll import assign_contexts, fit_contexts
+    from models.guidance.phases import PHASES
+    from models.guidance.sarg import sarg_reference
+    from models.setd import build_setd_parts
+    from warehouse.package import read_package, write_package
+
+    out: dict = {}
+    herd = yaml.safe_load((REPO / "config" / "herd_default.yaml").read_text())["herd"]
+    size = dict(n_vent_levels=3, n_heat_levels=3, n_cool_levels=1, horizon_steps=12) if small else {}
+    start = "2016-01-10"
+    cfg = EpisodeConfig(n_days=2, start_date=start, scenario="B3", keep_steps=True, growth=herd, **size)
+    w = _weather(start, 2)
+    rng = np.random.default_rng(0)
+    tm = np.linspace(-5, 30, 90) + rng.normal(0, 1, 90)
+    daily = pd.DataFrame({"date": pd.date_range("2015-01-01", periods=90), "tmean_c": tm,
+                          "rh_mean_pct": np.clip(80 - 1.5 * tm + rng.normal(0, 5, 90), 10, 100),
+                          "wind_mean_ms": np.abs(2 + rng.normal(0, 1, 90))})
+    model = fit_contexts(daily, 12, seed=0)
+    loc = w["time_utc"] + pd.Timedelta(hours=3.5)
+    wd = pd.DataFrame({"date": loc.dt.tz_localize(None).dt.normalize(), "tmean_c": w["temp_c"],
+                       "rh_mean_pct": w["rh_pct"], "wind_mean_ms": w["wind_ms"]}).groupby("date").mean().reset_index()
+    ccll_daily = assign_contexts(model, wd)
+    t0 = time.perf_counter()
+    ref = sarg_reference(default_growth(cfg), 400)
+    cks = {}
+    res = run_episode(w, ccll_daily, ref, cfg, on_day=lambda d, s, r, ck: cks.__setitem__(d, ck()))
+    out["episode_2d_s"] = time.perf_counter() - t0
+    steps, days = res.steps, res.days
+    # ---- package build at full size: tile to 1000 days over the grid
+    n_rep = 500
+    big = pd.concat([steps] * n_rep, ignore_index=True)
+    big["day"] = np.repeat(np.arange(1, 2 * n_rep + 1), 288)
+    cells = [(c, p) for c in model.context_ids for p in PHASES]
+    pick = rng.integers(0, len(cells), 2 * n_rep)
+    big["context_id"] = pd.Series(np.repeat([cells[i][0] for i in pick], 288), dtype="string")
+    big["phase"] = pd.Series(np.repeat([cells[i][1] for i in pick], 288), dtype="string")
+    bdays = pd.concat([days] * n_rep, ignore_index=True)
+    bdays["day"] = np.arange(1, 2 * n_rep + 1)
+    bdays["context_id"] = [cells[i][0] for i in pick]
+    bdays["phase"] = [cells[i][1] for i in pick]
+    spec = default_barn().model_dump(mode="json")
+    t0 = time.perf_counter()
+    tables, docs = build_setd_parts(big, bdays, model.to_dict(), ref, cks[2], cfg.model_dump(mode="json"), spec,
+                                    {"run_id": "bench"})
+    out["build_s_288k_rows"] = time.perf_counter() - t0
+    pkg_path = Path(tmp) / "bench.setd"
+    t0 = time.perf_counter()
+    man = write_package(pkg_path, tables, docs, {"run_id": "bench"})
+    out["write_s"] = time.perf_counter() - t0
+    out["package_bytes"] = man["package_bytes"]
+    loads = []
+    for _ in range(5):
+        t0 = time.perf_counter()
+        pkg = read_package(pkg_path)
+        pol = EdgePolicy.from_parts(pkg.tables, pkg.docs, barn_spec=spec, package_sha256=pkg.sha256)
+        loads.append(time.perf_counter() - t0)
+    out["load_ms_first"] = loads[0] * 1e3
+    out["load_ms_median"] = float(np.median(loads)) * 1e3
+    # ---- decision latency per reading
+    hcfg = HerdConfig(n_head=120, mean_weight_kg=350.0)
+    ctrl = EdgeController(pol, hcfg)
+    wr = _weather("2016-02-01", readings // 288 + 2)
+    rd = []
+    for i in range(readings):
+        r = wr.iloc[i]
+        rd.append({"time_utc": r["time_utc"].isoformat(), "t_in_c": 14 + 2 * np.sin(i / 40) + 0.1 * rng.standard_normal(),
+                   "rh_in_pct": 60 + rng.standard_normal(), "co2_ppm": 1500 + 30 * rng.standard_normal(),
+                   "t_out_c": float(r["temp_c"]), "rh_out_pct": 60 + rng.standard_normal(),
+                   "wind_ms": 2 + 0.1 * rng.standard_normal()})
+    lat, mpc_lat = [], []
+    for r in rd:
+        n0 = len(pol.mpc.decide_s)
+        t0 = time.perf_counter()
+        ctrl.step(r)
+        lat.append(time.perf_counter() - t0)
+        if len(pol.mpc.decide_s) > n0:
+            mpc_lat.append(pol.mpc.decide_s[-1])
+    lat = np.array(lat) * 1e3
+    mpc = np.array(mpc_lat) * 1e3
+    # baseline: B0 thermostat on the same observations
+    th = Thermostat()
+    b0 = []
+    x = np.array([14.0, 14.0, 0.006, 1500.0])
+    for r in rd:
+        obs = Observation(time_s=0.0, x=x, w=np.array([r["t_out_c"], r["rh_out_pct"], r["wind_ms"], 0.0, 868.0]),
+                          W=np.zeros((1, 5)), u_prev=Command(), t_in_c=r["t_in_c"], rh_in_pct=r["rh_in_pct"],
+                          co2_ppm=r["co2_ppm"])
+        t0 = time.perf_counter()
+        th.decide(obs)
+        b0.append(time.perf_counter() - t0)
+    b0 = np.array(b0) * 1e3
+    out.update(
+        mpc_candidates=int(pol.mpc.params.candidates.n_candidates), horizon=int(pol.mpc.params.horizon_steps),
+        reading_ms_median=float(np.median(lat)), reading_ms_p99=float(np.percentile(lat, 99)),
+        mpc_ms_median=float(np.median(mpc)), mpc_ms_p99=float(np.percentile(mpc, 99)),
+        edge_overhead_ms_median=float(np.median(lat) - np.median(mpc)),
+        b0_ms_median=float(np.median(b0)), b0_ms_p99=float(np.percentile(b0, 99)), readings=len(rd),
+    )
+    return out
+
+
+def _run_child(args, pin: bool) -> dict:
+    cmd = [sys.executable, str(Path(__file__).resolve()), "--child", "--readings", str(args.readings)]
+    if args.small:
+        cmd.append("--small")
+    if pin:
+        cmd = ["taskset", "-c", "0", *cmd]
+    p = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO)
+    if p.returncode != 0:
+        return {"error": (p.stderr.strip().splitlines() or [f"rc {p.returncode}"])[-1]}
+    return json.loads(p.stdout.strip().splitlines()[-1])
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--readings", type=int, default=600)
+    ap.add_argument("--small", action="store_true", help="10-candidate MPC (3x3x1, H12) instead of the default")
+    ap.add_argument("--no-taskset", action="store_true")
+    ap.add_argument("--child", action="store_true")
+    a = ap.parse_args()
+    if a.child:
+        with tempfile.TemporaryDirectory() as tmp:
+            print(json.dumps(child(a.readings, a.small, tmp)))
+        return
+    runs = {"2 cores": _run_child(a, False)}
+    if not a.no_taskset and shutil.which("taskset"):
+        runs["1 core (taskset -c 0)"] = _run_child(a, True)
+    for name, r in runs.items():
+        print(f"== {name}")
+        if "error" in r:
+            print(f"   error: {r['error']}")
+            continue
+        print(f"   2-day episode for the package: {r['episode_2d_s']:.1f} s")
+        print(f"   package build (288,000 step rows, 1000 days): {r['build_s_288k_rows']:.2f} s; "
+              f"write {r['write_s']:.2f} s; size {r['package_bytes'] / 1e6:.2f} MB (target < 5 MB)")
+        print(f"   package load + verify + policy: first {r['load_ms_first']:.0f} ms, "
+              f"median of 5 {r['load_ms_median']:.0f} ms (target < 200 ms)")
+        print(f"   per reading ({r['readings']} readings, MPC {r['mpc_candidates']} candidates x H{r['horizon']}): "
+              f"median {r['reading_ms_median']:.2f} ms, p99 {r['reading_ms_p99']:.2f} ms (target < 2 ms)")
+        print(f"     of which MPC decide: median {r['mpc_ms_median']:.2f} ms, p99 {r['mpc_ms_p99']:.2f} ms; "
+              f"edge overhead (validation, estimate, plant step, log row) {r['edge_overhead_ms_median']:.2f} ms")
+        print(f"   baseline B0 thermostat decide: median {r['b0_ms_median'] * 1e3:.0f} us, p99 "
+              f"{r['b0_ms_p99'] * 1e3:.0f} us; edge reading / B0 = {r['reading_ms_median'] / r['b0_ms_median']:.0f}x "
+              f"(median), {r['reading_ms_p99'] / r['b0_ms_p99']:.0f}x (p99)")
+
+
+if __name__ == "__main__":
+    main()
