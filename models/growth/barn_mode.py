@@ -202,6 +202,7 @@ class HerdState:
     cfg: HerdConfig
     seed: int
     warm: dict = field(default_factory=dict)   # solver start values (yesterday's HRmax/HRmin/LCT/UCT)
+    in_barn: np.ndarray | None = None           # False for slots emptied with restock=False
 
     @property
     def n_head(self) -> int:
@@ -216,7 +217,8 @@ class HerdState:
         return {"s": {k: v.tolist() for k, v in self.s.items()},
                     "cum_dmi_kg": self.cum_dmi_kg.tolist(), "batch": self.batch.tolist(),
                     "day": self.day, "seed": self.seed, "cfg": self.cfg.model_dump(mode="json"),
-                    "warm": {k: np.asarray(v).tolist() for k, v in self.warm.items()}}
+                    "warm": {k: np.asarray(v).tolist() for k, v in self.warm.items()},
+                    "in_barn": None if self.in_barn is None else self.in_barn.tolist()}
 
     @classmethod
     def from_dict(cls, d: dict) -> HerdState:
@@ -225,8 +227,9 @@ class HerdState:
         hp = _params_for(cfg, len(batch), d["seed"], batch)
         s = {k: np.asarray(v, dtype=int if k == "age" else float) for k, v in d["s"].items()}
         warm = {k: np.asarray(v, float) for k, v in d.get("warm", {}).items()}
+        ib = d.get("in_barn")
         return cls(s, np.asarray(d["cum_dmi_kg"], float), batch, int(d["day"]), hp, cfg,
-                   int(d["seed"]), warm)
+                   int(d["seed"]), warm, None if ib is None else np.asarray(ib, dtype=bool))
 
 
 @dataclass(frozen=True)
@@ -443,14 +446,32 @@ class BarnGrowthModel:
                 for k, v in potmix.items():
                     v[idx] = hp_new.pot[k]
                 hp = replace(hp, p=pmix, pot=potmix)
-            else:
-                raise NotImplementedError("restock=False: slaughtered slots stay empty (not yet)")
-        herd = _herd_summary(animals, t_in)
+        start_in = np.ones(n, dtype=bool) if state.in_barn is None else state.in_barn
+        leave = leave & start_in
+        animals["slaughtered"] = animals["slaughtered"] & start_in
+        animals["died"] = animals["died"] & start_in
+        animals["beef_kg"] = np.where(start_in, animals["beef_kg"], 0.0)
+        in_barn = start_in.copy()
+        if leave.any() and not cfg.restock:
+            in_barn &= ~leave
+        if not in_barn.all():        # emptied slots: state frozen, outputs blanked
+            out_ = ~in_barn
+            s_next = {k: np.where(out_, state.s[k], v) for k, v in s_next.items()}
+            gone = ~start_in
+            for k, v in animals.items():
+                if k in ("batch", "slaughtered", "died"):
+                    continue
+                if v.dtype == object:
+                    animals[k] = np.where(gone, "empty", v)
+                elif v.dtype.kind == "f":
+                    animals[k] = np.where(gone, np.nan, v)
+        animals["in_barn"] = start_in.copy()
+        herd = _herd_summary({k: v[start_in] for k, v in animals.items()}, t_in)
         warm = dict(hrmax=o["hr_max_wm2"], hrmin=o["hr_min_wm2"], lct=lct, uct=uct, **w_tnz)
         if limits is not None:
             warm["hourly_max"], warm["hourly_min"] = limits[2], limits[3]
-        return HerdState(s_next, cum, batch, state.day + 1, hp, cfg, state.seed, warm), DayOutputs(
-            animals, herd)
+        return HerdState(s_next, cum, batch, state.day + 1, hp, cfg, state.seed, warm,
+                         None if in_barn.all() else in_barn), DayOutputs(animals, herd)
 
     @staticmethod
     def run(herd_cfg: HerdConfig, indoor: pd.DataFrame, n_head: int | None = None, seed: int = 0,
@@ -512,6 +533,14 @@ def _hourly_limits(indoor_day: dict, bw, lib, thermo, w):
 
 def _herd_summary(a: dict, t_in) -> dict:
     n = len(a["bw_kg"])
+    if n == 0:     # every slot emptied (restock=False)
+        return {"t_in_c": float(np.mean(t_in)), "n_head": 0, "limiting": "empty",
+                "n_slaughtered": 0, "n_died": 0, "beef_kg": 0.0, "hp_total_kw": 0.0,
+                "hp_sensible_kw": 0.0, "hp_latent_kw": 0.0, "moisture_kg_h": 0.0,
+                "co2_mol_h": 0.0, "co2_kg_d": 0.0, "dmi_total_kg": 0.0, "bw_total_kg": 0.0,
+                **{k: float("nan") for k in ("bw_mean_kg", "adg_mean_kg", "dmi_mean_kg",
+                                            "fe_herd_kg_kg", "hp_mean_w_head", "lct_mean_c",
+                                            "lct_max_c", "uct_mean_c", "uct_min_c")}}
     lab = a["limiting"]
     out = {
         "t_in_c": float(np.mean(t_in)), "n_head": n, "bw_mean_kg": float(a["bw_kg"].mean()),

@@ -306,7 +306,7 @@ def test_bull_dies_when_extreme_heat_uses_up_its_fat_and_the_slot_is_restocked(c
     mobilised until MF < 0: the original's death rule (spec 10.4); the slot gets a new animal."""
     st = BarnGrowthModel.init(cfg_adult, 2, 0)
     for _ in range(60):
-        st, out = BarnGrowthModel.step_day(st, dict(t_mean_c=45.0, rh_pct=80.0, air_speed_ms=0.2))
+        st, out = BarnGrowthModel.step_day(st, {"t_mean_c": 45.0, "rh_pct": 80.0, "air_speed_ms": 0.2})
         if out.herd["n_died"]:
             break
     assert out.animals["died"].all() and not out.animals["slaughtered"].any()

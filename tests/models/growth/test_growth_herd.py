@@ -83,3 +83,22 @@ def test_mid_life_entry_scales_potential_tissues_and_keeps_compensation_memory()
     np.testing.assert_allclose(s["m"][0], hp.pot["m"][0, 299] * f)
     assert s["engrhigh"][0] == pytest.approx(hp.pot["engr_pot"][0, 210:299].max())
     assert s["engrhigh"][1] == 0.0 and (s["age"] == [300, 150]).all()
+
+
+def test_without_restock_slaughtered_slots_stay_empty_and_leave_the_totals():
+    import json
+
+    from models.growth.barn_mode import HerdState
+    cfg = load_herd_config(CFG_PATH).model_copy(update={"slaughter_kg": 55.0, "tnz": "off",
+                                                            "restock": False})
+    st = BarnGrowthModel.init(cfg, 3, seed=0)
+    heads = []
+    for _ in range(40):
+        st, out = BarnGrowthModel.step_day(st, {"t_mean_c": 15.0, "rh_pct": 60.0, "air_speed_ms": 0.5})
+        heads.append(out.herd["n_head"])
+        if out.herd["n_head"]:
+            ib = out.animals["in_barn"]
+            assert out.herd["hp_total_kw"] == pytest.approx(out.animals["hp_total_w"][ib].sum() / 1000)
+    assert heads[0] == 3 and heads[-1] == 0 and heads == sorted(heads, reverse=True)
+    st2 = HerdState.from_dict(json.loads(json.dumps(st.to_dict())))
+    assert (st2.in_barn == st.in_barn).all() and not st.in_barn.any()
