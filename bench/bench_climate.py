@@ -14,9 +14,9 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from models.climate import qlpv  # noqa: E402
-from models.climate.simulator import HerdLoad, initial_state, rollout, step  # noqa: E402
-from models.climate.spec import default_barn  # noqa: E402
+from models.climate import qlpv
+from models.climate.simulator import HerdLoad, initial_state, rollout, step
+from models.climate.spec import default_barn
 
 
 def best_of(fn, repeats: int = 7, number: int = 20) -> float:
@@ -63,8 +63,8 @@ def main() -> None:
     for n2 in (256, 1024):
         U2 = rng.random((n2, h, 5))
         X2 = np.tile(x, (n2, 1))
-        tm = best_of(lambda: rollout(X2, U2, W, load, spec), repeats=3, number=5)
-        tq = best_of(lambda: model.rollout(X2, U2, W, load, spec), repeats=3, number=5)
+        tm = best_of(lambda X2=X2, U2=U2: rollout(X2, U2, W, load, spec), repeats=3, number=5)
+        tq = best_of(lambda X2=X2, U2=U2: model.rollout(X2, U2, W, load, spec), repeats=3, number=5)
         print(f"  {n2:4d} x {h}: mechanistic {tm * 1e6 / (n2 * h):6.3f}, QLPV {tq * 1e6 / (n2 * h):6.3f} us/state-step")
     print("  target: < 1 us per state-step batched")
 

@@ -22,8 +22,8 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO))
 
-from models.climate import qlpv  # noqa: E402
-from models.climate.spec import default_barn, default_barn_path  # noqa: E402
+from models.climate import qlpv
+from models.climate.spec import default_barn, default_barn_path
 
 WEATHER = REPO / "data" / "weather" / "qazvin_40731_synop_3h_2015-2024.csv.gz"
 
@@ -58,7 +58,7 @@ def main(argv=None) -> int:
     train = qlpv.simulate_dataset(spec, W_train, seed=a.seed, n_windows=a.windows)
     test = qlpv.simulate_dataset(spec, W_test, seed=a.seed + 1, n_windows=max(8, a.windows // 4))
     try:
-        commit = subprocess.run(["git", "-C", str(REPO), "rev-parse", "HEAD"], capture_output=True, text=True).stdout.strip()
+        commit = subprocess.run(["git", "-C", str(REPO), "rev-parse", "HEAD"], capture_output=True, text=True, check=False).stdout.strip()
     except OSError:
         commit = ""
     meta = {

@@ -109,5 +109,11 @@ def make_simple_controller(name: str, p_site_pa: float = 86_860.0):
     raise ValueError(f"unknown simple controller {name!r}: use 'constant:vent=..,heat=..' or 'thermostat'")
 
 
-__all__ = ["ConstantController", "ThermostatController", "ThermostatParams", "parse_constant",
-           "make_simple_controller", "U_NAMES"]
+__all__ = [
+    "U_NAMES",
+    "ConstantController",
+    "ThermostatController",
+    "ThermostatParams",
+    "make_simple_controller",
+    "parse_constant",
+]

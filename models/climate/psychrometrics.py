@@ -169,6 +169,38 @@ def wet_bulb(t_c, w_kgkg, p_pa, iterations: int = 6) -> np.ndarray:
     return np.minimum(ts, t)
 
 
+def wet_bulb_fast(t_c, w_kgkg, p_pa) -> np.ndarray:
+    """Wet bulb for the hot loops: 3 Newton steps on ASHRAE eq. 33 with the Magnus saturation
+    pressure (Alduchov & Eskridge 1996; ~5 operations instead of ~20), then one Newton step with
+    Hyland-Wexler (eq. 6). The residual is convex in t*, so the last step lands on or above the
+    true wet bulb: evaporative cooling computed with it can never undershoot. Within 0.01 K of
+    :func:`wet_bulb` (never below it) over -25..48 degC, 1..100 % RH, 80..101 kPa (tested).
+    """
+    t = np.asarray(t_c, dtype=float)
+    w = np.asarray(w_kgkg, dtype=float)
+    p = np.asarray(p_pa, dtype=float)
+    ts = t + 0.0 * w
+    den0 = 2501.0 + 1.86 * t
+    for it in range(4):
+        if it < 3:
+            tb = ts + 243.04
+            pws = 610.94 * np.exp(17.625 * ts / tb)
+            dln = 17.625 * 243.04 / (tb * tb)
+        else:
+            tk = ts + T0_K
+            pws = np.exp(_C8 / tk + _C9 + tk * (_C10 + tk * (_C11 + tk * _C12)) + _C13 * np.log(tk))
+            dln = -_C8 / (tk * tk) + _C10 + tk * (2.0 * _C11 + 3.0 * _C12 * tk) + _C13 / tk
+        q = 1.0 / (p - pws)
+        ws = EPSILON_W * pws * q
+        dws = ws * p * q * dln
+        a = 2501.0 - 2.326 * ts
+        num = a * ws - 1.006 * (t - ts)
+        den = den0 - 4.186 * ts
+        fp = (-2.326 * ws + a * dws + 1.006 + 4.186 * num / den) / den
+        ts = ts - (num / den - w) / fp
+    return np.minimum(ts, t)
+
+
 def thi_nrc(t_c, rh_pct) -> np.ndarray:
     """Temperature-humidity index, NRC (1971): THI = (1.8T + 32) - (0.55 - 0.0055 RH)(1.8T - 26).
 

@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from models.climate.herd_load import HerdLoad, herd_prefactor_w
-from models.climate.psychrometrics import humidity_ratio, w_sat, wet_bulb
+from models.climate.psychrometrics import humidity_ratio, w_sat, wet_bulb_fast
 from models.climate.simulator import IU, IW, N_U, N_W, N_X, LazyFlows, energy_flows, fan_flow
 from models.climate.simulator import initial_state as _mech_initial_state
 from models.climate.simulator import rollout as _mech_rollout
@@ -64,8 +64,8 @@ def _weather_features(W: np.ndarray, spec: BarnSpec):
     p = np.where(np.isfinite(p) & (p > 0), p, spec.p_site_pa)
     t_o = W[..., IW["t_out_c"]]
     w_o = humidity_ratio(t_o, W[..., IW["rh_out_pct"]], p)
-    # the same wet bulb as the simulator's pad (4 Newton steps, within 0.01 K, never below)
-    t_wb = wet_bulb(t_o, w_o, p, iterations=4)
+    # the same wet bulb as the simulator's pad (within 0.01 K, never below)
+    t_wb = wet_bulb_fast(t_o, w_o, p)
     dep = t_o - t_wb
     dw_pad = np.maximum(w_sat(t_wb, p) - w_o, 0.0) * 1000.0
     wt = np.stack([t_o, w_o * 1000.0, W[..., IW["wind_ms"]], W[..., IW["ghi_wm2"]] / 100.0, dep], axis=-1)
@@ -125,7 +125,7 @@ class QLPVModel:
         path.with_suffix(".json").write_text(json.dumps(self.meta, indent=2, sort_keys=True) + "\n")
 
     @classmethod
-    def load(cls, path: str | Path) -> "QLPVModel":
+    def load(cls, path: str | Path) -> QLPVModel:
         path = Path(path)
         with np.load(path, allow_pickle=False) as z:
             if int(z["format_version"]) != FORMAT_VERSION:
@@ -164,7 +164,7 @@ class QLPVModel:
         if mass.ndim == 1:
             mass = mass[:, None]
         cells = _cells(W[..., IW["t_out_c"]], mass)  # (1|N, H)
-        nu, s, rest = _exogenous(U, W, spec, q_h)
+        _, s, rest = _exogenous(U, W, spec, q_h)
         na = N_SCHED * N_X
         Xs = np.empty((n, horizon + 1, N_X))
         Xs[:, 0] = _scale_x(x0)
@@ -383,5 +383,15 @@ def rollout(x0, U, W, load: HerdLoad, spec: BarnSpec, dt_s: float = 300.0, model
     return (model or default_model()).rollout(x0, U, W, load, spec, dt_s)
 
 
-__all__ = ["QLPVModel", "identify", "simulate_dataset", "prediction_errors", "rollout", "default_model",
-           "default_model_path", "cell_label", "N_CELLS", "N_FEAT"]
+__all__ = [
+    "N_CELLS",
+    "N_FEAT",
+    "QLPVModel",
+    "cell_label",
+    "default_model",
+    "default_model_path",
+    "identify",
+    "prediction_errors",
+    "rollout",
+    "simulate_dataset",
+]

@@ -57,7 +57,7 @@ from models.climate.psychrometrics import (
     relative_humidity,
     thi_nrc,
     w_sat,
-    wet_bulb,
+    wet_bulb_fast,
 )
 from models.climate.spec import BarnSpec
 
@@ -117,7 +117,7 @@ class LazyFlows(StepFlows):
     """StepFlows computed on first attribute access (the QLPV's energy flows cost as much as its
     states; callers that only need states do not pay for them)."""
 
-    def __init__(self, compute):  # noqa: D107 - no dataclass init on purpose
+    def __init__(self, compute):
         object.__setattr__(self, "_compute", compute)
 
     def __getattr__(self, name):
@@ -247,7 +247,7 @@ class _Act(NamedTuple):
 def _actuators(u: np.ndarray, w: np.ndarray, spec: BarnSpec, t_wb=None) -> _Act:
     """Fans against the inlet, pad cooler, heater, lights: flows and powers from u and w only.
 
-    t_wb: outdoor wet bulb if the caller has it (psychrometrics.wet_bulb with >= 4 iterations).
+    t_wb: outdoor wet bulb if the caller has it (psychrometrics.wet_bulb_fast or better).
     """
     p = _pressure(w, spec)
     t_o = w[..., IW["t_out_c"]]
@@ -266,10 +266,10 @@ def _actuators(u: np.ndarray, w: np.ndarray, spec: BarnSpec, t_wb=None) -> _Act:
     cool = np.clip(u[..., IU["u_cool"]], 0.0, 1.0)
     eff = spec.cooler.saturation_efficiency * cool
     if np.any(eff > 0):
-        # 4 Newton steps from the dry bulb: within 0.01 K and never below the true wet bulb
-        # (Newton on the convex side approaches the root from above), so the pad cannot overshoot.
+        # within 0.01 K of the wet bulb and never below it (psychrometrics.wet_bulb_fast), so the
+        # pad cannot cool below the outdoor wet bulb
         if t_wb is None:
-            t_wb = wet_bulb(t_o, w_o, p, iterations=4)
+            t_wb = wet_bulb_fast(t_o, w_o, p)
         t_pad = t_o - eff * np.maximum(t_o - t_wb, 0.0)
         w_pad = w_o + eff * np.maximum(w_sat(t_wb, p) - w_o, 0.0)
     else:
@@ -501,12 +501,12 @@ def energy_flows(U, W, spec: BarnSpec, dt_s: float = 300.0, t_wb=None) -> StepFl
     def b(x):
         return np.broadcast_to(x, shape)
 
-    vals = dict(
-        e_fan_kwh=b(a.p_fan * dt_s / _J_PER_KWH), e_heat_kwh=b(a.q_heat * dt_s / _J_PER_KWH),
-        fuel_kwh=b(fuel), gas_m3=b(gas), e_cool_kwh=b(a.pump_w * dt_s / _J_PER_KWH),
-        e_light_kwh=b(a.light_w * dt_s / _J_PER_KWH), water_l=b(a.water_kg_s * dt_s),
-        vent_m3h=b((a.q_fan_m3s + a.q_inf) * 3600.0), dp_pa=b(a.dp),
-    )
+    vals = {
+        "e_fan_kwh": b(a.p_fan * dt_s / _J_PER_KWH), "e_heat_kwh": b(a.q_heat * dt_s / _J_PER_KWH),
+        "fuel_kwh": b(fuel), "gas_m3": b(gas), "e_cool_kwh": b(a.pump_w * dt_s / _J_PER_KWH),
+        "e_light_kwh": b(a.light_w * dt_s / _J_PER_KWH), "water_l": b(a.water_kg_s * dt_s),
+        "vent_m3h": b((a.q_fan_m3s + a.q_inf) * 3600.0), "dp_pa": b(a.dp),
+    }
     return StepFlows(**{name: vals.get(name, nan) for name in FLOW_NAMES})
 
 
@@ -656,7 +656,25 @@ def initial_state(w0, spec: BarnSpec, load: HerdLoad | None = None, u=None) -> n
 
 
 __all__ = [
-    "STATE_NAMES", "U_NAMES", "W_NAMES", "N_X", "N_U", "N_W", "IX", "IU", "IW", "FLOW_NAMES",
-    "HerdLoad", "StepFlows", "step", "rollout", "derived", "initial_state", "steady_state",
-    "fan_flow", "fan_power_w", "energy_flows", "LazyFlows",
+    "FLOW_NAMES",
+    "IU",
+    "IW",
+    "IX",
+    "N_U",
+    "N_W",
+    "N_X",
+    "STATE_NAMES",
+    "U_NAMES",
+    "W_NAMES",
+    "HerdLoad",
+    "LazyFlows",
+    "StepFlows",
+    "derived",
+    "energy_flows",
+    "fan_flow",
+    "fan_power_w",
+    "initial_state",
+    "rollout",
+    "steady_state",
+    "step",
 ]

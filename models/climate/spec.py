@@ -220,4 +220,4 @@ def default_barn() -> BarnSpec:
     return load_barn_spec(default_barn_path())
 
 
-__all__ = ["BarnSpec", "BarnSpecError", "load_barn_spec", "default_barn", "default_barn_path", "np"]
+__all__ = ["BarnSpec", "BarnSpecError", "default_barn", "default_barn_path", "load_barn_spec", "np"]

@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
-from models.climate.spec import default_barn
 from models.climate.simulator import HerdLoad
+from models.climate.spec import default_barn
 
 
 @pytest.fixture(scope="session")

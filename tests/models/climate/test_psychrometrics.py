@@ -121,3 +121,13 @@ def test_wet_bulb_newton_agrees_with_bisection():
         hi = np.where(wm > w, mid, hi)
         lo = np.where(wm > w, lo, mid)
     assert np.max(np.abs(ps.wet_bulb(t, w, p) - 0.5 * (lo + hi))) < 1e-6
+
+
+def test_fast_wet_bulb_is_close_and_never_below():
+    rng = np.random.default_rng(4)
+    t = rng.uniform(-25, 48, 20000)
+    rh = rng.uniform(1, 100, 20000)
+    p = rng.uniform(80_000, 101_325, 20000)
+    w = ps.humidity_ratio(t, rh, p)
+    d = ps.wet_bulb_fast(t, w, p) - ps.wet_bulb(t, w, p, iterations=8)
+    assert d.min() > -1e-9 and d.max() < 0.01

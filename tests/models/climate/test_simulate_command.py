@@ -6,7 +6,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from models.climate.controllers_simple import ThermostatController, make_simple_controller, parse_constant
+from models.climate.controllers_simple import (
+    ThermostatController,
+    make_simple_controller,
+    parse_constant,
+)
 from pipelines.commands.simulate import REQUIRED_COLUMNS, simulate_command
 
 

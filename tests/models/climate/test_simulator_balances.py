@@ -2,11 +2,10 @@
 
 import numpy as np
 import pytest
+from _climate_helpers import command, weather
 
 from models.climate import psychrometrics as ps
 from models.climate.simulator import HerdLoad, derived, initial_state, rollout, steady_state, step
-
-from _climate_helpers import command, weather
 
 HEAT_IN = ("q_herd_w", "q_heat_w", "q_light_w", "q_fan_w", "q_solar_w", "q_env_w", "q_vent_w", "q_ground_w", "q_cond_w")
 

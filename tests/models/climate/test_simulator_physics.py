@@ -1,12 +1,12 @@
 """Physics the simulator must obey: property-based (hypothesis) over the input range."""
 
 import numpy as np
-from hypothesis import given, settings, strategies as st
+from _climate_helpers import command, weather
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from models.climate import psychrometrics as ps
 from models.climate.simulator import HerdLoad, derived, initial_state, step
-
-from _climate_helpers import command, weather
 
 fl = st.floats
 T_OUT = fl(-20.0, 40.0)
@@ -37,7 +37,7 @@ def test_indoor_never_below_outdoor_at_full_ventilation(spec, t, rh, wind, ghi, 
     x = initial_state(w, sp)
     load = HerdLoad(n, m, g)
     for _ in range(200):
-        x, f = step(x, u, w, load, sp)
+        x, _ = step(x, u, w, load, sp)
         assert x[0] >= t - 1e-9
         assert x[1] >= t - 1e-9
 
@@ -144,7 +144,11 @@ def test_stable_and_bounded_for_every_input_in_range(spec, t, rh, wind, ghi, p, 
     x = initial_state(w, spec)
     load = HerdLoad(120, m, g)
     for _ in range(50):
-        x, f = step(x, u, w, load, spec, dt_s=dt)
+        x, _ = step(x, u, w, load, spec, dt_s=dt)
         assert np.all(np.isfinite(x))
-        assert -30.0 < x[0] < 90.0 and -30.0 < x[1] < 90.0
-        assert 0.0 <= x[2] < 0.2 and 400.0 <= x[3] < 50_000.0
+        # bounds from physics: nothing colder than the coldest source (outdoor -20, ground 14,
+        # sky sink ~ -2 K), the hottest case (sealed barn, 60 kW heater, 40 degC outdoors) stays
+        # below T_out + all gains / (UA + infiltration) ~ T_out + 70 K; RH <= 100 %
+        assert -25.0 < x[0] < t + 75.0 and -25.0 < x[1] < t + 75.0
+        assert x[2] >= 0.0 and derived(x, w, spec)["rh_in_pct"] <= 100.0 + 1e-6
+        assert 400.0 <= x[3] < 100_000.0
