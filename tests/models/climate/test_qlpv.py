@@ -110,3 +110,24 @@ def test_one_hour_errors_inside_the_operating_envelope(errors):
     assert e["max_1h_t_in_k"] < 1.2
     assert e["rmse_1h_co2_ppm"] < 60.0
     assert e["rmse_1h_w_gkg"] < 0.3
+
+
+def test_transition_matrices_are_not_unstable_inside_each_cell(model):
+    """Spectral radius of I + A(rho) over each cell's own outdoor-temperature band, nu in 0..1 and
+    its herd-load range: the mechanistic model is strictly stable (slowest mode, the structure node,
+    ~0.99 per 5 min); the fit may sit marginally above 1 when the fans are off (few samples), which
+    over a 1-2 h MPC horizon is harmless (1.005^24 = 1.13) but rules out long free-running use."""
+    na = qlpv.N_SCHED * 4
+    edges = (-20.0, *qlpv.T_OUT_EDGES_C, 42.0)
+    q_band = {0: (0.3, 0.55), 1: (0.5, 0.9), 2: (0.7, 1.15), 3: (0.85, 1.4)}  # 100 kW, per mass band
+    worst = 0.0
+    for c in range(qlpv.N_CELLS):
+        it, im = divmod(c, len(qlpv.MASS_EDGES_KG) + 1)
+        A = model.theta[c, :na, :].reshape(4, qlpv.N_SCHED, 4)
+        for nu in np.linspace(0, 1, 6):
+            for qh in np.linspace(*q_band[im], 3):
+                for t_o in np.linspace(edges[it], edges[it + 1], 3):
+                    s = np.array([1.0, nu, nu * nu, qh, t_o / 10.0])
+                    m = np.eye(4) + np.einsum("m,imj->ij", s, A)
+                    worst = max(worst, float(np.abs(np.linalg.eigvals(m)).max()))
+    assert worst < 1.005
