@@ -59,7 +59,7 @@ def child(readings: int, small: bool, tmp: str) -> dict:
 
     out: dict = {}
     herd = yaml.safe_load((REPO / "config" / "herd_default.yaml").read_text())["herd"]
-    size = dict(n_vent_levels=3, n_heat_levels=3, n_cool_levels=1, horizon_steps=12) if small else {}
+    size = {"n_vent_levels": 3, "n_heat_levels": 3, "n_cool_levels": 1, "horizon_steps": 12} if small else {}
     start = "2016-01-10"
     cfg = EpisodeConfig(n_days=2, start_date=start, scenario="B3", keep_steps=True, growth=herd, **size)
     w = _weather(start, 2)
@@ -158,7 +158,7 @@ def _run_child(args, pin: bool) -> dict:
         cmd.append("--small")
     if pin:
         cmd = ["taskset", "-c", "0", *cmd]
-    p = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO)
+    p = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO, check=False)
     if p.returncode != 0:
         return {"error": (p.stderr.strip().splitlines() or [f"rc {p.returncode}"])[-1]}
     return json.loads(p.stdout.strip().splitlines()[-1])

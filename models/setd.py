@@ -22,7 +22,15 @@ import numpy as np
 import pandas as pd
 
 from models.guidance.phases import (
-    ADAPT_DAYS, F_DECLINE, F_LATE, PHASE_NAMES, PHASES, R_ACTIVE, R_DECLINE, R_LATE, R_PEAK,
+    ADAPT_DAYS,
+    F_DECLINE,
+    F_LATE,
+    PHASE_NAMES,
+    PHASES,
+    R_ACTIVE,
+    R_DECLINE,
+    R_LATE,
+    R_PEAK,
     SMOOTH_DAYS,
 )
 
@@ -85,7 +93,7 @@ def guidance_decision_table(steps: pd.DataFrame, grid: pd.DataFrame) -> pd.DataF
                              "rh_in_pct", "thi_in", "co2_ppm") if c in s.columns]
     m = g[mean_cols].mean().add_suffix("_mean")
     q = g[ucols].quantile([0.1, 0.5, 0.9]).unstack()
-    q.columns = [f"{c}_q{int(round(p * 100)):02d}" for c, p in q.columns]
+    q.columns = [f"{c}_q{round(p * 100):02d}" for c, p in q.columns]
     shares = pd.DataFrame({
         "n_steps": g.size(),
         "comfort_pct": 100.0 * g["comfort"].mean() if "comfort" in s else np.nan,
@@ -288,7 +296,7 @@ def build_setd_parts(steps: pd.DataFrame, days: pd.DataFrame, ccll_model: dict, 
         "lineage": _jsonable(lineage or {}),
         "episode_config": _jsonable(episode_cfg),
         "config_hash": checkpoint.get("config_hash", ""),
-        "n_steps": int(len(steps)), "n_days": int(len(days)),
+        "n_steps": len(steps), "n_days": len(days),
         "first_date": str(days["date"].iloc[0]) if "date" in days and len(days) else "",
         "last_date": str(days["date"].iloc[-1]) if "date" in days and len(days) else "",
         "steps_per_day": spd,
@@ -297,7 +305,7 @@ def build_setd_parts(steps: pd.DataFrame, days: pd.DataFrame, ccll_model: dict, 
         "energy_kwh_per_day": energy_day,
         "day_reward_mean": float(days["reward"].mean()) if len(days) else math.nan,
         "final_bw_kg": float(days["bw_kg"].iloc[-1]) if "bw_kg" in days and len(days) else math.nan,
-        "cells_total": int(len(cov)), "cells_visited": int(cov["visited"].sum()),
+        "cells_total": len(cov), "cells_visited": int(cov["visited"].sum()),
         "steps_outside_grid": n_outside,
     }
     tun = BayesTuner.from_dict(tuner)
@@ -340,7 +348,7 @@ def coverage_of(parts, ccll_daily_of_weather: pd.DataFrame, min_share: float = 1
     return share >= min_share, {
         "contexts_in_weather": len(occurring), "contexts_covered": len(occurring) - len(missing),
         "missing_contexts": missing, "weather_days_in_missing": missing_days,
-        "share": share, "cells_visited": int(cov["visited"].sum()), "cells_total": int(len(cov)),
+        "share": share, "cells_visited": int(cov["visited"].sum()), "cells_total": len(cov),
     }
 
 

@@ -118,7 +118,7 @@ class EdgeAdapter:
                 "days": self.days, "tuner_acc": list(self.tuner_acc), "enabled": self.enabled}
 
     @classmethod
-    def from_dict(cls, d: dict) -> "EdgeAdapter":
+    def from_dict(cls, d: dict) -> EdgeAdapter:
         rl = RLBias.from_dict(d["rl"])
         if d.get("rl_pending"):
             rl._pending = (str(d["rl_pending"][0]), int(d["rl_pending"][1]))

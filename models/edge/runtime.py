@@ -82,7 +82,7 @@ class HerdConfig:
                     raise ValueError(f"herd: {f} must be a date YYYY-MM-DD, got {v!r}") from None
 
     @classmethod
-    def from_dict(cls, d: dict) -> "HerdConfig":
+    def from_dict(cls, d: dict) -> HerdConfig:
         d = dict(d.get("herd", d))
         known = set(cls.__dataclass_fields__)
         bad = set(d) - known
@@ -127,7 +127,7 @@ class EdgePolicy:
 
     @classmethod
     def from_parts(cls, tables: dict, docs: dict, barn_spec: dict | None = None,
-                   package_sha256: str = "") -> "EdgePolicy":
+                   package_sha256: str = "") -> EdgePolicy:
         """Build from verified package parts; refuse content this runtime does not support.
 
         barn_spec: the barn the runtime controls (BarnSpec.model_dump(mode="json")); None = the
@@ -160,7 +160,7 @@ class EdgePolicy:
                    package_sha256, cold=False, summary=docs.get("training_summary"))
 
     @classmethod
-    def cold_start(cls, spec: BarnSpec | None = None, n_head: int = 120, **mpc_size) -> "EdgePolicy":
+    def cold_start(cls, spec: BarnSpec | None = None, n_head: int = 120, **mpc_size) -> EdgePolicy:
         """No package: the default B3 controller, no contexts, no reference, fresh learners.
         mpc_size: EpisodeConfig MPC keys (horizon_steps, n_vent_levels, ...) to match a package."""
         cfg = EpisodeConfig(n_head=n_head, scenario="B3", **mpc_size)
@@ -481,11 +481,11 @@ class EdgeController:
         # day boundary on every reading with a usable time
         if rd.time_s is not None:
             date = self._local_date(rd.time_s)
-            if self.day is None or self.day.date != date:
-                if good or self.day is not None:
-                    adapt_log += self._end_day() if self.day is not None else []
-                    seed_v = v if good else self._last_outdoor()
-                    adapt_log += self._start_day(date, seed_v)
+            new_day = self.day is None or self.day.date != date
+            if new_day and (good or self.day is not None):
+                adapt_log += self._end_day() if self.day is not None else []
+                seed_v = v if good else self._last_outdoor()
+                adapt_log += self._start_day(date, seed_v)
         if self.g is None:          # no day started yet (no valid reading so far)
             g = Guidance()
         else:
@@ -595,7 +595,7 @@ class EdgeController:
         e = kwh if math.isfinite(kwh) else 0.0
         d.energy_kwh += e
         d.reward_sum += float(step_reward(np.array([band]), np.array([unsafe]), np.array([e]),
-                                          self.herd.n_head, int(round(86400.0 / EDGE_DT_S)))[0])
+                                          self.herd.n_head, round(86400.0 / EDGE_DT_S))[0])
 
 
 assert I_VENT == 0 and I_HEAT == 1 and I_DAMPER == 3

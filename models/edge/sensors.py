@@ -73,7 +73,7 @@ class ValidatorState:
                 "same_count": dict(self.same_count), "ooo_times": list(self.ooo_times)}
 
     @classmethod
-    def from_dict(cls, d: dict) -> "ValidatorState":
+    def from_dict(cls, d: dict) -> ValidatorState:
         return cls(d.get("last_time_s"), dict(d.get("last_good", {})), dict(d.get("last_good_time_s", {})),
                    dict(d.get("last_raw", {})), {k: int(v) for k, v in d.get("same_count", {}).items()},
                    list(d.get("ooo_times", [])))

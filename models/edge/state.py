@@ -69,7 +69,7 @@ class EdgeState:
         return {"kind": STATE_KIND, "version": STATE_VERSION, **asdict(self)}
 
     @classmethod
-    def from_dict(cls, d: dict, package_sha256: str | None = None) -> "EdgeState":
+    def from_dict(cls, d: dict, package_sha256: str | None = None) -> EdgeState:
         if d.get("kind") != STATE_KIND:
             raise StateError(f"not an edge state (kind {d.get('kind')!r})")
         if int(d.get("version", -1)) > STATE_VERSION:

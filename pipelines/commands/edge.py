@@ -68,7 +68,7 @@ def load_herd(path: Path | None):
     except (OSError, yaml.YAMLError) as e:
         raise ValueError(f"{p}: cannot read herd config ({e})") from None
     if not isinstance(data, dict):
-        raise ValueError(f"{p}: herd config must be a mapping with a 'herd' key")
+        raise ValueError(f"{p}: herd config must be a mapping with a 'herd' key")  # noqa: TRY004
     try:
         return HerdConfig.from_dict(data)
     except (TypeError, ValueError) as e:

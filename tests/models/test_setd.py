@@ -10,11 +10,11 @@ import pandas as pd
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent / "edge"))
-from _mini_episode import N_DAYS, mini_episode  # noqa: E402
+from _mini_episode import N_DAYS, mini_episode
 
-from models.guidance.phases import PHASES  # noqa: E402
-from models.setd import REQUIRED_DOCS, REQUIRED_TABLES, build_setd_parts, coverage_of, replay_agrees  # noqa: E402
-from warehouse.package import read_package, write_package  # noqa: E402
+from models.guidance.phases import PHASES
+from models.setd import REQUIRED_DOCS, REQUIRED_TABLES, build_setd_parts, coverage_of, replay_agrees
+from warehouse.package import read_package, write_package
 
 
 @pytest.fixture(scope="module")

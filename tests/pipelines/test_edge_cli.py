@@ -14,11 +14,11 @@ import typer
 from typer.testing import CliRunner
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "models" / "edge"))
-from _mini_episode import mini_episode  # noqa: E402
+from _mini_episode import mini_episode
 
-from models.setd import build_setd_parts  # noqa: E402
-from pipelines.commands.edge import edge_command  # noqa: E402
-from warehouse.package import write_package  # noqa: E402
+from models.setd import build_setd_parts
+from pipelines.commands.edge import edge_command
+from warehouse.package import write_package
 
 app = typer.Typer()
 app.command("edge")(edge_command)

@@ -10,24 +10,24 @@ from __future__ import annotations
 
 import json
 import sys
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from _episode_growth_standin import StandinGrowth, synthetic_weather  # noqa: E402
+from _episode_growth_standin import StandinGrowth, synthetic_weather
 
-from models.climate.spec import default_barn  # noqa: E402
-from models.episode import EpisodeConfig, run_episode  # noqa: E402
-from models.guidance.ccll import assign_contexts, fit_contexts  # noqa: E402
-from models.guidance.sarg import sarg_reference  # noqa: E402
+from models.climate.spec import default_barn
+from models.episode import EpisodeConfig, run_episode
+from models.guidance.ccll import assign_contexts, fit_contexts
+from models.guidance.sarg import sarg_reference
 
 START = "2016-01-10"
 N_DAYS = 3
 N_HEAD = 40
-SMALL_MPC = dict(n_vent_levels=3, n_heat_levels=3, n_cool_levels=1, horizon_steps=12)
+SMALL_MPC = {"n_vent_levels": 3, "n_heat_levels": 3, "n_cool_levels": 1, "horizon_steps": 12}
 
 
 def synthetic_daily(n: int = 60, seed: int = 1) -> pd.DataFrame:
@@ -47,7 +47,7 @@ def daily_of_weather(w: pd.DataFrame, utc_offset_h: float = 3.5) -> pd.DataFrame
     return g.reset_index()
 
 
-@lru_cache(maxsize=None)
+@cache
 def mini_episode(n_days: int = N_DAYS, t_mean_c: float = 4.0, seed: int = 3):
     """(steps, days, ccll_model dict, sarg_ref, checkpoint, cfg dict, spec dict, weather)."""
     cfg = EpisodeConfig(n_days=n_days, n_head=N_HEAD, start_date=START, scenario="B3", seed=seed,

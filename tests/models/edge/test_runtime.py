@@ -12,16 +12,16 @@ import pandas as pd
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _mini_episode import N_HEAD, SMALL_MPC, mini_episode  # noqa: E402
-from _trace import faults_default, in_band, in_guidance_band, run_closed_loop, weather  # noqa: E402
+from _mini_episode import N_HEAD, SMALL_MPC, mini_episode
+from _trace import faults_default, in_band, in_guidance_band, run_closed_loop, weather
 
-from models.climate.spec import default_barn  # noqa: E402
-from models.control.rl_bias import RLBias  # noqa: E402
-from models.control.tuner import BayesTuner  # noqa: E402
-from models.edge import adapt  # noqa: E402
-from models.edge.runtime import EdgeController, EdgePolicy, HerdConfig, PackageMismatch  # noqa: E402
-from models.edge.state import EdgeState  # noqa: E402
-from models.setd import build_setd_parts  # noqa: E402
+from models.climate.spec import default_barn
+from models.control.rl_bias import RLBias
+from models.control.tuner import BayesTuner
+from models.edge import adapt
+from models.edge.runtime import EdgeController, EdgePolicy, HerdConfig, PackageMismatch
+from models.edge.state import EdgeState
+from models.setd import build_setd_parts
 
 HERD = HerdConfig(n_head=N_HEAD, mean_weight_kg=252.0)
 START = "2016-02-01T20:30:00Z"        # local midnight (UTC+03:30)
