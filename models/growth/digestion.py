@@ -91,7 +91,9 @@ def digest_linear(qs, by_class, fixed, cls, fucap, t):
     n = qs.shape[1]
     sel = by_class[cls - 1, :, :, np.arange(n)]                     # (n, 2, 4)
     s_cls = np.einsum("nts,sn->tn", sel, qs)
-    s_fix = np.einsum("tsn,sn->tn", np.broadcast_to(fixed, fixed.shape[:2] + (n,)), qs)
+    if fixed.shape[-1] != n:
+        fixed = np.broadcast_to(fixed, fixed.shape[:2] + (n,))
+    s_fix = np.einsum("tsn,sn->tn", fixed, qs)
     insc_r, ndf = s_cls
     insc_t, cp_t, sol, hif_s, fill = s_fix
     dmi = qs.sum(axis=0)

@@ -112,15 +112,17 @@ def day_pre(t, s, pot_t, p, wx, housing, diet_day, thermo_opt, ops, lopt=ORIGINA
             c[0] * (C.ENNONC1 - (C.ENNONC1 - C.ENNONC2) * bw / p["wad"]),
             np.divide(pot_t["engr_b"], eo) * c[1], np.divide(pot_t["engr_m"], eo) * c[2],
             np.divide(pot_t["engr_imf"], eo) * c[3]])
-        fast["alloc_lt1"] = np.stack([np.broadcast_to(x, (n,)) for x in ratio_lt1])
-        fast["engr_stack"] = np.stack([np.broadcast_to(pot_t["engr_" + x], (n,)) for x in TISSUES])
-        fast["dx_stack"] = np.stack([np.broadcast_to(pot_t["d" + x], (n,)) for x in TISSUES])
+        fast["alloc_lt1"] = np.array(ratio_lt1)
+        fast["engr_stack"] = np.array([pot_t["engr_" + x] for x in TISSUES])
+        fast["dx_stack"] = np.array([pot_t["d" + x] for x in TISSUES])
         lips = (lip_nc, lip_b, C.LIPFRACMUSCLE, C.LIPFRACFAT, C.LIPFRACFAT)
         prots = (prot_nc, C.PROTFRACBONE, C.PROTFRACMUSCLE, C.PROTFRACFAT, C.PROTFRACFAT)
-        fast["growth_coef"] = np.stack([
-            np.stack([np.broadcast_to(lp * C.HEAT_LIP + pr * C.HEAT_PROT, (n,)) for lp, pr in zip(lips, prots)]),
-            np.stack([np.broadcast_to(lp * C.EN_LIP + pr * C.EN_PROT, (n,)) for lp, pr in zip(lips, prots)]),
-            np.stack([np.broadcast_to(pr / C.PROTEFF * 1000.0, (n,)) for pr in prots])])
+        gc = np.empty((3, 5, n))
+        for i, (lp, pr) in enumerate(zip(lips, prots)):
+            gc[0, i] = lp * C.HEAT_LIP + pr * C.HEAT_PROT
+            gc[1, i] = lp * C.EN_LIP + pr * C.EN_PROT
+            gc[2, i] = pr / C.PROTEFF * 1000.0
+        fast["growth_coef"] = gc
     return dict(**fast,
         t=t, bw=bw, ka=area * 0.0864, area=area, hrmax=hrmax, hrmin=hrmin, neresp=tx["neresp_kjd"],
         engr=engr, engrhigh=engrhigh, c=c, fatcomp=fatcomp, lips=(lip_nc, lip_b, C.LIPFRACMUSCLE,
@@ -351,6 +353,7 @@ def run_original(weather: DailyWeather, breed: str = "charolais", sex: str = "ma
     'outdoor', 'feedlot' or an array of codes; stable_transform: 'day1' (the original, Q6) or
     'every-day'. Stops at slaughter (end-of-day BW > slaughter_kg), at n_days, at the end of the
     weather, or at 4000 days. Raises MissingLibraryElement for Boran, Parda and Hereford (Q14).
+    Animal level only: the cow terms of spec 12 (gestation, lactation) are zero, as for bulls.
     """
     with np.errstate(divide="ignore", invalid="ignore"):
         return _run_original(weather, breed, sex, diet, housing, stable_transform, slaughter_kg,

@@ -376,7 +376,7 @@ def lib_thermo_params(lib) -> dict:
 
 
 def critical_temperatures(hp_wm2, bw, vpr, wind, lib: dict, opt: ThermoOptions = ORIGINAL,
-                          lo_c: float = -40.0, hi_c: float = 50.0, tol_c: float = 0.01,
+                          lo_c: float = -40.0, hi_c: float = 50.0, tol_c: float = 0.05,
                           housing=0, t_start_c=15.0, max_iter: int = 30, slope0=6.0):
     """(LCT, UCT) in degC for a given heat production (W m-2) at fixed vapour pressure and air speed,
     housed (no sun, no rain): LCT solves HRmin(T) = HP, UCT solves HRmax(T) = HP (spec 4.5 balance
