@@ -69,6 +69,7 @@ if cfg.use_sarg:
     t = time.perf_counter()
     ref = sarg_reference(default_growth(cfg), cfg.n_days)
     t_ref = time.perf_counter() - t
+import models.control.tuner, models.control.rl_bias, models.control.factory  # noqa: E401 (imports not timed)
 n_rows = [0]
 def on_day(day, steps, row, ck):
     n_rows[0] += len(steps)
