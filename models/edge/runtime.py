@@ -49,6 +49,23 @@ U0 = (0.2, 0.0, 0.0, 0.28, 0.0)   # the episode's initial command (models/episod
 REF_COLS = ("day", "bw_ref_kg", "adg_ref_kg", "hp_ref_w_head", "lct_ref_c", "uct_ref_c", "phase")
 
 
+class _CapturingPredictor:
+    """Passes rollouts through unchanged and keeps the last Prediction, so the edge can take the
+    chosen candidate's first predicted step (state estimate, energy) instead of a second model
+    step. rollout is identical to the wrapped one (the decisions do not change)."""
+
+    def __init__(self, inner) -> None:
+        self.inner = inner
+        self.last = None
+
+    def rollout(self, x0, U, W, load):
+        self.last = self.inner.rollout(x0, U, W, load)
+        return self.last
+
+    def __getattr__(self, name):
+        return getattr(self.inner, name)
+
+
 class PackageMismatch(ValueError):
     """The package does not fit this runtime (content version, barn, step length, parts)."""
 
@@ -111,6 +128,8 @@ class EdgePolicy:
         self.package_sha256 = package_sha256
         self.summary = summary or {}
         self.mpc, self.base_params = _build_controller(cfg, spec)
+        if getattr(self.mpc, "predictor", None) is not None:
+            self.mpc.predictor = _CapturingPredictor(self.mpc.predictor)
         self.safety = self.mpc.safety
         self.rl_dict = rl
         self.tuner_dict = tuner
@@ -498,6 +517,7 @@ class EdgeController:
                         float(activity_factor(hour)))
         p_hpa = v["pressure_hpa"] if math.isfinite(v["pressure_hpa"]) else pol.spec.p_site_pa / 100.0
         u_prev = np.asarray(st.u_prev, float)
+        decided = False
         if good:
             w = np.array([v["t_out_c"], v["rh_out_pct"], v["wind_ms"],
                           v["ghi_wm2"] if math.isfinite(v["ghi_wm2"]) else 0.0, p_hpa])
@@ -516,6 +536,7 @@ class EdgeController:
                                        obs, pol.mpc._guidance(g))
             else:
                 cmd = pol.decide(obs, g, st.multipliers)
+                decided = True
                 st.u_held = [float(a) for a in cmd.as_array()]
             L = getattr(pol.mpc, "last", {}) or {}
             terms = " ".join(f"{k}={float(L[k]):.3g}" for k in ("J", "comfort", "energy", "switching", "bio")
@@ -539,15 +560,23 @@ class EdgeController:
                       f"safety: {'; '.join(cmd.interventions) or 'none'}")
             st.in_fallback = True
         u = cmd.as_array()
-        # plant model one step: structure temperature estimate + energy of the command
-        try:
-            x_next, fl = sim.step(x, u, w, load, pol.spec, EDGE_DT_S)
-            x_next = np.asarray(x_next, float)
-            kwh = float(fl.e_fan_kwh + fl.fuel_kwh + fl.e_cool_kwh + fl.e_light_kwh)
-            if np.all(np.isfinite(x_next)):
-                st.x_est = [float(a) for a in x_next]
-        except (ValueError, FloatingPointError):
-            kwh = math.nan
+        # barn model one step: structure temperature estimate + energy of the command, taken from
+        # the MPC's own prediction of the chosen candidate when the safety filter kept it as is
+        # (rollout = step repeated, models/climate/API.md), else one simulator step
+        pred = getattr(getattr(pol.mpc, "predictor", None), "last", None)
+        j = (getattr(pol.mpc, "last", None) or {}).get("index")
+        if decided and not cmd.interventions and pred is not None and j is not None:
+            x_next = np.asarray(pred.X[j, 1], float)
+            kwh = float(np.sum(pred.energy_kwh[j, 0]))
+        else:
+            try:
+                x_next, fl = sim.step(x, u, w, load, pol.spec, EDGE_DT_S)
+                x_next = np.asarray(x_next, float)
+                kwh = float(fl.e_fan_kwh + fl.fuel_kwh + fl.e_cool_kwh + fl.e_light_kwh)
+            except (ValueError, FloatingPointError):
+                x_next, kwh = np.full(4, np.nan), math.nan
+        if np.all(np.isfinite(x_next)):
+            st.x_est = [float(a) for a in x_next]
         alarm = (not good) or float(x[3]) > LIMITS.co2_hard_ppm or any("co2" in i for i in cmd.interventions)
         if self.day is not None:
             self._accumulate(good, v, g, kwh)
