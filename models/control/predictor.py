@@ -88,9 +88,19 @@ class ClimatePredictor:
         x = np.asarray(obs.x, float)
         t_in = obs.t_in_c if np.isfinite(obs.t_in_c) else float(x[0])
         w = np.asarray(obs.w, float)
-        return required_vent_frac(self.spec, obs.load, t_in, float(w[0]), float(w[1]),
+        need = required_vent_frac(self.spec, obs.load, t_in, float(w[0]), float(w[1]),
                                   self.co2_target_ppm, self.rh_target_pct, self.u_vent_min,
                                   p_pa=float(w[4]) * 100.0)
+        # CO2 feedback: at (quasi) steady state G = V (C - C_out), so when the measured CO2 is
+        # above target (production under-predicted: activity, heater, sensor offset) the current
+        # ventilation scaled by (C - C_out)/(C_target - C_out) is what reaches the target.
+        co2 = obs.co2_ppm if np.isfinite(obs.co2_ppm) else float(x[3])
+        c_out = self.spec.air.co2_outdoor_ppm
+        if np.isfinite(co2) and co2 > self.co2_target_ppm:
+            u_v = float(np.nan_to_num(obs.u_prev.u_vent, nan=0.0))
+            ratio = min(3.0, (co2 - c_out) / max(self.co2_target_ppm - c_out, 1.0))
+            need = max(need, u_v * ratio)
+        return float(min(1.0, need))
 
 
 def _qlpv_rollout(qlpv, spec, dt_s, model):
