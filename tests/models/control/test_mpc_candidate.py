@@ -128,3 +128,32 @@ def test_hard_limit_removes_candidates(spec, load, predictor):
     cmd = m.decide(_obs(x, w, u0, load), Guidance())
     assert m.last["n_feasible"] < m.last["n_candidates"]
     assert cmd.u_vent > u0.u_vent
+
+
+def test_bio_term_cools_more_when_herd_is_above_its_thermoneutral_zone(spec, load, predictor):
+    """Barn at ~23 degC, inside a wide comfort band (10-28) but above the TNZ the growth layer
+    reports (upper 18 degC): with B_bio the MPC adds more ventilation/cooling than without."""
+    from models.climate import simulator as sim
+    w = np.array([14.0, 30.0, 2.0, 300.0, 868.6])
+    u0 = Command(0.3, 0.0, 0.0, 0.37, 1.0)
+    x = sim.steady_state(u0.as_array(), w, load, spec)
+    assert 20.0 < x[0] < 28.0  # ~25 degC
+    g = Guidance(t_low_c=10.0, t_high_c=28.0, tnz_low_c=5.0, tnz_high_c=18.0, beta_bio=4.0)
+    res = {}
+    for use_bio in (True, False):
+        m = CandidateMPC(predictor, MPCParams(use_bio=use_bio))
+        r = [m.decide(_obs(x, w, u0, load, hour=14.0), g)]
+        res[use_bio] = r[0].u_vent + r[0].u_cool
+        if use_bio:
+            assert m.last["bio"] < 0  # stress dose predicted
+    assert res[True] > res[False]
+
+
+def test_guidance_multipliers_reach_the_weights():
+    from models.control.cost import CostWeights
+    from models.control.mpc_candidate import effective_weights
+    from models.control.rl_bias import BiasAction
+    g = BiasAction(comfort_mult=1.25, energy_mult=0.8).apply(Guidance(lambda_comfort=2.0, beta_bio=0.5))
+    w = effective_weights(CostWeights(a_c=1.0, a_e=0.1, b_bio=1.0), g, use_bio=True)
+    assert np.isclose(w.a_c, 2.5) and np.isclose(w.a_e, 0.08) and np.isclose(w.b_bio, 0.5)
+    assert effective_weights(CostWeights(), g, use_bio=False).b_bio == 0.0
