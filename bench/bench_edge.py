@@ -9,7 +9,8 @@ MPC size unless --small) on a synthetic winter sine; for the build time at full 
 records are tiled to 1000 days (288,000 rows) spread over the 12 x 5 context-phase grid, since
 the build cost depends on rows and cells, not on the values.
 
-    .venv/bin/python bench/bench_edge.py [--readings 600] [--small] [--no-taskset]
+    .venv/bin/python bench/bench_edge.py [--readings 600] [--small] [--qlpv] [--decide-every 3]
+                                         [--no-taskset]
 """
 
 from __future__ import annotations
@@ -40,7 +41,7 @@ def _weather(start_date: str, n_days: int, t_mean_c: float = 4.0):
                          "ghi_wm2": np.maximum(0.0, 700 * np.sin(np.pi * (h - 6) / 12)), "pressure_hpa": 868.0})
 
 
-def child(readings: int, small: bool, tmp: str) -> dict:
+def child(readings: int, small: bool, tmp: str, extra: dict | None = None) -> dict:
     import numpy as np
     import pandas as pd
     import yaml
@@ -60,6 +61,7 @@ def child(readings: int, small: bool, tmp: str) -> dict:
     out: dict = {}
     herd = yaml.safe_load((REPO / "config" / "herd_default.yaml").read_text())["herd"]
     size = {"n_vent_levels": 3, "n_heat_levels": 3, "n_cool_levels": 1, "horizon_steps": 12} if small else {}
+    size.update(extra or {})
     start = "2016-01-10"
     cfg = EpisodeConfig(n_days=2, start_date=start, scenario="B3", keep_steps=True, growth=herd, **size)
     w = _weather(start, 2)
@@ -156,6 +158,9 @@ def _run_child(args, pin: bool) -> dict:
     cmd = [sys.executable, str(Path(__file__).resolve()), "--child", "--readings", str(args.readings)]
     if args.small:
         cmd.append("--small")
+    if args.qlpv:
+        cmd.append("--qlpv")
+    cmd += ["--decide-every", str(args.decide_every)]
     if pin:
         cmd = ["taskset", "-c", "0", *cmd]
     p = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO, check=False)
@@ -168,18 +173,25 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--readings", type=int, default=600)
     ap.add_argument("--small", action="store_true", help="10-candidate MPC (3x3x1, H12) instead of the default")
+    ap.add_argument("--qlpv", action="store_true", help="package trained with the QLPV predictor")
+    ap.add_argument("--decide-every", type=int, default=1, help="package trained with decide_every_steps")
     ap.add_argument("--no-taskset", action="store_true")
     ap.add_argument("--child", action="store_true")
     a = ap.parse_args()
     if a.child:
         with tempfile.TemporaryDirectory() as tmp:
-            print(json.dumps(child(a.readings, a.small, tmp)))
+            extra = {"qlpv_predictor": True} if a.qlpv else {}
+            if a.decide_every > 1:
+                extra["decide_every_steps"] = a.decide_every
+            print(json.dumps(child(a.readings, a.small, tmp, extra)))
         return
     runs = {"2 cores": _run_child(a, False)}
     if not a.no_taskset and shutil.which("taskset"):
         runs["1 core (taskset -c 0)"] = _run_child(a, True)
+    label = ("10-candidate" if a.small else "default") + " MPC" + (", QLPV predictor" if a.qlpv else "") \
+        + (f", decide every {a.decide_every} readings" if a.decide_every > 1 else "")
     for name, r in runs.items():
-        print(f"== {name}")
+        print(f"== {name}: {label}")
         if "error" in r:
             print(f"   error: {r['error']}")
             continue

@@ -62,13 +62,23 @@ def _grid(context_ids) -> pd.DataFrame:
     return pd.DataFrame([(c, p) for c in context_ids for p in PHASES], columns=["context_id", "phase"])
 
 
+STEP_USED = ("day", "reward", "comfort", "comfort_fixed", "unsafe", "n_interventions", "t_in_c",
+             "rh_in_pct", "thi_in", "co2_ppm", *U_COLS, *COST_COLS, *GUIDE_COLS, *WEIGHT_COLS, *ENERGY_COLS)
+
+
 def _keys(df: pd.DataFrame) -> pd.DataFrame:
-    """context_id and phase as plain strings ('' for missing)."""
-    out = df.copy()
+    """The columns the tables use, context_id and phase as plain strings ('' for missing) and
+    energy_kwh per row; done once (a frame already prepared is returned as is)."""
+    if df.attrs.get("setd_prepared"):
+        return df
+    used = [c for c in (*STEP_USED, "adg_kg", "bw_kg", "date") if c in df.columns]
+    out = df[used].copy()
     for c in ("context_id", "phase"):
-        if c not in out.columns:
-            out[c] = NO_CONTEXT
-        out[c] = out[c].astype("string").fillna(NO_CONTEXT).astype(str)
+        src = df[c] if c in df.columns else pd.Series(NO_CONTEXT, index=df.index)
+        out[c] = src.astype("string").fillna(NO_CONTEXT).astype(str)
+    if any(c in df.columns for c in ENERGY_COLS):
+        out["energy_kwh"] = _energy_kwh(df)
+    out.attrs["setd_prepared"] = True
     return out
 
 
@@ -86,7 +96,6 @@ def guidance_decision_table(steps: pd.DataFrame, grid: pd.DataFrame) -> pd.DataF
     """Per cell: typical commands (mean, q10, q50, q90 of u_*), mean cost terms, mean guidance
     and weights in force, comfort/unsafe shares and energy per step."""
     s = _keys(steps)
-    s["energy_kwh"] = _energy_kwh(s)
     g = s.groupby(["context_id", "phase"], sort=True)
     ucols = [c for c in U_COLS if c in s.columns]
     mean_cols = [c for c in (*ucols, *COST_COLS, *GUIDE_COLS, *WEIGHT_COLS, "energy_kwh", "t_in_c",
@@ -128,29 +137,31 @@ def reward_table(steps: pd.DataFrame, days: pd.DataFrame, grid: pd.DataFrame) ->
     mean step reward, mean daily reward, comfort in the fixed evaluation band, unsafe share,
     energy per day and per head."""
     s = _keys(steps)
-    s["energy_kwh"] = _energy_kwh(s)
     d = _keys(days)
+    keys = ["context_id", "phase"]
 
-    def agg(sf: pd.DataFrame, df: pd.DataFrame) -> dict:
-        spd = sf.groupby("day").size().mean() if "day" in sf and len(sf) else np.nan
-        return {
-            "step_reward_mean": float(sf["reward"].mean()) if len(sf) else np.nan,
-            "day_reward_mean": float(df["reward"].mean()) if len(df) and "reward" in df else np.nan,
-            "comfort_fixed_pct": 100.0 * float(sf["comfort_fixed"].mean()) if len(sf) else np.nan,
-            "comfort_band_pct": 100.0 * float(sf["comfort"].mean()) if len(sf) else np.nan,
-            "unsafe_pct": 100.0 * float(sf["unsafe"].mean()) if len(sf) else np.nan,
-            "energy_kwh_per_day": float(sf["energy_kwh"].mean() * spd) if len(sf) else np.nan,
-            "adg_kg_mean": float(df["adg_kg"].mean()) if len(df) and "adg_kg" in df else np.nan,
-        }
+    def agg(sf: pd.DataFrame, df: pd.DataFrame, by) -> pd.DataFrame:
+        gs = sf.groupby(by) if by else sf.assign(_all=0).groupby("_all")
+        st = pd.DataFrame({
+            "step_reward_mean": gs["reward"].mean(),
+            "comfort_fixed_pct": 100.0 * gs["comfort_fixed"].mean(),
+            "comfort_band_pct": 100.0 * gs["comfort"].mean(),
+            "unsafe_pct": 100.0 * gs["unsafe"].mean(),
+            # mean energy per step x steps per (cell-)day
+            "energy_kwh_per_day": gs["energy_kwh"].mean() * gs.size() / gs["day"].nunique(),
+        })
+        if len(df):
+            gd = df.groupby(by) if by else df.assign(_all=0).groupby("_all")
+            st = st.join(gd["reward"].mean().rename("day_reward_mean"), how="left")
+            if "adg_kg" in df:
+                st = st.join(gd["adg_kg"].mean().rename("adg_kg_mean"), how="left")
+        return st.reset_index(drop=not by)
 
-    rows = []
-    sg = dict(tuple(s.groupby(["context_id", "phase"])))
-    dg = dict(tuple(d.groupby(["context_id", "phase"]))) if len(d) else {}
-    empty_s, empty_d = s.iloc[:0], d.iloc[:0]
-    for c, p in grid.itertuples(index=False):
-        rows.append({"context_id": c, "phase": p, **agg(sg.get((c, p), empty_s), dg.get((c, p), empty_d))})
-    rows.append({"context_id": "*", "phase": "*", **agg(s, d)})
-    return pd.DataFrame(rows)
+    cells = grid.merge(agg(s, d, keys), on=keys, how="left")
+    tot = agg(s, d, None).assign(context_id="*", phase="*")
+    cols = ["context_id", "phase", "step_reward_mean", "day_reward_mean", "comfort_fixed_pct",
+            "comfort_band_pct", "unsafe_pct", "energy_kwh_per_day", "adg_kg_mean"]
+    return pd.concat([cells, tot], ignore_index=True).reindex(columns=cols)
 
 
 def uncertainty_table(steps: pd.DataFrame, days: pd.DataFrame, grid: pd.DataFrame) -> pd.DataFrame:
@@ -158,7 +169,6 @@ def uncertainty_table(steps: pd.DataFrame, days: pd.DataFrame, grid: pd.DataFram
     energy per step, std of the daily reward, the standard error of the mean step reward over
     days (days are the independent units), and n."""
     s = _keys(steps)
-    s["energy_kwh"] = _energy_kwh(s)
     g = s.groupby(["context_id", "phase"])
     q = g["reward"].quantile([0.25, 0.75]).unstack()
     out = pd.DataFrame({
@@ -271,6 +281,7 @@ def build_setd_parts(steps: pd.DataFrame, days: pd.DataFrame, ccll_model: dict, 
     from models.guidance.ccll import CcllModel
 
     model = CcllModel.from_dict(ccll_model)
+    steps, days = _keys(steps), _keys(days)   # once: used columns, string keys, energy per row
     tables = {
         "policy_cells": policy_cells_table(rl, steps, grid),
         "rl_table": rl_long_table(rl),
@@ -286,7 +297,7 @@ def build_setd_parts(steps: pd.DataFrame, days: pd.DataFrame, ccll_model: dict, 
         for c in t.columns:
             if t[c].dtype == object:
                 t[c] = t[c].astype(str)
-    s = _keys(steps)
+    s = steps
     n_outside = int((~s.set_index(["context_id", "phase"]).index.isin(
         grid.set_index(["context_id", "phase"]).index)).sum())
     cov = tables["coverage"]
