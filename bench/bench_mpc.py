@@ -8,7 +8,8 @@
 2. Closed loop on the same real weeks (summer, winter; embedded WMO 40731 record resampled to
    5 min): comfort %, tdis (K h), THI h > 74, energy (kWh per head-day), changes, sudden
    changes, reversals, heat-vent conflict share, decision time - B0, B1, MPC (mechanistic and
-   QLPV predictor), QP (QLPV). Metric definitions: barn-physics-and-metrics.md 5.3.
+   QLPV predictor), QP (QLPV), the MPC without switching penalty, and the MPC with a noisy
+   (seeded) and a persistence forecast instead of the perfect one. Metric definitions: barn-physics-and-metrics.md 5.3.
 
 Run: .venv/bin/python bench/bench_mpc.py [--days 7] [--skip-loop]
 """
@@ -25,18 +26,17 @@ import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from models.climate.simulator import HerdLoad  # noqa: E402
-from models.climate.spec import default_barn  # noqa: E402
-from models.control.baselines import b1_params  # noqa: E402
-from models.control.candidates import CandidateConfig  # noqa: E402
-from models.control.closed_loop import run_closed_loop  # noqa: E402
-from models.control.command import Guidance, Observation  # noqa: E402
-from models.control.factory import make_controller  # noqa: E402
-from models.control.forecast import PerfectForecast  # noqa: E402
-from models.control.metrics import comfort_pct, conflict_share_pct, smoothness, tdis_kh  # noqa: E402
-from models.control.mpc_candidate import CandidateMPC, MPCParams  # noqa: E402
-from models.control.mpc_casadi import CasadiParams  # noqa: E402
-from models.control.predictor import ClimatePredictor  # noqa: E402
+from models.climate.simulator import HerdLoad
+from models.climate.spec import default_barn
+from models.control.candidates import CandidateConfig
+from models.control.closed_loop import run_closed_loop
+from models.control.command import Guidance, Observation
+from models.control.factory import make_controller
+from models.control.forecast import PerfectForecast
+from models.control.metrics import comfort_pct, conflict_share_pct, smoothness, tdis_kh
+from models.control.mpc_candidate import CandidateMPC, MPCParams
+from models.control.mpc_casadi import CasadiParams
+from models.control.predictor import ClimatePredictor
 
 WEEKS = {"summer": "2023-07-20", "winter": "2024-01-15"}
 LOCAL_TZ = "Asia/Tehran"
@@ -84,7 +84,7 @@ def decision_bench(spec, load, W_s, h_s, W_w, h_w, n: int = 96) -> None:
              256: CandidateConfig.with_levels(4, 8, 8)}
     rows = [("B0 thermostat", make_controller("b0", spec))]
     for kind, pred in (("mechanistic", mech), ("QLPV", ql)):
-        for m, cfg in cands.items():
+        for cfg in cands.values():
             rows.append((f"candidate MPC {kind:11s} {cfg.n_candidates:3d} cand",
                          CandidateMPC(pred, MPCParams(candidates=cfg))))
     rows.append(("candidate MPC mechanistic default (46 cand)", CandidateMPC(mech, MPCParams())))
@@ -110,7 +110,6 @@ def kpis(r, g, n_head: int, spec, load):
     e = r["e_kwh"].sum(axis=0)
     thi_h = float(np.sum(np.maximum(0, r["thi_in"] - 74.0)) * 300 / 3600)
     sm = smoothness(r["u"])
-    need = ClimatePredictor(spec)
     return {
         "comfort_%": comfort_pct(r["t_in_c"], r["thi_in"], r["rh_in_pct"], g),
         "tdis_Kh": tdis_kh(r["t_in_c"], g), "thi>74_THIh": thi_h,
@@ -135,7 +134,10 @@ def loop_bench(spec, load, weeks, days: int) -> None:
             switching=__import__("models.control.cost", fromlist=["SwitchingWeights"]).SwitchingWeights(0, 0, 0, 0),
             candidates=CandidateConfig(min_dwell_steps=(0, 0, 0, 0, 0)))),
         "QP qlpv": lambda: make_controller("qp", spec, predictor_kind="qlpv"),
+        "MPC mech, noisy fc": lambda: make_controller("mpc", spec),
+        "MPC mech, persistence": lambda: make_controller("mpc", spec),
     }
+    forecasts = {"MPC mech, noisy fc": NoisyForecast(seed=1), "MPC mech, persistence": PersistenceForecast()}
     for season, (W, hours) in weeks.items():
         print(f"\nClosed loop, real {season} week from {WEEKS[season]} ({days} d), outdoor T "
               f"{W[:, 0].min():.1f}..{W[:, 0].max():.1f} degC; band {g.t_low_c}-{g.t_high_c} degC, THI<={g.thi_max}, "
@@ -144,7 +146,7 @@ def loop_bench(spec, load, weeks, days: int) -> None:
         print(f"  outdoor-air comfort % (difficulty index): {out_c:.1f}")
         table = {}
         for name, mk in ctrls.items():
-            r = run_closed_loop(mk(), W, load, spec, g, hours_local=hours)
+            r = run_closed_loop(mk(), W, load, spec, g, hours_local=hours, forecast=forecasts.get(name))
             table[name] = kpis(r, g, 120, spec, load)
         df = pd.DataFrame(table).T
         with pd.option_context("display.width", 250, "display.max_columns", 30, "display.precision", 2):

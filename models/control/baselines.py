@@ -12,7 +12,7 @@ B2/B3 are episode configurations: MPCParams(growth_feedback=...) plus the guidan
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -36,7 +36,7 @@ class ThermostatParams:
     t_cool_off_c: float = 25.0
     cool_level: float = 1.0
     damper_min: float = 0.1
-    lights: LightSchedule = LightSchedule()
+    lights: LightSchedule = field(default_factory=LightSchedule)
 
     def __post_init__(self) -> None:
         if self.t_heat_off_c <= self.t_heat_on_c:

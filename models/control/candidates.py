@@ -61,7 +61,7 @@ class CandidateConfig:
         return self.lattice.shape[0] + 1
 
     @classmethod
-    def with_levels(cls, n_vent: int, n_heat: int, n_cool: int, **kw) -> "CandidateConfig":
+    def with_levels(cls, n_vent: int, n_heat: int, n_cool: int, **kw) -> CandidateConfig:
         """A lattice with n levels per actuator spread symmetrically over +-ramp (for benches)."""
         ru = kw.get("ramp_up", cls.ramp_up)
 

@@ -68,7 +68,7 @@ def synthetic_weather(days: float, t_mean_c: float, t_amp_k: float, rh_mean_pct:
                       wind_ms: float = 2.0, dt_s: float = 300.0, seed: int | None = None) -> np.ndarray:
     """A diurnal outdoor series (K, 5): temperature peaking at 15 h, RH in antiphase, a clear-sky
     half-sine sun 6-18 h (no weather file needed for tests). Optional seeded noise."""
-    K = int(round(days * 86400 / dt_s))
+    K = round(days * 86400 / dt_s)
     h = (np.arange(K) * dt_s / 3600.0) % 24.0
     t = t_mean_c + t_amp_k * np.cos(2 * np.pi * (h - 15.0) / 24.0)
     rh = np.clip(rh_mean_pct - rh_amp_pct * np.cos(2 * np.pi * (h - 15.0) / 24.0), 5, 100)

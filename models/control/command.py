@@ -55,7 +55,7 @@ class Command:
             raise ValueError(f"command array must have {N_U} entries {ACTUATORS}, got {u.shape[0]}")
         return cls(*(float(v) for v in u), reason=reason, interventions=tuple(interventions))
 
-    def with_(self, **changes: Any) -> "Command":
+    def with_(self, **changes: Any) -> Command:
         """A copy with some fields replaced."""
         return dataclasses.replace(self, **changes)
 
@@ -122,7 +122,7 @@ class Guidance:
             if not -1.0 <= getattr(self, name) <= 1.0:
                 raise ValueError(f"Guidance.{name} must be in [-1, 1], got {getattr(self, name)}")
 
-    def with_(self, **changes: Any) -> "Guidance":
+    def with_(self, **changes: Any) -> Guidance:
         """A copy with some fields replaced (validated again)."""
         return dataclasses.replace(self, **changes)
 

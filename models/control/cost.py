@@ -193,7 +193,7 @@ class CostWeights:
             if not np.isfinite(v) or v < 0:
                 raise ValueError(f"CostWeights.{k} must be finite and >= 0, got {v}")
 
-    def scaled(self, **mult: float) -> "CostWeights":
+    def scaled(self, **mult: float) -> CostWeights:
         """A copy with some weights multiplied, e.g. scaled(a_c=1.2, a_e=0.8)."""
         d = dict(self.__dict__)
         for k, m in mult.items():

@@ -94,5 +94,12 @@ def run_report(trace, g: Guidance | None = None, n_head: float = 120.0, dt_s: fl
     return out
 
 
-__all__ = ["comfort_mask", "comfort_pct", "tdis_kh", "smoothness", "conflict_share_pct", "run_report",
-           "ACTUATORS"]
+__all__ = [
+    "ACTUATORS",
+    "comfort_mask",
+    "comfort_pct",
+    "conflict_share_pct",
+    "run_report",
+    "smoothness",
+    "tdis_kh",
+]

@@ -18,8 +18,17 @@ import numpy as np
 from models.control.candidates import ActuatorMemory, CandidateConfig, build_candidates
 from models.control.command import I_HEAT, I_LIGHT, I_VENT, N_U, Command, Guidance, Observation
 from models.control.cost import (
-    CostWeights, SafetyLimits, SwitchingWeights, Tariff, bio_benefit, comfort_cost,
-    conflict_cost, energy_cost, safety_cost, switching_cost, total_cost,
+    CostWeights,
+    SafetyLimits,
+    SwitchingWeights,
+    Tariff,
+    bio_benefit,
+    comfort_cost,
+    conflict_cost,
+    energy_cost,
+    safety_cost,
+    switching_cost,
+    total_cost,
 )
 from models.control.safety import SafetyFilter, SafetyParams
 

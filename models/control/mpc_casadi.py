@@ -172,7 +172,7 @@ class CasadiMPC:
 
     def _qp(self, g, nom, jac, u_nom, u_prev3, mode: str, need: float, w: CostWeights):
         """Assemble and solve the QP for one mode; returns (u (nb,3), predicted cost, ok)."""
-        p, ca = self.params, self.ca
+        p = self.params
         nu, nz, ne = self.nu, self.nz, self.ne
         dt_h = p.dt_s / 3600.0 * p.eval_every
         flat0 = u_nom.reshape(-1)

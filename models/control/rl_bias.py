@@ -139,7 +139,7 @@ class RLBias:
         }
 
     @classmethod
-    def from_dict(cls, d: dict) -> "RLBias":
+    def from_dict(cls, d: dict) -> RLBias:
         if d.get("kind") != "rl_bias.tabular_bandit":
             raise ValueError(f"RLBias.from_dict: unknown kind {d.get('kind')!r}")
         obj = cls(actions=[BiasAction(**a) for a in d["actions"]], epsilon=d["epsilon"],

@@ -15,13 +15,21 @@ Every change is logged as a short text in Command.interventions.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 
 from models.control.command import (
-    ACTUATORS, I_COOL, I_DAMPER, I_HEAT, I_VENT, N_U, Command, Guidance, Observation,
+    ACTUATORS,
+    I_COOL,
+    I_DAMPER,
+    I_HEAT,
+    I_VENT,
+    N_U,
+    Command,
+    Guidance,
+    Observation,
 )
 
 #: plausible ranges of inputs; outside -> sensor/input fault

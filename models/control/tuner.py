@@ -105,7 +105,7 @@ class BayesTuner:
                 "y": list(self.y), "pending": self._pending}
 
     @classmethod
-    def from_dict(cls, d: dict) -> "BayesTuner":
+    def from_dict(cls, d: dict) -> BayesTuner:
         if d.get("kind") != "tuner.gp_ei":
             raise ValueError(f"BayesTuner.from_dict: unknown kind {d.get('kind')!r}")
         t = cls(names=tuple(d["names"]), bound=d["bound"], n_init=d["n_init"],

@@ -4,8 +4,15 @@ import numpy as np
 
 from models.control.command import Guidance
 from models.control.cost import (
-    SafetyLimits, SwitchingWeights, Tariff, bio_benefit, comfort_cost, conflict_cost,
-    energy_cost, safety_cost, switching_cost,
+    SafetyLimits,
+    SwitchingWeights,
+    Tariff,
+    bio_benefit,
+    comfort_cost,
+    conflict_cost,
+    energy_cost,
+    safety_cost,
+    switching_cost,
 )
 
 G = Guidance(t_low_c=10, t_high_c=20, thi_max=74, rh_max_pct=80, rh_min_pct=40)

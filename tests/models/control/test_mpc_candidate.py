@@ -1,11 +1,9 @@
 """Candidate-set MPC in closed loop with the mechanistic simulator as plant."""
 
-from dataclasses import replace
 
 import numpy as np
-import pytest
 
-from models.control.baselines import ConstantController, b1_params
+from models.control.baselines import b1_params
 from models.control.candidates import CandidateConfig
 from models.control.closed_loop import run_closed_loop, synthetic_weather
 from models.control.command import I_COOL, I_VENT, Command, Guidance, Observation

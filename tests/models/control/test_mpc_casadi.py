@@ -1,12 +1,11 @@
 """casadi QP MPC: ramp constraints, bounds, interlocks, and better than a constant command."""
 
 import numpy as np
-import pytest
 
 from models.control.closed_loop import run_closed_loop, synthetic_weather
 from models.control.command import Guidance
 from models.control.factory import make_controller
-from models.control.metrics import comfort_pct, tdis_kh
+from models.control.metrics import tdis_kh
 from models.control.mpc_casadi import CasadiMPC, CasadiParams
 
 G = Guidance()

@@ -15,7 +15,7 @@ def _setup(spec, load, t_out=30.0):
 
 
 def test_prediction_matches_simulator_rollout_and_derived(spec, load):
-    sim, w, u0, x = _setup(spec, load)
+    sim, w, _u0, x = _setup(spec, load)
     W = np.tile(w, (12, 1))
     U = np.random.default_rng(1).random((7, 12, 5))
     p = ClimatePredictor(spec).rollout(x, U, W, load)
@@ -28,7 +28,7 @@ def test_prediction_matches_simulator_rollout_and_derived(spec, load):
 
 def test_decide_works_with_simulator_and_qlpv_predictors(spec, load):
     """Hot afternoon, barn above band: both predictors make the MPC add ventilation/cooling."""
-    sim, w, u0, x = _setup(spec, load, t_out=33.0)
+    _sim, w, _u0, x = _setup(spec, load, t_out=33.0)
     prev = Command.from_array(np.array([0.3, 0.0, 0.0, 0.37, 1.0]))
     obs = Observation(0.0, x, w, np.tile(w, (12, 1)), prev, load=load, t_in_c=float(x[0]),
                       co2_ppm=float(x[3]), hour_local=15.0)
@@ -40,7 +40,7 @@ def test_decide_works_with_simulator_and_qlpv_predictors(spec, load):
 
 
 def test_vent_need_grows_when_co2_is_above_target(spec, load):
-    sim, w, u0, x = _setup(spec, load, t_out=0.0)
+    _sim, w, _u0, x = _setup(spec, load, t_out=0.0)
     pr = ClimatePredictor(spec)
     prev = Command(0.2, 0, 0, 0.28, 0)
     lo = Observation(0.0, x, w, np.tile(w, (12, 1)), prev, load=load, co2_ppm=1500.0)
