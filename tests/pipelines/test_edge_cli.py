@@ -120,3 +120,15 @@ def test_edge_cli_names_a_bad_herd_config(package, tmp_path):
     h.write_text("herd:\n  n_head: 40\n")
     r = CliRunner().invoke(app, ["edge", "--package", str(package), "--sensors", "-", "--herd", str(h)])
     assert r.exit_code == 2 and "entry_date or mean_weight_kg" in r.output
+
+
+def test_edge_cli_reads_json_lines_from_stdin_and_writes_to_stdout(package, tmp_path):
+    lines = [json.dumps({"time_utc": f"2016-02-01T20:{30 + 5 * i:02d}:00Z", "t_in_c": 14.0 + 0.01 * i,
+                         "rh_in_pct": 60.0, "co2_ppm": 1500.0 + i, "t_out_c": 3.0, "rh_out_pct": 65.0 + 0.1 * i,
+                         "wind_ms": 2.0}) for i in range(4)]
+    lines.insert(2, '{"time_utc": "2016-02-01T20:40:00Z", "t_in_c": ')     # cut-off line
+    r = CliRunner().invoke(app, ["edge", "--package", str(package), "--sensors", "-", "--herd",
+                                 str(_herd(tmp_path))], input="\n".join(lines) + "\n")
+    assert r.exit_code == 0, r.output
+    rows = [json.loads(x) for x in r.output.splitlines() if x.startswith("{")]
+    assert len(rows) == 5 and [x["fallback"] for x in rows] == [False, False, True, False, False]
