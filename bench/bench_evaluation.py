@@ -72,9 +72,23 @@ figs = make_figures(res, tab, ref, {tmp!r} + "/fig{workers}", daily, ccll)
 write_report(tab, figs, {tmp!r} + "/fig{workers}")
 t3 = time.perf_counter()
 mem = sum(int(s.memory_usage(deep=True).sum()) + int(d.memory_usage(deep=True).sum()) for s, d in res.values())
+# the table on 1000-day records: each scenario's records tiled to 1000 days (cost is per step, not per run)
+k = -(-1000 // {days})
+big = {{}}
+for n, (s, d) in res.items():
+    S = pd.concat([s] * k, ignore_index=True)
+    S["day"] = (pd.RangeIndex(len(S)) // 288 + 1).to_numpy()
+    D = pd.concat([d] * k, ignore_index=True)
+    D["day"] = range(1, len(D) + 1)
+    D.attrs.update(d.attrs)
+    big[n] = (S.iloc[: 1000 * 288], D.iloc[:1000])
+mem_1000 = sum(int(s.memory_usage(deep=True).sum()) + int(d.memory_usage(deep=True).sum()) for s, d in big.values())
+t4 = time.perf_counter()
+evaluation_table(big, ref, daily, n_head=cfg.n_head)
+t5 = time.perf_counter()
 ru_c = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
 print(json.dumps({{"run_s": t1 - t0, "table_s": t2 - t1, "figures_report_s": t3 - t2, "per_scenario_s": per,
-                  "results_mb": mem / 2**20,
+                  "results_mb": mem / 2**20, "results_1000d_mb": mem_1000 / 2**20, "table_1000d_s": t5 - t4,
                   "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
                   "peak_rss_worker_mb": ru_c}}))
 """
@@ -125,12 +139,12 @@ def main() -> None:
             speed = 1.0
             if "parallel x2" in out and "run_s" in out["parallel x2"]:
                 speed = s["run_s"] / out["parallel x2"]["run_s"]
-            tab_1000 = s["table_s"] / a.days * 1000
-            print(f"\nfixed (inputs + SARG 1000 d): {fixed:.0f} s; table at 1000 d ~{tab_1000:.0f} s (linear)")
+            tab_1000 = s["table_1000d_s"]
+            print(f"\nfixed (inputs + SARG 1000 d): {fixed:.0f} s; table on 1000-day records (tiled): {tab_1000:.1f} s")
             print(f"all scenarios x 1000 d, serial:   ~{fixed + tot + tab_1000:,.0f} s = {(fixed + tot + tab_1000) / 60:.0f} min")
             print(f"measured parallel speed-up x{speed:.2f} -> with 2 workers ~{fixed + tot / speed + tab_1000:,.0f} s "
                   f"= {(fixed + tot / speed + tab_1000) / 60:.0f} min (target 10 min)")
-            print(f"step records kept at 1000 d: ~{s['results_mb'] / a.days * 1000:,.0f} MB (linear)")
+            print(f"step records kept at 1000 d: {s['results_1000d_mb']:,.0f} MB (tiled records, measured)")
 
 
 if __name__ == "__main__":
