@@ -105,7 +105,7 @@ print(json.dumps({{"growth_ms_per_day": out}}))
 
 
 def _run(code: str) -> dict:
-    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO)
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO, check=False)
     if p.returncode != 0:
         return {"error": p.stderr.strip().splitlines()[-1] if p.stderr else f"rc {p.returncode}"}
     return json.loads(p.stdout.strip().splitlines()[-1])

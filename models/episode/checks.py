@@ -8,7 +8,7 @@ takes the step frame (``ss_step``) and the day frame (``ss_day``) of one run and
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 import pandas as pd
@@ -46,7 +46,7 @@ def check_steps_per_day(steps: pd.DataFrame, days: pd.DataFrame,
     bad = per[per != steps_per_day]
     orphan = sorted(set(cnt.index.astype(int)) - set(d.astype(int)))
     ok = bad.empty and not orphan
-    return ok, {"n_days": int(len(d)), "n_steps": int(len(steps)),
+    return ok, {"n_days": len(d), "n_steps": len(steps),
                 "bad_days": {int(k): int(v) for k, v in bad.head(10).items()},
                 "orphan_step_days": orphan[:10]}
 
@@ -74,7 +74,7 @@ def check_time_ordered(steps: pd.DataFrame, days: pd.DataFrame,
     t_raw = pd.to_datetime(steps["time_utc"], utc=True).dt.tz_localize(None).to_numpy().astype("datetime64[ns]")
     unordered = int(np.sum(np.diff(t_raw).astype(np.int64) <= 0))
     ok = bad.size == 0 and unordered == 0
-    det = {"n_steps": int(len(s)), "not_dt_apart": int(bad.size), "non_increasing_in_stored_order": unordered}
+    det = {"n_steps": len(s), "not_dt_apart": int(bad.size), "non_increasing_in_stored_order": unordered}
     if bad.size:
         det["first_bad"] = _first(np.isin(np.arange(len(s)), bad + 1), s.reset_index(drop=True),
                                   [c for c in ("day", "step", "time_utc") if c in s])
@@ -98,7 +98,7 @@ def check_herd_load_lag(steps: pd.DataFrame, days: pd.DataFrame) -> tuple[bool, 
     missing = d[~np.isfinite(b)]
     bad = ~np.isclose(a, b, rtol=RTOL, atol=0.0)
     ok = not bad.any()
-    return ok, {"days_checked": int(len(d)), "missing_previous_day": missing[:10].tolist(),
+    return ok, {"days_checked": len(d), "missing_previous_day": missing[:10].tolist(),
                 "mismatch": [{"day": int(x), "used_w_head": float(u), "growth_day_before_w_head": float(g)}
                              for x, u, g in zip(d[bad][:5], a[bad][:5], b[bad][:5])]}
 
@@ -125,7 +125,7 @@ def check_guidance_reaches_mpc(steps: pd.DataFrame, days: pd.DataFrame,
     got = s[list(fields)].to_numpy(float)
     bad = ~np.isclose(got, prod, rtol=RTOL, atol=1e-12)
     rows = bad.any(axis=1)
-    det = {"steps_checked": int(len(s)), "fields": list(fields), "n_bad_steps": int(rows.sum())}
+    det = {"steps_checked": len(s), "fields": list(fields), "n_bad_steps": int(rows.sum())}
     if rows.any():
         i = int(np.flatnonzero(rows)[0])
         j = int(np.flatnonzero(bad[i])[0])

@@ -101,18 +101,18 @@ def feature_bio_row(r: dict, ref: dict | None, prev_bw_kg: float = math.nan) -> 
     bw = float(r["bw_kg"])
     ref = ref or {}
     adg_ratio = _ratio(float(r["adg_kg"]), float(ref.get("adg_ref_kg", math.nan)))
-    return dict(
-        bw_kg=bw, dbw_kg=bw - prev_bw_kg if math.isfinite(prev_bw_kg) else float(r["adg_kg"]),
-        adg_kg=float(r["adg_kg"]), fi_kg=float(r["dmi_kg"]), fe=float(r["fe"]),
-        hp_w_head=float(r["hp_w_head"]), limiting_factor=str(r.get("limiting_factor", "")),
-        bw_dev_pct=100.0 * (_ratio(bw, float(ref.get("bw_ref_kg", math.nan))) - 1.0),
-        adg_ratio=adg_ratio,
-        fi_ratio=_ratio(float(r["dmi_kg"]), float(ref.get("fi_ref_kg", math.nan))),
-        fe_ratio=_ratio(float(r["fe"]), float(ref.get("fe_ref", math.nan))),
-        hp_ratio=_ratio(float(r["hp_w_head"]), float(ref.get("hp_ref_w_head", math.nan))),
-        risk_level=risk_level(float(r.get("heat_frac", 0.0)), float(r.get("cold_frac", 0.0)),
+    return {
+        "bw_kg": bw, "dbw_kg": bw - prev_bw_kg if math.isfinite(prev_bw_kg) else float(r["adg_kg"]),
+        "adg_kg": float(r["adg_kg"]), "fi_kg": float(r["dmi_kg"]), "fe": float(r["fe"]),
+        "hp_w_head": float(r["hp_w_head"]), "limiting_factor": str(r.get("limiting_factor", "")),
+        "bw_dev_pct": 100.0 * (_ratio(bw, float(ref.get("bw_ref_kg", math.nan))) - 1.0),
+        "adg_ratio": adg_ratio,
+        "fi_ratio": _ratio(float(r["dmi_kg"]), float(ref.get("fi_ref_kg", math.nan))),
+        "fe_ratio": _ratio(float(r["fe"]), float(ref.get("fe_ref", math.nan))),
+        "hp_ratio": _ratio(float(r["hp_w_head"]), float(ref.get("hp_ref_w_head", math.nan))),
+        "risk_level": risk_level(float(r.get("heat_frac", 0.0)), float(r.get("cold_frac", 0.0)),
                               adg_ratio, str(r.get("limiting_factor", ""))),
-    )
+    }
 
 
 def feature_bio(df: pd.DataFrame, ref: pd.DataFrame | None = None) -> pd.DataFrame:
@@ -160,15 +160,15 @@ def context_sarg_row(f: dict, phase: str, diet: str = "", bio_ok: bool = True,
     has_ref = math.isfinite(f.get("adg_ratio", math.nan))
     conf = (1.0 if has_ref else 0.5) * (1.0 if bio_ok else 0.2)
     cc = climate_confidence if math.isfinite(climate_confidence) else 0.0
-    return dict(
-        stage_class=phase or "none",
-        growth_status=_cls3(f.get("adg_ratio", math.nan), 0.9, 1.1, ("behind", "on_track", "ahead")),
-        heat_load_class=heat,
-        intake_status=_cls3(f.get("fi_ratio", math.nan), 0.9, 1.1),
-        limitation_class=limitation_class(f.get("limiting_factor", "")),
-        diet_class=diet or "reference",
-        confidence=float(conf * min(1.0, max(0.0, cc))),
-    )
+    return {
+        "stage_class": phase or "none",
+        "growth_status": _cls3(f.get("adg_ratio", math.nan), 0.9, 1.1, ("behind", "on_track", "ahead")),
+        "heat_load_class": heat,
+        "intake_status": _cls3(f.get("fi_ratio", math.nan), 0.9, 1.1),
+        "limitation_class": limitation_class(f.get("limiting_factor", "")),
+        "diet_class": diet or "reference",
+        "confidence": float(conf * min(1.0, max(0.0, cc))),
+    }
 
 
 def context_sarg(features: pd.DataFrame, phases: pd.Series | None = None, diet: str = "",

@@ -58,10 +58,10 @@ def indoor_day(t_mean_c: float, rh_mean_pct: float, air_speed_ms: float = 0.3,
                vp_kpa: float | None = None, pressure_kpa: float = 86.9, **extra: float) -> dict:
     """The daily indoor climate record the growth model reads (closed barn: no sun, no rain)."""
     vp = vapour_pressure_kpa(t_mean_c, rh_mean_pct) if vp_kpa is None else float(vp_kpa)
-    d = dict(t_mean_c=float(t_mean_c), t_min_c=float(t_mean_c if t_min_c is None else t_min_c),
-             t_max_c=float(t_mean_c if t_max_c is None else t_max_c), rh_mean_pct=float(rh_mean_pct),
-             vp_kpa=vp, air_speed_ms=float(air_speed_ms), rad_kjm2d=0.0, rain_mm=0.0,
-             pressure_kpa=float(pressure_kpa))
+    d = {"t_mean_c": float(t_mean_c), "t_min_c": float(t_mean_c if t_min_c is None else t_min_c),
+             "t_max_c": float(t_mean_c if t_max_c is None else t_max_c), "rh_mean_pct": float(rh_mean_pct),
+             "vp_kpa": vp, "air_speed_ms": float(air_speed_ms), "rad_kjm2d": 0.0, "rain_mm": 0.0,
+             "pressure_kpa": float(pressure_kpa)}
     d.update({k: float(v) for k, v in extra.items()})
     return d
 
@@ -88,7 +88,7 @@ def herd_label(v) -> str:
     if not c:
         return ""
     top = max(c.values())
-    return sorted(k for k, n in c.items() if n == top)[0]
+    return min(k for k, n in c.items() if n == top)
 
 
 def herd_outputs(out: dict) -> dict:

@@ -20,15 +20,30 @@ import pandas as pd
 
 from models.control.command import Guidance
 from models.guidance.bio_features import (
-    clean_bio, clean_bio_row, context_sarg, context_sarg_row, feature_bio, feature_bio_row,
+    clean_bio,
+    clean_bio_row,
+    context_sarg,
+    context_sarg_row,
+    feature_bio,
+    feature_bio_row,
 )
 from models.guidance.growth_port import GrowthModel, herd_outputs, indoor_day
 from models.guidance.phases import PHASES, assign_phases
 
 __all__ = [
-    "SargRules", "PHASE_TABLE", "reference_paths", "assign_phases", "sarg_reference",
-    "clean_bio", "sync_bio_climate", "time_map", "feature_bio", "context_sarg",
-    "fallback_tnz", "guidance_for_day", "sarg_daily_table",
+    "PHASE_TABLE",
+    "SargRules",
+    "assign_phases",
+    "clean_bio",
+    "context_sarg",
+    "fallback_tnz",
+    "feature_bio",
+    "guidance_for_day",
+    "reference_paths",
+    "sarg_daily_table",
+    "sarg_reference",
+    "sync_bio_climate",
+    "time_map",
 ]
 
 #: reference indoor climate: the middle of the optimum 10-15 degC for fattening bulls, RH in
@@ -248,16 +263,16 @@ def guidance_for_day(rec: dict, feat: dict | None, phase: str | None, climate: d
         - rules.k_cold_heat * cold_frac
     beta = pf.bio * (1.0 + rules.k_fe_bio * fe_short)
     risk = int(feat.get("risk_level", 0) or 0)
-    changes = dict(
-        t_low_c=t_low, t_high_c=t_high,
-        lambda_comfort=_clip(lam_c, *rules.lambda_comfort_bounds),
-        lambda_energy=_clip(pf.energy, *rules.lambda_energy_bounds),
-        lambda_vent_heat=_clip(lam_vh, -1.0, 1.0),
-        beta_bio=_clip(beta, *rules.beta_bio_bounds),
-        thi_max=rules.thi_max_at_risk if risk >= 2 else rules.thi_max,
-        tnz_low_c=float(lct), tnz_high_c=float(uct),
-        phase=phase or "",
-    )
+    changes = {
+        "t_low_c": t_low, "t_high_c": t_high,
+        "lambda_comfort": _clip(lam_c, *rules.lambda_comfort_bounds),
+        "lambda_energy": _clip(pf.energy, *rules.lambda_energy_bounds),
+        "lambda_vent_heat": _clip(lam_vh, -1.0, 1.0),
+        "beta_bio": _clip(beta, *rules.beta_bio_bounds),
+        "thi_max": rules.thi_max_at_risk if risk >= 2 else rules.thi_max,
+        "tnz_low_c": float(lct), "tnz_high_c": float(uct),
+        "phase": phase or "",
+    }
     if prior:
         # CCLL soft prior (models/guidance/ccll.py): biases in [-1, 1] and a RELATIVE comfort
         # increase in [0, 0.3], all scaled by the context confidence q_d (a day on the boundary

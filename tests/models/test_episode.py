@@ -11,18 +11,18 @@ import pandas as pd
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _episode_growth_standin import StandinGrowth, synthetic_weather  # noqa: E402
+from _episode_growth_standin import StandinGrowth, synthetic_weather
 
-from models.climate import simulator as sim  # noqa: E402
-from models.climate.herd_load import HerdLoad  # noqa: E402
-from models.climate.spec import default_barn  # noqa: E402
-from models.control.baselines import ConstantController  # noqa: E402
-from models.control.command import Command  # noqa: E402
-from models.episode import EpisodeConfig, run_episode  # noqa: E402
-from models.episode.checks import ALL_CHECKS, run_all  # noqa: E402
-from models.guidance.sarg import sarg_reference  # noqa: E402
+from models.climate import simulator as sim
+from models.climate.herd_load import HerdLoad
+from models.climate.spec import default_barn
+from models.control.baselines import ConstantController
+from models.control.command import Command
+from models.episode import EpisodeConfig, run_episode
+from models.episode.checks import ALL_CHECKS, run_all
+from models.guidance.sarg import sarg_reference
 
-SMALL_MPC = dict(n_vent_levels=3, n_heat_levels=2, n_cool_levels=1, horizon_steps=3)
+SMALL_MPC = {"n_vent_levels": 3, "n_heat_levels": 2, "n_cool_levels": 1, "horizon_steps": 3}
 START = "2016-01-10"
 
 
@@ -107,7 +107,7 @@ def b0_run():
 
 
 def test_records_have_288_steps_per_day_one_growth_update_and_all_checks_pass(b0_run):
-    c, res, g = b0_run
+    c, _res, g = b0_run
     steps, days = c.frames()
     assert g.calls == 3 and len(days) == 3 and len(steps) == 3 * 288
     assert steps.groupby("day").size().tolist() == [288, 288, 288]
@@ -214,7 +214,7 @@ def test_guidance_by_scenario_b1_fixed_b2_follows_tnz_b3_adds_reference_and_phas
         c = Collect()
         run_episode(w, None, ref, cfg, on_day=c, growth=StandinGrowth(30, bw0_kg=bw0))
         res[(sc, bw0)] = c.frames()
-    s1, d1 = res[("B1", 200.0)]
+    s1, _d1 = res[("B1", 200.0)]
     assert (s1["t_low_c"] == 10.0).all() and (s1["t_high_c"] == 20.0).all()
     _, d2l = res[("B2", 200.0)]
     _, d2h = res[("B2", 600.0)]

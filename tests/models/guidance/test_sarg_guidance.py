@@ -17,19 +17,28 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from _episode_growth_standin import StandinGrowth  # noqa: E402
+from _episode_growth_standin import StandinGrowth
 
-from models.control.command import Guidance  # noqa: E402
-from models.guidance.bio_features import (  # noqa: E402
-    clean_bio, clean_bio_row, context_sarg_row, feature_bio, feature_bio_row, limitation_class,
+from models.control.command import Guidance
+from models.guidance.bio_features import (
+    clean_bio,
+    clean_bio_row,
+    context_sarg_row,
+    feature_bio_row,
+    limitation_class,
 )
-from models.guidance.sarg import (  # noqa: E402
-    fallback_tnz, guidance_for_day, reference_paths, sarg_daily_table, sarg_reference,
-    sync_bio_climate, time_map,
+from models.guidance.sarg import (
+    fallback_tnz,
+    guidance_for_day,
+    reference_paths,
+    sarg_daily_table,
+    sarg_reference,
+    sync_bio_climate,
+    time_map,
 )
 
-PLAUSIBLE = dict(day=1, bw_kg=450.0, adg_kg=1.3, dmi_kg=9.0, fe=1.3 / 9.0, hp_w_head=870.0,
-                 limiting_factor="genotype")
+PLAUSIBLE = {"day": 1, "bw_kg": 450.0, "adg_kg": 1.3, "dmi_kg": 9.0, "fe": 1.3 / 9.0, "hp_w_head": 870.0,
+                 "limiting_factor": "genotype"}
 
 
 # ---- CleanBio --------------------------------------------------------------------------------
@@ -51,7 +60,7 @@ def test_cleanbio_flags_each_inconsistency(change, flag):
 
 
 def test_cleanbio_does_not_judge_feed_efficiency_of_a_milk_fed_calf():
-    calf = dict(day=20, bw_kg=50.0, adg_kg=0.7, dmi_kg=0.1, fe=7.0, hp_w_head=190.0)
+    calf = {"day": 20, "bw_kg": 50.0, "adg_kg": 0.7, "dmi_kg": 0.1, "fe": 7.0, "hp_w_head": 190.0}
     assert clean_bio_row(calf) == (True, "")
     assert "fe_abnormal" in clean_bio_row({**calf, "dmi_kg": 1.0, "fe": 0.7})[1]
 
