@@ -136,9 +136,11 @@ def ui(
 
 
 # commands whose logic lives with their domain (pipelines/commands/)
+from pipelines.commands.growth import growth_command  # noqa: E402
 from pipelines.commands.simulate import simulate_command  # noqa: E402
 
 app.command("simulate")(simulate_command)
+app.command("growth")(growth_command)
 
 
 if __name__ == "__main__":
