@@ -178,6 +178,10 @@ def evaluate_command(
             wt.insert(1, "window", wn)
             wt.to_csv(out / f"evaluation_{wn}.csv", index=False)
             wtables[wn] = wt
+            if not figures:      # windows only: the figures of the first window
+                figures = make_figures(res, wt, ref, out / "figures", inp["weather_daily"], inp["ccll_daily"],
+                                       focus=focus, n_head=cfg.n_head)
+            del res
         if not full:
             table = pd.concat(wtables.values(), ignore_index=True)
             table.to_csv(out / "evaluation.csv", index=False)
