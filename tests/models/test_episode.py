@@ -296,3 +296,31 @@ def test_decide_every_k_steps_holds_the_command_and_still_resumes_exactly():
     pd.testing.assert_frame_equal(s, pd.concat(part.steps + rest.steps, ignore_index=True), check_exact=True)
     with pytest.raises(ValueError, match="divide"):
         EpisodeConfig(steps_per_day=48, decide_every_steps=5)
+
+
+def test_growing_herd_warms_the_winter_barn_day_by_day_as_the_steady_state_slope_predicts():
+    """Fixed command, constant cold air: the herd grows, its heat (growth output of the day
+    before) rises every day, and the daily mean indoor temperature rises with it; the late
+    day-to-day rise matches the simulator's closed-form steady-state slope dT/dHP."""
+    n = 6
+    spec = default_barn()
+    u = Command(0.2, 0.0, 0.0, 0.28, 0.0)
+    w = synthetic_weather(START, n, t_mean_c=-2.0, amp_k=0.0)
+    w["ghi_wm2"] = 0.0
+    cfg = EpisodeConfig(n_days=n, n_head=120, start_date=START, scenario="B0")
+    c = Collect()
+    run_episode(w, None, None, cfg, on_day=c, growth=StandinGrowth(120, bw0_kg=300.0),
+                controller=ConstantController(u))
+    s, d = c.frames()
+    t_mean = s.groupby("day")["t_in_c"].mean().to_numpy()
+    load = s.groupby("day")["hp_load_w_head"].first().to_numpy()
+    assert np.all(np.diff(load) > 0) and np.all(np.diff(t_mean) > 0)
+    w0 = w[["temp_c", "rh_pct", "wind_ms", "ghi_wm2", "pressure_hpa"]].iloc[0].to_numpy(float)
+
+    def t_ss(hp):
+        return float(sim.steady_state(u.as_array(), w0, HerdLoad(120, 300.0, 1.0, hp), spec)[0])
+
+    slope = (t_ss(load[-1]) - t_ss(load[-3])) / (load[-1] - load[-3])      # K per W/head
+    rise = (t_mean[-1] - t_mean[-3]) / (load[-1] - load[-3])
+    assert slope > 0
+    assert rise == pytest.approx(slope, rel=0.3)
