@@ -311,7 +311,7 @@ def test_growing_herd_warms_the_winter_barn_day_by_day_as_the_steady_state_slope
     c = Collect()
     run_episode(w, None, None, cfg, on_day=c, growth=StandinGrowth(120, bw0_kg=300.0),
                 controller=ConstantController(u))
-    s, d = c.frames()
+    s, _ = c.frames()
     t_mean = s.groupby("day")["t_in_c"].mean().to_numpy()
     load = s.groupby("day")["hp_load_w_head"].first().to_numpy()
     assert np.all(np.diff(load) > 0) and np.all(np.diff(t_mean) > 0)
