@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from models.control.candidates import ActuatorMemory, CandidateConfig, build_candidates
-from models.control.command import I_HEAT, I_LIGHT, I_VENT, N_U, Command, Guidance, Observation
+from models.control.command import I_COOL, I_HEAT, I_LIGHT, I_VENT, N_U, Command, Guidance, Observation
 from models.control.cost import (
     CostWeights,
     SafetyLimits,
@@ -167,6 +167,8 @@ class CandidateMPC:
         shift[I_HEAT] = p.prior_gain * g.heat_bias
         U = build_candidates(u_prev, p.candidates, self.memory.steps_since_change, shift,
                              light=p.lights.at(observation.hour_local))
+        if float(np.asarray(observation.w)[0]) < self.safety.params.pad_min_outdoor_c:
+            U[:, I_COOL] = 0.0  # pad locked out (safety filter rule); do not plan with it
         J, terms = self.score(observation, g, U)
         j = int(np.argmin(J))
         reason = f"{self.name}: J={J[j]:.4g} cand {j}/{U.shape[0]}"

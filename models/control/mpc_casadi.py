@@ -153,7 +153,7 @@ class CasadiMPC:
         jac = {k: ((v[1:] - v[0][None, :]) / h[:, None]).T for k, v in ys.items()}
         return nom, jac
 
-    def _bounds(self, u_prev3, need, mode):
+    def _bounds(self, u_prev3, need, mode, pad_ok: bool = True):
         """Per-block bounds (nu,) for a mode, relaxed so they stay reachable under the ramps."""
         p = self.params
         lb = np.zeros((self.nb, 3)); ub = np.ones((self.nb, 3))
@@ -163,6 +163,8 @@ class CasadiMPC:
             ub[:, 0] = max(lb[0, 0], min(1.0, (1 + p.conflict_delta) * need))
         else:
             ub[:, 1] = 0.0
+        if not pad_ok:
+            ub[:, 2] = 0.0
         k = np.arange(1, self.nb + 1)[:, None]  # one ramp step per block boundary
         reach_lo = u_prev3[None] - k * np.asarray(p.ramp_down)[None]
         reach_hi = u_prev3[None] + k * np.asarray(p.ramp_up)[None]
@@ -209,7 +211,7 @@ class CasadiMPC:
             A[rows, cols] = 1.0
             A[rows, :nu] = -sgn * Je
             lba[rows] = sgn * (y0[ei] - Je @ flat0 - thr)  # s - sgn*J u >= sgn*(y0 - J u0 - thr)
-        lbu, ubu = self._bounds(u_prev3, need, mode)
+        lbu, ubu = self._bounds(u_prev3, need, mode, self._pad_ok)
         lbx = np.r_[lbu, np.zeros(nz - nu)]
         ubx = np.r_[ubu, np.full(nz - nu, np.inf)]
         x0 = np.r_[np.clip(flat0, lbu, ubu), np.zeros(nz - nu)]
@@ -242,6 +244,7 @@ class CasadiMPC:
         u_nom = np.clip(u_nom, 0.0, 1.0)
         nom, jac = self._linearise(observation, u_nom, light, W)
         need = self.safety.required_vent(observation)
+        self._pad_ok = float(np.asarray(observation.w)[0]) >= self.safety.params.pad_min_outdoor_c
         w = effective_weights(p.weights, g, p.use_bio)
         best = None
         for mode in ("heat", "vent"):

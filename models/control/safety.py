@@ -7,6 +7,7 @@ Rules (issue 5; barn-physics-and-metrics.md 4.5, 5.3 items 7-8), in this order:
 3. never heat and cool together (keep the one the indoor temperature calls for);
 4. no heating above the ventilation air quality needs (cap ventilation at (1+delta) * need;
    switch the heater off instead when the barn is above its band or CO2 is in alarm);
+4b. evaporative pad locked out below pad_min_outdoor_c outdoor (frost protection);
 5. CO2 above the hard limit -> ventilation at least the emergency level, no heating cap;
 6. minimum ventilation always.
 Every change is logged as a short text in Command.interventions.
@@ -43,7 +44,10 @@ class SafetyParams:
     """u_vent_min: minimum ventilation (fraction of fan capacity; 60-100 m3/h/head of a 600-1000
     m3/h/head maximum is ~0.1, section 2.6). failsafe_vent: ventilation when inputs are
     invalid. co2_hard_ppm: hard CO2 limit; co2_emergency_vent: ventilation forced above it.
-    conflict_delta: tolerance on the ventilation need (section 5.3 item 8, 0.1)."""
+    conflict_delta: tolerance on the ventilation need (section 5.3 item 8, 0.1).
+    pad_min_outdoor_c: evaporative pad locked out below this outdoor temperature (pads are run in
+    warm weather only and drained in the cold season - frost; below ~10 degC outdoor air alone
+    cools the barn, and using the pad as a winter humidifier is not what the equipment is for)."""
 
     u_vent_min: float = 0.1
     failsafe_vent: float = 0.4
@@ -51,6 +55,7 @@ class SafetyParams:
     co2_hard_ppm: float = 3000.0
     co2_emergency_vent: float = 0.5
     conflict_delta: float = 0.1
+    pad_min_outdoor_c: float = 10.0
 
 
 def _finite_in(v: float, lo: float, hi: float) -> bool:
@@ -130,6 +135,11 @@ class SafetyFilter:
             else:
                 log.append(f"heat+cool: cooler {u[I_COOL]:.2f}->0 (t_in {t_in:.1f} < {t_mid:.1f})")
                 u[I_COOL] = 0.0
+
+        t_out = float(np.asarray(obs.w)[0])
+        if u[I_COOL] > 0.0 and t_out < p.pad_min_outdoor_c:
+            log.append(f"pad lockout: cooler {u[I_COOL]:.2f}->0 (t_out {t_out:.1f} < {p.pad_min_outdoor_c:.1f})")
+            u[I_COOL] = 0.0
 
         need = self.required_vent(obs)
         co2_alarm = co2 > p.co2_hard_ppm

@@ -8,7 +8,7 @@ from models.control.metrics import smoothness
 
 
 def obs_t(t):
-    x = np.array([t, t, 0.006, 1500.0]); w = np.array([5.0, 50, 2, 0, 868.6])
+    x = np.array([t, t, 0.006, 1500.0]); w = np.array([t - 4.0, 50, 2, 0, 868.6])  # barn ~4 K above outdoor
     return Observation(0.0, x, w, np.tile(w, (12, 1)), Command(), t_in_c=t, co2_ppm=1500.0)
 
 
