@@ -42,9 +42,9 @@ def test_every_controller_keeps_hard_limits_on_real_weather(real_runs):
 
 
 def test_b1_vs_b0_energy_and_comfort(real_runs):
-    """B1 against B0 on the same real days. Winter: equal or better comfort, and energy within
-    5 % of B0 (B1 spends a little pad-pump energy humidifying against the RH >= 40 % criterion,
-    which B0 ignores). Summer: less temperature discomfort than B0."""
+    """B1 against B0 on the same real days (issue 5). Winter: equal or better comfort with at
+    most 5 % more energy and no more heater fuel. Summer: less temperature discomfort than B0
+    (B1 buys it with pad-pump energy; the summer energy comparison is reported by the bench)."""
     b0, b1 = real_runs["winter", "b0"], real_runs["winter", "b1"]
     assert comfort_pct(b1["t_in_c"], b1["thi_in"], b1["rh_in_pct"], G) >= comfort_pct(
         b0["t_in_c"], b0["thi_in"], b0["rh_in_pct"], G)
