@@ -11,7 +11,10 @@ linearisation is close to exact) or on the mechanistic simulator. One QP per mod
 (Diehl's real-time iteration: one linearisation + one QP per sample, warm-started).
 Heat and cool are never scheduled together: two modes are solved, 'heat' (cool = 0, ventilation
 capped at (1+delta) x air-quality need while heating) and 'cool/vent' (heat = 0); the cheaper
-one is applied. Source: issue 5 "A second MPC"; barn-physics-and-metrics.md 6.1-6.2.
+one is applied. Warm start = the previous plan shifted by one step, used as linearisation point
+and as the QP's initial primal guess (casadi's conic interface re-initialises qpOASES on each
+call, so there is no active-set hot start across steps).
+Source: issue 5 "A second MPC"; barn-physics-and-metrics.md 6.1-6.2.
 """
 
 from __future__ import annotations
