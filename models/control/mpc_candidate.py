@@ -139,7 +139,8 @@ class CandidateMPC:
             "comfort": comfort_cost(pred.t_in_c, pred.thi, pred.rh_pct, g, p.dt_s),
             "energy": c_energy,
             "safety": soft,
-            "conflict": conflict_cost(Ufull, need, p.dt_s)
+            # candidates are held over the horizon: H x the one-step conflict
+            "conflict": H * conflict_cost(U, need, p.dt_s)
             * (1.0 - p.vent_heat_gain * g.lambda_vent_heat),
             "switching": switching_cost(U, u_prev, self.memory.last_dir, p.switching),
             "bio": bio_benefit(pred.t_in_c, pred.thi, g, p.dt_s),
