@@ -96,7 +96,7 @@ print(json.dumps({{"run_s": t1 - t0, "table_s": t2 - t1, "figures_report_s": t3 
 
 def _run(code: str) -> dict:
     t = time.perf_counter()
-    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO)
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO, check=False)
     if p.returncode != 0:
         return {"error": (p.stderr.strip().splitlines() or [f"rc {p.returncode}"])[-1]}
     r = json.loads(p.stdout.strip().splitlines()[-1])

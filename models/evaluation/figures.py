@@ -14,11 +14,11 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
 
-from models.evaluation.metrics import EVAL_BAND, SMOOTH_ACTUATORS  # noqa: E402
+from models.evaluation.metrics import EVAL_BAND, SMOOTH_ACTUATORS
 
 #: every figure is FIG_W_IN x FIG_H_IN inches at DPI -> 1000 x 600 pixels
 FIG_W_IN, FIG_H_IN, DPI = 10.0, 6.0, 100

@@ -24,6 +24,8 @@ from models.control.cost import SafetyLimits
 from models.episode.loop import E_SCALE_KWH_PER_HEAD_DAY, EVAL_BAND, W_ENERGY, W_GROWTH, W_UNSAFE
 
 DT_S = 300.0
+#: hard safety limits (models.control.cost; the episode's own LIMITS)
+LIMITS = SafetyLimits()
 #: THI thresholds, LWSI (sheet 2.2): normal <= 74, danger >= 79, emergency >= 84
 THI_NORMAL, THI_DANGER, THI_EMERGENCY = 74.0, 79.0, 84.0
 #: fattening window for growth accuracy (sheet 5.3 item 3 "over the fattening window only"):
@@ -135,9 +137,10 @@ def growth_accuracy(bw_sim_kg, bw_ref_kg, window_min_bw_kg: float | None = FATTE
     if not win.any():
         win = ok
     nan = math.nan
-    out = dict(bw_rmse_kg=nan, growth_accuracy_pct=nan, bw_r2=nan, bw_bias_kg=nan, bw_mape_pct=nan,
-               bw_ccc=nan, adg_rmse_weekly_kg_d=nan, adg_error_kg_d=nan, final_bw_error_pct=nan,
-               days_to_target_error_d=nan, growth_days=float(win.sum()), growth_window=in_window)
+    out = {k: nan for k in ("bw_rmse_kg", "growth_accuracy_pct", "bw_r2", "bw_bias_kg", "bw_mape_pct",
+                            "bw_ccc", "adg_rmse_weekly_kg_d", "adg_error_kg_d", "final_bw_error_pct",
+                            "days_to_target_error_d")}
+    out.update(growth_days=float(win.sum()), growth_window=in_window)
     if not win.any():
         return out
     s, r = sim[win], ref[win]
@@ -238,7 +241,7 @@ def smoothness_total(u, actuators: dict[str, int] = SMOOTH_ACTUATORS, eps: float
 
 
 # ---- 7 safety ---------------------------------------------------------------------------------
-def unsafe_mask(t_c, rh_pct, thi, co2_ppm, limits: SafetyLimits = SafetyLimits()) -> np.ndarray:
+def unsafe_mask(t_c, rh_pct, thi, co2_ppm, limits: SafetyLimits = LIMITS) -> np.ndarray:
     """A step is unsafe if CO2 > 3000 ppm, RH > 85 %, THI >= 79, T < T_min,safe or T > T_max,safe
     (sheet 5.3 item 7 with models.control.cost.SafetyLimits; NH3 is not modelled). Same test as
     the episode's per-step ``unsafe`` indicator."""
@@ -247,7 +250,7 @@ def unsafe_mask(t_c, rh_pct, thi, co2_ppm, limits: SafetyLimits = SafetyLimits()
             | (t < limits.t_min_safe_c) | (t > limits.t_max_safe_c))
 
 
-def safety_pct(t_c, rh_pct, thi, co2_ppm, limits: SafetyLimits = SafetyLimits()) -> float:
+def safety_pct(t_c, rh_pct, thi, co2_ppm, limits: SafetyLimits = LIMITS) -> float:
     """Safety % = 100 (1/K) sum 1[all hard constraints hold] (sheet 5.3 item 7)."""
     m = unsafe_mask(t_c, rh_pct, thi, co2_ppm, limits)
     return 100.0 * (1.0 - float(np.mean(m))) if m.size else math.nan

@@ -48,10 +48,10 @@ def write_report(table: pd.DataFrame, figures: dict, out_dir, title: str = "barn
     b = m.EVAL_BAND
     lines = [f"# {title}", ""]
     lines += ["## The band, fixed before the run", "",
-              f"Comfort band: {b.t_low_c:g}-{b.t_high_c:g} degC, THI <= {b.thi_max:g} (NRC 1971), "
-              f"RH {b.rh_min_pct:g}-{b.rh_max_pct:g} % (barn-physics-and-metrics.md 2.2, 2.5; the episode's "
-              "EVAL_BAND). Safety: CO2 <= 3000 ppm, RH <= 85 %, 0 <= T <= 35 degC, THI < 79. "
-              "Formulas: docs/metrics.md.", ""]
+              (f"Comfort band: {b.t_low_c:g}-{b.t_high_c:g} degC, THI <= {b.thi_max:g} (NRC 1971), "
+               f"RH {b.rh_min_pct:g}-{b.rh_max_pct:g} % (barn-physics-and-metrics.md 2.2, 2.5; the episode's "
+               "EVAL_BAND). Safety: CO2 <= 3000 ppm, RH <= 85 %, 0 <= T <= 35 degC, THI < 79. "
+               "Formulas: docs/metrics.md."), ""]
     for n in notes or []:
         lines.append(f"- {n}")
     if notes:

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import os
-from typing import Callable
+from collections.abc import Callable
 
 import pandas as pd
 
@@ -155,5 +155,14 @@ def run_scenarios(weather_5min: pd.DataFrame, ccll_daily: pd.DataFrame | None,
     return {n: out[n] for n in cfgs}
 
 
-__all__ = ["SCENARIOS", "BASELINES", "ABLATIONS", "STEP_COLUMNS", "parse_scenarios",
-           "scenario_configs", "window_config", "run_one", "run_scenarios"]
+__all__ = [
+    "ABLATIONS",
+    "BASELINES",
+    "SCENARIOS",
+    "STEP_COLUMNS",
+    "parse_scenarios",
+    "run_one",
+    "run_scenarios",
+    "scenario_configs",
+    "window_config",
+]

@@ -56,7 +56,7 @@ def scenario_row(name: str, steps: pd.DataFrame, days: pd.DataFrame, sarg_ref: p
     spec = spec or default_barn()
     t, thi, rh = _col(steps, "t_in_c"), _col(steps, "thi_in"), _col(steps, "rh_in_pct")
     co2 = _col(steps, "co2_ppm")
-    n_days = int(len(days))
+    n_days = len(days)
     row: dict = {"scenario": name}
     row["comfort_pct"] = m.comfort_pct(t, thi, rh, band)
     row["violation_pct"] = 100.0 - row["comfort_pct"]

@@ -151,10 +151,10 @@ def evaluate_command(
     focus = "B3" if "B3" in names else names[-1]
     table = pd.DataFrame()
     figures: dict = {}
-    notes = [f"horizon {cfg.n_days} d from {cfg.start_date}, {cfg.n_head} head, seed {cfg.seed}, "
-             f"forecast {cfg.forecast}; weather: {DEFAULT_WEATHER.name} (embedded Qazvin WMO 40731 record)",
-             "growth reference: the SARG thermoneutral reference path of the same growth model "
-             "(not independent: growth accuracy measures the climate's cost to growth)",
+    notes = [(f"horizon {cfg.n_days} d from {cfg.start_date}, {cfg.n_head} head, seed {cfg.seed}, "
+              f"forecast {cfg.forecast}; weather: {DEFAULT_WEATHER.name} (embedded Qazvin WMO 40731 record)"),
+             ("growth reference: the SARG thermoneutral reference path of the same growth model "
+              "(not independent: growth accuracy measures the climate's cost to growth)"),
              "energy: HVAC final energy (fan + heater fuel + pad pump); lights (fixed schedule) apart"]
     if full:
         typer.echo(f"full run: {len(names)} scenarios x {cfg.n_days} d")

@@ -1,6 +1,5 @@
 """`barntwin evaluate` command function on the embedded weather: one day, B0 only."""
 
-from pathlib import Path
 
 import matplotlib.image as mpimg
 import pandas as pd

@@ -1,6 +1,8 @@
 """The evaluation on a short horizon: scenarios on identical synthetic weather, the table's
 columns, the report files and the PNG sizes."""
 
+from pathlib import Path
+
 import matplotlib.image as mpimg
 import numpy as np
 import pandas as pd
@@ -16,8 +18,6 @@ from models.evaluation.scenarios import SCENARIOS, parse_scenarios, run_scenario
 from models.evaluation.table import TABLE_COLUMNS, evaluation_table
 from models.evaluation.windows import Window
 from models.guidance.sarg import sarg_reference
-
-from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[3]
 START = "2017-01-10"
@@ -68,7 +68,7 @@ def test_scenario_list_and_configs(base):
 
 
 def test_table_has_the_required_columns_one_row_per_scenario(run):
-    res, tab = run
+    _, tab = run
     assert list(tab.columns[: len(TABLE_COLUMNS)]) == list(TABLE_COLUMNS)
     assert list(tab["scenario"]) == ["B0", "B1"]
     assert tab["n_days"].tolist() == [2, 2]
