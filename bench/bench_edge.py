@@ -122,14 +122,17 @@ def child(readings: int, small: bool, tmp: str, extra: dict | None = None) -> di
                    "rh_in_pct": 60 + rng.standard_normal(), "co2_ppm": 1500 + 30 * rng.standard_normal(),
                    "t_out_c": float(r["temp_c"]), "rh_out_pct": 60 + rng.standard_normal(),
                    "wind_ms": 2 + 0.1 * rng.standard_normal()})
-    lat, mpc_lat = [], []
+    lat, mpc_lat, over = [], [], []
     for r in rd:
         n0 = len(pol.mpc.decide_s)
         t0 = time.perf_counter()
         ctrl.step(r)
-        lat.append(time.perf_counter() - t0)
-        if len(pol.mpc.decide_s) > n0:
-            mpc_lat.append(pol.mpc.decide_s[-1])
+        dt = time.perf_counter() - t0
+        lat.append(dt)
+        m = pol.mpc.decide_s[-1] if len(pol.mpc.decide_s) > n0 else 0.0
+        if m:
+            mpc_lat.append(m)
+        over.append(dt - m)
     lat = np.array(lat) * 1e3
     mpc = np.array(mpc_lat) * 1e3
     # baseline: B0 thermostat on the same observations
@@ -148,7 +151,7 @@ def child(readings: int, small: bool, tmp: str, extra: dict | None = None) -> di
         mpc_candidates=int(pol.mpc.params.candidates.n_candidates), horizon=int(pol.mpc.params.horizon_steps),
         reading_ms_median=float(np.median(lat)), reading_ms_p99=float(np.percentile(lat, 99)),
         mpc_ms_median=float(np.median(mpc)), mpc_ms_p99=float(np.percentile(mpc, 99)),
-        edge_overhead_ms_median=float(np.median(lat) - np.median(mpc)),
+        edge_overhead_ms_median=float(np.median(over) * 1e3), mpc_share=len(mpc_lat) / len(rd),
         b0_ms_median=float(np.median(b0)), b0_ms_p99=float(np.percentile(b0, 99)), readings=len(rd),
     )
     return out
@@ -202,8 +205,9 @@ def main() -> None:
               f"median of 5 {r['load_ms_median']:.0f} ms (target < 200 ms)")
         print(f"   per reading ({r['readings']} readings, MPC {r['mpc_candidates']} candidates x H{r['horizon']}): "
               f"median {r['reading_ms_median']:.2f} ms, p99 {r['reading_ms_p99']:.2f} ms (target < 2 ms)")
-        print(f"     of which MPC decide: median {r['mpc_ms_median']:.2f} ms, p99 {r['mpc_ms_p99']:.2f} ms; "
-              f"edge overhead (validation, estimate, plant step, log row) {r['edge_overhead_ms_median']:.2f} ms")
+        print(f"     MPC decide on {100 * r['mpc_share']:.0f} % of the readings: median {r['mpc_ms_median']:.2f} ms, "
+              f"p99 {r['mpc_ms_p99']:.2f} ms; edge overhead per reading (validation, estimate, guidance, "
+              f"safety, output row) median {r['edge_overhead_ms_median']:.2f} ms")
         print(f"   baseline B0 thermostat decide: median {r['b0_ms_median'] * 1e3:.0f} us, p99 "
               f"{r['b0_ms_p99'] * 1e3:.0f} us; edge reading / B0 = {r['reading_ms_median'] / r['b0_ms_median']:.0f}x "
               f"(median), {r['reading_ms_p99'] / r['b0_ms_p99']:.0f}x (p99)")
