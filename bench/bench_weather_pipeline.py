@@ -32,7 +32,7 @@ else:
     from pipelines.runner import materialize_graph
     with dg.instance_for_test() as inst:
         out = materialize_graph("", {{"storage": {{"kstore_path": {tmp!r} + "/k.duckdb",
-                                                   "artefact_dir": {tmp!r} + "/art"}}}}, None, inst)
+                                                   "artefact_dir": {tmp!r} + "/art"}}}}, "*ccll_daily", inst)
     assert out.success, out
     n = out.materialized["weather_5min"]["slots"]
 wall = time.perf_counter() - t0
