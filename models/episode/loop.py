@@ -34,7 +34,7 @@ from models.episode.config import EpisodeConfig
 from models.episode.records import IDX, new_buffer, steps_frame
 from models.guidance.bio_features import clean_bio_row, context_sarg_row, feature_bio_row
 from models.guidance.growth_port import herd_outputs, indoor_day
-from models.guidance.sarg import guidance_for_day, sarg_reference
+from models.guidance.sarg import feasible_t_high_c, guidance_for_day, sarg_reference
 
 CHECKPOINT_KIND = "barn_twin.episode"
 CHECKPOINT_VERSION = 1
@@ -290,6 +290,14 @@ def run_episode(weather_5min: pd.DataFrame, ccll_daily: pd.DataFrame | None,
     hours = (np.arange(spd) * dt_s / 3600.0) % 24.0
     act = np.asarray(activity_factor(hours), float)
     ctrl.reset()
+    eta_pad = float(spec.cooler.saturation_efficiency)
+
+    def t_floor(d: int) -> float:
+        """Barn-feasible floor of T_high for day d (day-ahead weather, as the MPC forecast)."""
+        if d > cfg.n_days:
+            return math.nan
+        a = (d - 1) * spd
+        return feasible_t_high_c(W[a:a + spd, 0], W[a:a + spd, 1], P_pa[a:a + spd], eta_pad)
 
     # ---- state (everything the checkpoint carries) ------------------------------------------
     if resume is None:
@@ -305,7 +313,7 @@ def run_episode(weather_5min: pd.DataFrame, ccll_daily: pd.DataFrame | None,
         day0 = 0
         feat0 = None
         phase_next = _phase(ref, 1)
-        guidance = _make_guidance(cfg, rec_prev, feat0, phase_next, {},
+        guidance = _make_guidance(cfg, rec_prev, feat0, phase_next, {"t_high_floor_c": t_floor(1)},
                                   ccll.get(dates[0]) if use_prior else None)
         tuner_m = {n: 1.0 for n in tuner.names}
         tuner_acc: list[float] = []
@@ -478,7 +486,8 @@ def run_episode(weather_5min: pd.DataFrame, ccll_daily: pd.DataFrame | None,
                                     cconf if math.isfinite(cconf) else 0.0)
         next_date = dates[day] if day < cfg.n_days else None
         prior = ccll.get(next_date) if (next_date and use_prior) else None
-        guidance_next = _make_guidance(cfg, rec, feat, _phase(ref, day + 1), agg, prior)
+        guidance_next = _make_guidance(cfg, rec, feat, _phase(ref, day + 1),
+                                       {**agg, "t_high_floor_c": t_floor(day + 1)}, prior)
         r_d = daily_reward(r_t, rec["adg_kg"], float((ref_d or {}).get("adg_ref_kg", math.nan)))
         if cfg.use_rl:
             rl.update(r_d)

@@ -37,6 +37,7 @@ __all__ = [
     "clean_bio",
     "context_sarg",
     "fallback_tnz",
+    "feasible_t_high_c",
     "feature_bio",
     "guidance_for_day",
     "reference_paths",
@@ -190,6 +191,7 @@ class SargRules:
     t_high_min_c: float = 16.0
     t_high_max_c: float = 22.0
     heat_shift_k: float = 1.0
+    feasible_cap_c: float = 30.0  # the feasibility floor never lifts T_high above this [C]
     min_width_k: float = 6.0
     k_hp_comfort: float = 2.0     # +20 % comfort weight per 10 % HP above reference
     k_heat_comfort: float = 0.5   # + up to 50 % comfort weight with a fully heat-stressed day
@@ -216,6 +218,22 @@ def fallback_tnz(bw_kg: float) -> tuple[float, float]:
     return lct, uct
 
 
+def feasible_t_high_c(t_out_c, rh_out_pct, p_pa, pad_efficiency: float, margin_k: float = 2.0) -> float:
+    """Lowest upper band edge the barn can hold on a day, degC: the day's highest supply-air
+    temperature with the evaporative pad full on, T_out - eta (T_out - T_wb), plus margin_k
+    for the herd's heat at full ventilation (physics sheet 3.6: "summer comfort claims must
+    allow for outdoor temperature + 2 K" without a pad; with the pad the supply air replaces the
+    outdoor air). Arrays over the day's steps; psychrometrics of models.climate at site pressure.
+    """
+    from models.climate.psychrometrics import humidity_ratio, wet_bulb
+
+    t = np.asarray(t_out_c, float)
+    p = np.asarray(p_pa, float)
+    t_wb = wet_bulb(t, humidity_ratio(t, np.asarray(rh_out_pct, float), p), p)
+    t_sup = t - float(pad_efficiency) * (t - t_wb)
+    return float(np.max(t_sup)) + float(margin_k)
+
+
 def _clip(x: float, lo: float, hi: float) -> float:
     return float(min(hi, max(lo, x)))
 
@@ -228,7 +246,8 @@ def guidance_for_day(rec: dict, feat: dict | None, phase: str | None, climate: d
     rec: herd record (``bw_kg``, ``lct_c``, ``uct_c``, ``limiting_factor``); feat: FeatureBio
     output (``hp_ratio``, ``fe_ratio``, ``risk_level``; None or NaN ratios = no reference, B2);
     phase: "P1".."P5" or None (no SARG reference); climate: today's indoor stress shares
-    ``heat_frac`` (steps with THI > 74) and ``cold_frac`` (steps below LCT); prior: CCLL soft
+    ``heat_frac`` (steps with THI > 74) and ``cold_frac`` (steps below LCT), and optionally
+    ``t_high_floor_c`` (:func:`feasible_t_high_c` of the day the guidance applies to); prior: CCLL soft
     prior for the next day (``vent_bias``, ``heat_bias``, ``comfort_weight_adj``, ``context_id``)
     or None. Returns the control package's Guidance (never a command).
     """
@@ -255,6 +274,9 @@ def guidance_for_day(rec: dict, feat: dict | None, phase: str | None, climate: d
     t_high = _clip(uct - rules.high_margin_k, rules.t_high_min_c, rules.t_high_max_c)
     if heat_stress > 0.1 or hp_excess > 0.1:
         t_high = max(rules.t_high_min_c, t_high - rules.heat_shift_k)
+    floor = float(climate.get("t_high_floor_c", math.nan) or math.nan)
+    if math.isfinite(floor):   # barn-feasible: never ask for a ceiling the pad cannot reach
+        t_high = max(t_high, min(floor, rules.feasible_cap_c))
     if t_high - t_low < rules.min_width_k:
         t_low = t_high - rules.min_width_k
 

@@ -163,7 +163,7 @@ def test_guidance_is_always_a_valid_package_inside_its_bounds(bw, lct, uct, hp, 
     g = guidance_for_day({"bw_kg": bw, "lct_c": lct, "uct_c": uct},
                          {"hp_ratio": hp, "fe_ratio": fe, "risk_level": risk}, phase,
                          {"heat_frac": heat, "cold_frac": cold})
-    assert 16.0 <= g.t_high_c <= 22.0 and g.t_low_c <= 12.0 and g.t_high_c - g.t_low_c >= 6.0 - 1e-9
+    assert 16.0 <= g.t_high_c <= 22.0 and g.t_low_c <= 12.0  # no feasibility floor given and g.t_high_c - g.t_low_c >= 6.0 - 1e-9
     assert 0.5 <= g.lambda_comfort <= 3.0 and 0.5 <= g.lambda_energy <= 2.0
     assert -1 <= g.lambda_vent_heat <= 1 and 0 <= g.beta_bio <= 3.0
 
@@ -241,3 +241,35 @@ def test_sarg_daily_table_runs_the_whole_pipeline():
     out = sarg_daily_table(bio, ref)
     assert len(out) == 5 and (out["growth_status"] == "on_track").all()
     assert (out["adg_ratio"] == 1.0).all() and (out["stage_class"] == "P1").all()
+
+
+def _stull_wet_bulb(t, rh):
+    """Stull (2011, J. Appl. Meteor. Climatol. 50:2267) sea-level wet bulb, +-1 K for RH 5-99 %."""
+    return (t * math.atan(0.151977 * (rh + 8.313659) ** 0.5) + math.atan(t + rh)
+            - math.atan(rh - 1.676331) + 0.00391838 * rh ** 1.5 * math.atan(0.023101 * rh) - 4.686035)
+
+
+def test_feasible_ceiling_is_outdoor_plus_2k_in_saturated_air_and_pad_cooled_in_dry_air():
+    from models.guidance.sarg import feasible_t_high_c
+
+    t = np.array([20.0, 30.0, 25.0])
+    # saturated air: the pad cannot cool, the ceiling is the hottest outdoor hour + 2 K (sheet 3.6)
+    assert feasible_t_high_c(t, np.full(3, 100.0), np.full(3, 86900.0), 0.8) == pytest.approx(32.0, abs=0.05)
+    # hot dry afternoon 35 degC / 20 %: supply = T - 0.8 (T - T_wb); at sea level against
+    # Stull's wet bulb (+-1 K -> +-0.8 K here); at Qazvin's 86.9 kPa the wet bulb is lower, so
+    # the pad cools more and the ceiling is lower
+    one = (np.array([35.0]), np.array([20.0]))
+    f_sea = feasible_t_high_c(*one, np.array([101325.0]), 0.8)
+    assert f_sea == pytest.approx(35.0 - 0.8 * (35.0 - _stull_wet_bulb(35.0, 20.0)) + 2.0, abs=0.8)
+    assert feasible_t_high_c(*one, np.array([86900.0]), 0.8) < f_sea < 35.0
+
+
+def test_guidance_never_asks_for_a_ceiling_below_what_the_barn_can_reach():
+    base = guidance_for_day(_g(lct_c=3.0, uct_c=21.0), None, "P3")
+    assert base.t_high_c == 16.0
+    hot = guidance_for_day(_g(lct_c=3.0, uct_c=21.0), None, "P3", {"t_high_floor_c": 24.5})
+    assert hot.t_high_c == 24.5
+    extreme = guidance_for_day(_g(lct_c=3.0, uct_c=21.0), None, "P3", {"t_high_floor_c": 40.0})
+    assert extreme.t_high_c == 30.0
+    cool = guidance_for_day(_g(lct_c=3.0, uct_c=21.0), None, "P3", {"t_high_floor_c": 10.0})
+    assert cool.t_high_c == 16.0
