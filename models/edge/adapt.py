@@ -7,8 +7,9 @@ inside documented limits (docs/edge.md "Online adaptation"):
 * daily reward clipped to [-REWARD_CLIP, REWARD_CLIP] before any update, so a bad day (or a
   sensor fault that slipped through) cannot push a value without bound; RL values are averages
   of clipped rewards, hence inside the same interval;
-* RL exploration rate capped at EPSILON_MAX on the barn (the arms themselves are bounded
-  adjustments of the guidance, rl_bias.default_actions);
+* RL: in a cell the bandit has tried, its best arm with probability 1 - eps, eps capped at
+  EPSILON_MAX on the barn; in a cell never tried, RLBias.propose (which tries untried arms
+  first). The arms themselves are bounded adjustments of the guidance (rl_bias.default_actions);
 * tuner multipliers kept within a trust region of +-TUNER_TRUST_LOG2 (log2) around the
   package's best multipliers and inside the tuner's own box [2^-bound, 2^bound];
 * per-context prior offsets on vent_bias / heat_bias moved by ETA_PRIOR x (share of the day
@@ -64,10 +65,22 @@ class EdgeAdapter:
     def start_day(self, context: str, phase: str):
         """(RL action of the day, weight multipliers of the day, log records)."""
         log = []
-        action = self.rl.propose(context, phase)
+        rl = self.rl
+        k = rl.key(context, phase)
+        n = rl.n.get(k)
+        rng = np.random.default_rng([rl.seed, rl.steps, 11])
+        if rl.enabled and n and sum(n) > 0 and rng.random() >= rl._eps():
+            # a cell the bandit has tried: exploit its best arm (explore with probability eps)
+            a = rl._best(rl.q[k], n)
+            rl._pending = (k, a)
+            action = rl.actions[a]
+        else:   # new cell (or exploration): the bandit's own rule (untried arms first)
+            action = rl.propose(context, phase)
         if self.enabled and self.tuner.enabled and self.days % TUNER_PERIOD_DAYS == 0:
             before = dict(self.tuner_m)
             self.tuner_m = self.bound_multipliers(self.tuner.propose())
+            # credit the reward to what is applied (the bounded multipliers), not the raw proposal
+            self.tuner._pending = [math.log2(self.tuner_m[nm]) for nm in self.tuner.names]
             log.append({"kind": "tuner_propose", "key": "", "before": before, "after": dict(self.tuner_m),
                         "reward": math.nan})
         return action, dict(self.tuner_m), log

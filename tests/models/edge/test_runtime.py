@@ -176,3 +176,19 @@ def test_cold_start_versus_package_start_on_the_same_trace(parts):
     for name, (df, _, _) in res.items():
         assert in_guidance_band(df[df.k >= 24]).mean() >= 0.85, name
     assert res["package"][2].state().context != "" and res["cold"][2].state().context == ""
+
+
+def test_a_cell_the_package_learned_is_exploited_with_at_most_the_capped_exploration():
+    rl = RLBias(seed=4, epsilon=0.5)                      # episode exploration 0.5
+    k = rl.key("C02", "P1")
+    rl.q[k] = [0.0] * len(rl.actions)
+    rl.n[k] = [1] * len(rl.actions)
+    rl.q[k][7] = 1.0                                       # arm 7 clearly best
+    ad = adapt.EdgeAdapter(rl, BayesTuner(seed=4, enabled=False), {})
+    picks = []
+    for _ in range(200):
+        a, _, _ = ad.start_day("C02", "P1")
+        picks.append(rl.actions.index(a))
+        ad.end_day("C02", "P1", 0.0, 0.0, 0.0)             # a neutral day keeps arm 7 best
+    share = np.mean(np.array(picks) == 7)
+    assert share >= 1 - 2 * adapt.EPSILON_MAX, share       # eps capped at 0.05 (expected >= 0.95)
