@@ -168,7 +168,7 @@ class CandidateMPC:
         shift[I_HEAT] = p.prior_gain * g.heat_bias
         U = build_candidates(u_prev, p.candidates, self.memory.steps_since_change, shift,
                              light=p.lights.at(observation.hour_local))
-        if float(np.asarray(observation.w)[0]) < self.safety.params.pad_min_outdoor_c:
+        if not self.safety.pad_allowed(observation, g):
             U[:, I_COOL] = 0.0  # pad locked out (safety filter rule); do not plan with it
         J, terms = self.score(observation, g, U)
         j = int(np.argmin(J))

@@ -247,7 +247,7 @@ class CasadiMPC:
         u_nom = np.clip(u_nom, 0.0, 1.0)
         nom, jac = self._linearise(observation, u_nom, light, W)
         need = self.safety.required_vent(observation)
-        self._pad_ok = float(np.asarray(observation.w)[0]) >= self.safety.params.pad_min_outdoor_c
+        self._pad_ok = self.safety.pad_allowed(observation, g)
         w = effective_weights(p.weights, g, p.use_bio)
         best = None
         for mode in ("heat", "vent"):

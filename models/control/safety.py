@@ -7,7 +7,8 @@ Rules (issue 5; barn-physics-and-metrics.md 4.5, 5.3 items 7-8), in this order:
 3. never heat and cool together (keep the one the indoor temperature calls for);
 4. no heating above the ventilation air quality needs (cap ventilation at (1+delta) * need;
    switch the heater off instead when the barn is above its band or CO2 is in alarm);
-4b. evaporative pad locked out below pad_min_outdoor_c outdoor (frost protection);
+4b. evaporative pad locked out below pad_min_outdoor_c outdoor or when the barn is cooler than
+    t_high - pad_band_k (a cooler, not a winter humidifier; frost on wet pads);
 5. CO2 above the hard limit -> ventilation at least the emergency level, no heating cap;
 6. minimum ventilation always.
 Every change is logged as a short text in Command.interventions.
@@ -56,6 +57,7 @@ class SafetyParams:
     co2_emergency_vent: float = 0.5
     conflict_delta: float = 0.1
     pad_min_outdoor_c: float = 10.0
+    pad_band_k: float = 2.0
 
 
 def _finite_in(v: float, lo: float, hi: float) -> bool:
@@ -100,6 +102,14 @@ class SafetyFilter:
         v = float(self.vent_need(obs))
         return min(1.0, max(p.u_vent_min, v)) if math.isfinite(v) else p.failsafe_vent
 
+    def pad_allowed(self, obs: Observation, g: Guidance) -> bool:
+        """The evaporative pad may run only in warm weather (outdoor >= pad_min_outdoor_c) and
+        when the barn is warm (indoor >= t_high - pad_band_k): it is a cooler, not a winter
+        humidifier, and wet pads freeze."""
+        p = self.params
+        t_in = obs.t_in_c if math.isfinite(obs.t_in_c) else float(np.asarray(obs.x)[0])
+        return float(np.asarray(obs.w)[0]) >= p.pad_min_outdoor_c and t_in >= g.t_high_c - p.pad_band_k
+
     def apply(self, cmd: Command, obs: Observation, g: Guidance) -> Command:
         p = self.params
         log: list[str] = list(cmd.interventions)
@@ -136,9 +146,9 @@ class SafetyFilter:
                 log.append(f"heat+cool: cooler {u[I_COOL]:.2f}->0 (t_in {t_in:.1f} < {t_mid:.1f})")
                 u[I_COOL] = 0.0
 
-        t_out = float(np.asarray(obs.w)[0])
-        if u[I_COOL] > 0.0 and t_out < p.pad_min_outdoor_c:
-            log.append(f"pad lockout: cooler {u[I_COOL]:.2f}->0 (t_out {t_out:.1f} < {p.pad_min_outdoor_c:.1f})")
+        if u[I_COOL] > 0.0 and not self.pad_allowed(obs, g):
+            log.append(f"pad lockout: cooler {u[I_COOL]:.2f}->0 (t_out {float(np.asarray(obs.w)[0]):.1f}, "
+                       f"t_in {t_in:.1f}: pad is for cooling a warm barn in warm weather)")
             u[I_COOL] = 0.0
 
         need = self.required_vent(obs)
