@@ -97,9 +97,8 @@ def scenario_row(name: str, steps: pd.DataFrame, days: pd.DataFrame, sarg_ref: p
     row["gain_kg_head"] = gain
 
     # feed over the same window as growth
+    # (no fattening day: NaN - a milk-fed calf's solid DMI excludes the milk, so FCR means nothing)
     win = np.isfinite(bw_ref) & (bw_ref >= m.FATTENING_MIN_BW_KG)
-    if not win.any():
-        win = np.ones(n_days, bool)
     dmi, adg = _col(days, "dmi_kg"), _col(days, "adg_kg")
     row["fcr_sim"] = m.feed_conversion(dmi[win], adg[win])
     row["fcr_ref"] = m.feed_conversion(fi_ref[win], adg_ref[win])

@@ -26,6 +26,11 @@ import pandas as pd
 
 WINDOW_DAYS = 14
 WARMUP_DAYS = 7
+#: herd of a window run: entering mid-fattening (growth barn mode mid-life entry, growth-model
+#: spec 15 option 1) rather than as new-born calves, so that a 3-week window tests the barn
+#: with a fattening herd's heat load; 350 kg at 300 d sits on the Holstein bull envelope of
+#: barn-physics-and-metrics.md section 7 (8 months ~230 kg, 12 months 380-480 kg)
+WINDOW_HERD_ENTRY = {"entry_age_d": 300, "entry_bw_kg": 350.0}
 WINDOW_NAMES = ("peak_heat", "typical_heat", "peak_cold", "typical_cold", "shoulder")
 RULE = ("score = mean daily tmean_c over 14 days; peak_heat = max score; peak_cold = min score; "
         "typical_heat / typical_cold = score closest to the median of windows centred in JJA / DJF; "
@@ -53,6 +58,15 @@ class Window:
     @property
     def run_days(self) -> int:
         return self.warmup_days + self.n_days
+
+
+def window_base_config(cfg, entry: dict | None = None):
+    """The base EpisodeConfig for window runs: the herd enters mid-fattening (WINDOW_HERD_ENTRY);
+    the SARG reference of window runs must be built from this config too."""
+    from models.episode import EpisodeConfig
+
+    g = {**(cfg.growth or {}), **(WINDOW_HERD_ENTRY if entry is None else entry)}
+    return EpisodeConfig(**{**cfg.model_dump(), "growth": g, "entry_bw_kg": None})
 
 
 def _closest(scores: np.ndarray, idx: np.ndarray, target: float) -> int:

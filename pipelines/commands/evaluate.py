@@ -121,7 +121,7 @@ def evaluate_command(
     from models.evaluation.report import write_report
     from models.evaluation.scenarios import parse_scenarios, run_scenarios
     from models.evaluation.table import evaluation_table
-    from models.evaluation.windows import pick_windows, windows_table
+    from models.evaluation.windows import WINDOW_HERD_ENTRY, pick_windows, window_base_config, windows_table
     from models.guidance.sarg import sarg_reference
 
     if days is not None and days < 1:
@@ -141,8 +141,7 @@ def evaluate_command(
     cfg = base_config(s, days)
     typer.echo(f"inputs: {len(inp['weather_5min']):,} five-minute slots, {len(inp['weather_daily'])} days, "
                f"{inp['ccll_daily']['context_id'].nunique()} CCLL contexts [{time.perf_counter() - t0:.1f} s]")
-    need = max(cfg.n_days if full else 0, 21 if wnames else 0)
-    ref = sarg_reference(default_growth(cfg.model_copy(update={"n_days": need})), need)
+    ref = sarg_reference(default_growth(cfg), cfg.n_days) if full else None
 
     def progress(name, done, total, meta):
         typer.echo(f"  {name}: {meta.get('wall_s', float('nan')):.1f} s "
@@ -167,19 +166,23 @@ def evaluate_command(
         del res
     wtab, wtables = None, {}
     if wnames:
+        wcfg = window_base_config(cfg)
+        wref = sarg_reference(default_growth(wcfg.model_copy(update={"n_days": 21})), 21)
+        notes.append(f"window runs: herd enters at {WINDOW_HERD_ENTRY['entry_age_d']} d and "
+                     f"{WINDOW_HERD_ENTRY['entry_bw_kg']:g} kg (mid-fattening), with its own SARG reference")
         wins = pick_windows(inp["weather_daily"])
         wtab = windows_table({n: wins[n] for n in wnames})
         wtab.to_csv(out / "windows.csv", index=False)
         for wn in wnames:
             typer.echo(f"window {wn}: {wins[wn].start_date}..{wins[wn].end_date} (+7 d warm-up)")
-            res = run_scenarios(inp["weather_5min"], inp["ccll_daily"], ref, cfg, names, window=wins[wn],
+            res = run_scenarios(inp["weather_5min"], inp["ccll_daily"], wref, wcfg, names, window=wins[wn],
                                 progress=progress, max_workers=workers)
-            wt = evaluation_table(res, ref, inp["weather_daily"], n_head=cfg.n_head)
+            wt = evaluation_table(res, wref, inp["weather_daily"], n_head=cfg.n_head)
             wt.insert(1, "window", wn)
             wt.to_csv(out / f"evaluation_{wn}.csv", index=False)
             wtables[wn] = wt
             if not figures:      # windows only: the figures of the first window
-                figures = make_figures(res, wt, ref, out / "figures", inp["weather_daily"], inp["ccll_daily"],
+                figures = make_figures(res, wt, wref, out / "figures", inp["weather_daily"], inp["ccll_daily"],
                                        focus=focus, n_head=cfg.n_head)
             del res
         if not full:

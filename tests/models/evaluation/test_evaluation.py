@@ -75,6 +75,9 @@ def test_table_has_the_required_columns_one_row_per_scenario(run):
     assert (tab["energy_rel_base_pct"].iloc[0]) == pytest.approx(100.0)
     for c in ("comfort_pct", "safety_pct", "outdoor_comfort_pct"):
         assert tab[c].between(0, 100).all()
+    # calves at entry (~42 kg): no day in the fattening window, so growth is flagged and the feed
+    # KPI is not computed (solid DMI of a milk-fed calf excludes the milk)
+    assert (tab["growth_window"] == 0).all() and tab["feed_performance_pct"].isna().all()
 
 
 def test_same_weather_for_every_scenario_and_cross_checks(run):

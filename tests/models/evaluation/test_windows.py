@@ -59,3 +59,14 @@ def test_too_short_weather_is_a_clear_error():
         pick_windows(_daily().iloc[:10])
     with pytest.raises(ValueError, match="tmean_c"):
         pick_windows(pd.DataFrame({"date": []}))
+
+
+def test_window_herd_enters_mid_fattening():
+    from models.episode import EpisodeConfig
+    from models.evaluation.windows import WINDOW_HERD_ENTRY, window_base_config
+
+    base = EpisodeConfig(n_days=5, growth={"breed": "holstein", "entry_age_d": 1}, entry_bw_kg=60.0, seed=4)
+    w = window_base_config(base)
+    assert w.growth["entry_age_d"] == WINDOW_HERD_ENTRY["entry_age_d"] == 300
+    assert w.growth["entry_bw_kg"] == 350.0 and w.growth["breed"] == "holstein"
+    assert w.entry_bw_kg is None and (w.seed, w.n_days) == (4, 5)
