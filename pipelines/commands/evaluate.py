@@ -121,7 +121,12 @@ def evaluate_command(
     from models.evaluation.report import write_report
     from models.evaluation.scenarios import parse_scenarios, run_scenarios
     from models.evaluation.table import evaluation_table
-    from models.evaluation.windows import WINDOW_HERD_ENTRY, pick_windows, window_base_config, windows_table
+    from models.evaluation.windows import (
+        WINDOW_HERD_ENTRY,
+        pick_windows,
+        window_base_config,
+        windows_table,
+    )
     from models.guidance.sarg import sarg_reference
 
     if days is not None and days < 1:
