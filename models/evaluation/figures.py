@@ -183,31 +183,45 @@ def growth_trajectory(results: dict, sarg_ref: pd.DataFrame | None, path: Path) 
 
 
 def feed_growth_radar(days: pd.DataFrame, sarg_ref: pd.DataFrame | None, path: Path, title: str = "") -> Path:
-    """Radar per phase P1..P5: ADG, DMI, FE, HP, heat-stress share and feed per gain, each
-    normalised by its maximum over the phases (phase labels from the SARG reference by day)."""
+    """Radar per phase P1..P5: ADG, DMI, FE, HP, heat-stress share and feed per gain of the run
+    (solid) and of the SARG reference on the same days (dashed), each axis normalised by its
+    maximum over both (phase labels from the SARG reference by day)."""
     d = days.copy()
-    if sarg_ref is not None and "phase" in sarg_ref.columns:
-        d["phase_ref"] = sarg_ref.set_index("day")["phase"].reindex(d["day"]).to_numpy()
-    else:
-        d["phase_ref"] = d.get("phase", "")
-    d["fpg"] = d["dmi_kg"] / d["adg_kg"].where(d["adg_kg"] > 0)
     axes = [("adg_kg", "ADG"), ("dmi_kg", "DMI"), ("fe", "FE"), ("hp_w_head", "HP"),
             ("heat_frac", "heat stress"), ("fpg", "feed/gain")]
-    g = d.groupby("phase_ref")[[a for a, _ in axes]].mean()
-    g = g.reindex([p for p in PHASES if p in g.index])
+    d["fpg"] = d["dmi_kg"] / d["adg_kg"].where(d["adg_kg"] > 0)
+    r = None
+    if sarg_ref is not None and "phase" in sarg_ref.columns:
+        ref = sarg_ref.set_index("day").reindex(d["day"])
+        d["phase_ref"] = ref["phase"].to_numpy()
+        r = pd.DataFrame({"phase_ref": ref["phase"].to_numpy(), "adg_kg": ref["adg_ref_kg"].to_numpy(),
+                          "dmi_kg": ref["fi_ref_kg"].to_numpy(), "fe": ref["fe_ref"].to_numpy(),
+                          "hp_w_head": ref["hp_ref_w_head"].to_numpy(), "heat_frac": 0.0,
+                          "fpg": ref["feed_per_gain_ref"].to_numpy()})
+    else:
+        d["phase_ref"] = d["phase"] if "phase" in d.columns else ""
+    cols = [a for a, _ in axes]
+    order = [p for p in PHASES if p in set(d["phase_ref"].dropna())]
+    g = d.groupby("phase_ref")[cols].mean().reindex(order)
+    gr = r.groupby("phase_ref")[cols].mean().reindex(order) if r is not None else None
+    mx = pd.concat([g, gr]).abs().max() if gr is not None else g.abs().max()
+    mx = mx.replace(0, np.nan)
     fig = plt.figure(figsize=(FIG_W_IN, FIG_H_IN), dpi=DPI)
     ax = fig.add_subplot(111, polar=True)
     ang = np.linspace(0, 2 * np.pi, len(axes), endpoint=False)
-    mx = g.abs().max().replace(0, np.nan)
-    for p, r in g.iterrows():
-        v = (r / mx).fillna(0).to_numpy(float)
-        ax.plot(np.r_[ang, ang[:1]], np.r_[v, v[:1]], lw=1.5, label=p)
-        ax.fill(np.r_[ang, ang[:1]], np.r_[v, v[:1]], alpha=0.1)
+    cmap = plt.get_cmap("tab10")
+    for i, p in enumerate(order):
+        v = (g.loc[p] / mx).fillna(0).to_numpy(float)
+        ax.plot(np.r_[ang, ang[:1]], np.r_[v, v[:1]], lw=1.5, color=cmap(i), label=f"{p} run")
+        ax.fill(np.r_[ang, ang[:1]], np.r_[v, v[:1]], alpha=0.08, color=cmap(i))
+        if gr is not None:
+            w = (gr.loc[p] / mx).fillna(0).to_numpy(float)
+            ax.plot(np.r_[ang, ang[:1]], np.r_[w, w[:1]], "--", lw=1, color=cmap(i), label=f"{p} reference")
     ax.set_xticks(ang, [lab for _, lab in axes])
     ax.set_ylim(0, 1.05)
-    ax.set_title(f"Feed-growth radar per phase (normalised by the max over phases) {title}", fontsize=10)
-    if len(g):
-        ax.legend(loc="upper right", bbox_to_anchor=(1.25, 1.05), fontsize=8)
+    ax.set_title(f"Feed-growth radar per phase, run vs SARG reference (axis max = 1) {title}", fontsize=10)
+    if order:
+        ax.legend(loc="upper right", bbox_to_anchor=(1.3, 1.05), fontsize=8)
     return _save(fig, path)
 
 
