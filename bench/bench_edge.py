@@ -11,6 +11,7 @@ the build cost depends on rows and cells, not on the values.
 
     .venv/bin/python bench/bench_edge.py [--readings 600] [--small] [--qlpv] [--decide-every 3]
                                          [--no-taskset]
+    .venv/bin/python bench/bench_edge.py --compare-days 20     # cold start vs package start
 """
 
 from __future__ import annotations
@@ -157,6 +158,91 @@ def child(readings: int, small: bool, tmp: str, extra: dict | None = None) -> di
     return out
 
 
+def compare(n_days: int, edge_days: int = 3) -> None:
+    """Cold start vs package start on the same closed-loop trace after an n_days B3 episode
+    (10-candidate MPC, real growth) on weather whose daily mean swings 0..10 degC; the herd on the
+    barn continues where the episode's herd stopped. Prints per-day comfort, energy, reward."""
+    import numpy as np
+    import pandas as pd
+    import yaml
+
+    from models.climate import psychrometrics as psy
+    from models.climate import simulator as sim
+    from models.climate.herd_load import HerdLoad, activity_factor
+    from models.climate.spec import default_barn
+    from models.edge.runtime import EdgeController, EdgePolicy, HerdConfig
+    from models.episode import EpisodeConfig, run_episode
+    from models.episode.loop import default_growth
+    from models.guidance.ccll import assign_contexts, fit_contexts
+    from models.guidance.sarg import sarg_reference
+    from models.setd import build_setd_parts
+
+    size = {"n_vent_levels": 3, "n_heat_levels": 3, "n_cool_levels": 1, "horizon_steps": 12}
+    herd = yaml.safe_load((REPO / "config" / "herd_default.yaml").read_text())["herd"]
+    start = "2016-01-10"
+    total = n_days + edge_days + 1
+    w = _weather(start, total)
+    day_i = np.arange(len(w)) // 288
+    w["temp_c"] = w["temp_c"] + 5.0 + 5.0 * np.sin(2 * np.pi * day_i / 10.0) - 4.0
+    rng = np.random.default_rng(0)
+    tm = np.linspace(-5, 30, 90) + rng.normal(0, 1, 90)
+    daily = pd.DataFrame({"date": pd.date_range("2015-01-01", periods=90), "tmean_c": tm,
+                          "rh_mean_pct": np.clip(80 - 1.5 * tm + rng.normal(0, 5, 90), 10, 100),
+                          "wind_mean_ms": np.abs(2 + rng.normal(0, 1, 90))})
+    model = fit_contexts(daily, 12, seed=0)
+    loc = w["time_utc"] + pd.Timedelta(hours=3.5)
+    wd = pd.DataFrame({"date": loc.dt.tz_localize(None).dt.normalize(), "tmean_c": w["temp_c"],
+                       "rh_mean_pct": w["rh_pct"], "wind_mean_ms": w["wind_ms"]}).groupby("date").mean().reset_index()
+    cfg = EpisodeConfig(n_days=n_days, start_date=start, scenario="B3", keep_steps=True, growth=herd,
+                        tuner_period_days=3, **size)
+    ref = sarg_reference(default_growth(cfg), n_days + edge_days + 30)
+    cks = {}
+    t0 = time.perf_counter()
+    res = run_episode(w, assign_contexts(model, wd), ref, cfg, on_day=lambda d, s_, r, ck: cks.__setitem__(d, ck()))
+    print(f"episode {n_days} d: {time.perf_counter() - t0:.0f} s, comfort (fixed band) "
+          f"{res.days['comfort_pct'].mean():.1f} %, contexts {sorted(res.days['context_id'].unique())}")
+    spec = default_barn()
+    parts = build_setd_parts(res.steps, res.days, model.to_dict(), ref, cks[n_days], cfg.model_dump(mode="json"),
+                             spec.model_dump(mode="json"), {"run_id": "compare"})
+    k0 = n_days * 288
+    trace = w.iloc[k0:k0 + edge_days * 288].reset_index(drop=True)
+    entry = str((pd.Timestamp(start) - pd.Timedelta(days=0)).date())
+    herd_cfg = HerdConfig(n_head=cfg.n_head, entry_date=entry, entry_weight_kg=float(ref["bw_ref_kg"].iloc[0]))
+    Wt = trace[["temp_c", "rh_pct", "wind_ms", "ghi_wm2", "pressure_hpa"]].to_numpy(float)
+    hours = ((np.arange(len(trace)) * 300 / 3600.0) % 24.0)
+    rows = {}
+    for name, pol in (("package", EdgePolicy.from_parts(*parts)), ("cold", EdgePolicy.cold_start(spec, cfg.n_head, **size))):
+        ctrl = EdgeController(pol, herd_cfg)
+        x = np.asarray(res.final_state["x"], float)
+        out = []
+        for k in range(len(trace)):
+            d = n_days + 1 + k // 288
+            r = ref[ref["day"] == d].iloc[0]
+            load = HerdLoad(cfg.n_head, float(r["bw_ref_kg"]), float(r["adg_ref_kg"]), float(r["hp_ref_w_head"]),
+                            float(activity_factor(hours[k])))
+            rh = float(psy.relative_humidity(x[0], x[2], Wt[k, 4] * 100))
+            o, _, _ = ctrl.step({"time_utc": trace["time_utc"].iloc[k].isoformat(), "t_in_c": x[0] + 0.1 * rng.standard_normal(),
+                                 "rh_in_pct": min(100.0, rh + rng.standard_normal()), "co2_ppm": x[3] + 20 * rng.standard_normal(),
+                                 "t_out_c": Wt[k, 0], "rh_out_pct": Wt[k, 1], "wind_ms": Wt[k, 2], "ghi_wm2": Wt[k, 3]})
+            u = np.array([o[c] for c in ("u_vent", "u_heat", "u_cool", "u_damper", "u_light")])
+            g = ctrl.g
+            thi = float(psy.thi_nrc(x[0], rh))
+            x, fl = sim.step(x, u, Wt[k], load, spec, 300.0)
+            x = np.asarray(x, float)
+            out.append({"day": k // 288 + 1, "band": g.t_low_c <= x[0] <= g.t_high_c and thi <= g.thi_max,
+                        "fixed": 10 <= x[0] <= 20 and thi <= 74 and 40 <= rh <= 80,
+                        "kwh": float(fl.e_fan_kwh + fl.fuel_kwh + fl.e_cool_kwh + fl.e_light_kwh)})
+        df = pd.DataFrame(out).groupby("day").agg(band_pct=("band", "mean"), fixed_pct=("fixed", "mean"),
+                                                  kwh=("kwh", "sum"))
+        df[["band_pct", "fixed_pct"]] *= 100
+        df["reward"] = [r["reward"] for r in ctrl.state().day_rewards] + [np.nan] * (len(df) - len(ctrl.state().day_rewards))
+        rows[name] = df
+        g = ctrl.g
+        print(f"   band of the last day: {g.t_low_c:.1f}..{g.t_high_c:.1f} degC, THI <= {g.thi_max:.0f}, phase {g.phase or '-'}, "
+              f"day rewards {[round(r['reward'], 3) for r in ctrl.state().day_rewards]}")
+        print(f"-- {name} start (context {ctrl.state().context or '-'}, days logged {len(ctrl.state().day_rewards)}):\n{df.round(2).to_string()}")
+
+
 def _run_child(args, pin: bool) -> dict:
     cmd = [sys.executable, str(Path(__file__).resolve()), "--child", "--readings", str(args.readings)]
     if args.small:
@@ -180,7 +266,12 @@ def main() -> None:
     ap.add_argument("--decide-every", type=int, default=1, help="package trained with decide_every_steps")
     ap.add_argument("--no-taskset", action="store_true")
     ap.add_argument("--child", action="store_true")
+    ap.add_argument("--compare-days", type=int, default=0,
+                    help="only: cold start vs package start after an episode of this many days")
     a = ap.parse_args()
+    if a.compare_days:
+        compare(a.compare_days)
+        return
     if a.child:
         with tempfile.TemporaryDirectory() as tmp:
             extra = {"qlpv_predictor": True} if a.qlpv else {}

@@ -39,8 +39,13 @@ RANGES: dict[str, tuple[float, float]] = {
 #: largest believable change per 300 s [C]
 RATE_PER_5MIN: dict[str, float] = {"t_in_c": 3.0, "rh_in_pct": 20.0, "co2_ppm": 1500.0,
                                    "t_out_c": 5.0, "rh_out_pct": 30.0, "wind_ms": 15.0}
-#: fields checked for a stuck sensor (wind may legitimately stay 0; RH 100 % in fog is exempt)
+#: fields checked for a stuck sensor (wind may legitimately stay 0; RH 100 % in fog is exempt).
+#: RH sensors report whole percent, so a steady barn can hold one value longer: they need
+#: STUCK_RH_FACTOR x stuck_n identical readings. A stuck OUTDOOR sensor is flagged but not
+#: critical (it only feeds the forecast and the day's context; the barn is still measured).
 STUCK_FIELDS = ("t_in_c", "rh_in_pct", "co2_ppm", "t_out_c", "rh_out_pct")
+STUCK_CRITICAL = ("t_in_c", "rh_in_pct", "co2_ppm")
+STUCK_RH_FACTOR = 2
 TIME_FIELD = "time_utc"
 
 
@@ -205,7 +210,10 @@ class SensorValidator:
                 flags.append(f"range:{f}={v:g}")
                 critical = critical or req
                 continue
-            if f in STUCK_FIELDS and st.same_count.get(f, 1) >= p.stuck_n:
+            n_stuck = p.stuck_n * (STUCK_RH_FACTOR if f.startswith("rh") else 1)
+            if f in STUCK_FIELDS and st.same_count.get(f, 1) >= n_stuck and f not in STUCK_CRITICAL:
+                flags.append(f"stuck:{f} x{st.same_count[f]}")      # outdoor: warn, keep the value
+            elif f in STUCK_FIELDS and st.same_count.get(f, 1) >= n_stuck:
                 flags.append(f"stuck:{f} x{st.same_count[f]}")
                 critical = critical or req
                 continue

@@ -113,3 +113,11 @@ def test_csv_and_json_lines_parse_with_garbled_rows_kept_as_flags():
     assert rows[0]["t_in_c"] == 14.0 and "_garbled" in rows[1] and "_garbled" in rows[2]
     with pytest.raises(ValueError, match="time_utc"):
         list(iter_raw_readings(["a,b\n", "1,2\n"]))
+
+
+def test_a_stuck_outdoor_sensor_is_a_warning_and_indoor_rh_needs_twice_as_long():
+    v = SensorValidator(ValidationParams(stuck_n=4))
+    out = feed(v, [reading(i, t_out_c=5.0, rh_in_pct=61.0) for i in range(9)])
+    assert any(f.startswith("stuck:t_out_c") for f in out[4].flags) and not out[4].critical
+    assert out[4].values["t_out_c"] == 5.0                       # the value is still used
+    assert [r.critical for r in out] == [False] * 7 + [True] * 2  # RH: 2 x 4 identical readings
