@@ -140,3 +140,10 @@ def test_records_without_the_needed_columns_are_refused(ep):
         build_setd_parts(s.drop(columns=["reward"]), d, m, r, ck, cfg, spec)
     with pytest.raises(ValueError, match="checkpoint lacks"):
         build_setd_parts(s, d, m, r, {"x": 1}, cfg, spec)
+
+
+def test_replay_follows_a_controller_trained_to_decide_every_third_step():
+    s, d, m, r, ck, cfg, spec, _ = mini_episode(n_days=2, decide_every_steps=3)
+    parts = build_setd_parts(s, d, m, r, ck, cfg, spec)
+    ok, det = replay_agrees(parts, s, 2, pressure_hpa=868.0)
+    assert ok and det["share"] == 1.0, det

@@ -48,10 +48,11 @@ def daily_of_weather(w: pd.DataFrame, utc_offset_h: float = 3.5) -> pd.DataFrame
 
 
 @cache
-def mini_episode(n_days: int = N_DAYS, t_mean_c: float = 4.0, seed: int = 3):
+def mini_episode(n_days: int = N_DAYS, t_mean_c: float = 4.0, seed: int = 3, decide_every_steps: int = 1):
     """(steps, days, ccll_model dict, sarg_ref, checkpoint, cfg dict, spec dict, weather)."""
     cfg = EpisodeConfig(n_days=n_days, n_head=N_HEAD, start_date=START, scenario="B3", seed=seed,
-                        keep_steps=True, tuner_period_days=2, **SMALL_MPC)
+                        keep_steps=True, tuner_period_days=2, decide_every_steps=decide_every_steps,
+                        **SMALL_MPC)
     w = synthetic_weather(START, n_days, t_mean_c=t_mean_c)
     model = fit_contexts(synthetic_daily(), n_contexts=12, seed=0)
     ccll_daily = assign_contexts(model, daily_of_weather(w))
