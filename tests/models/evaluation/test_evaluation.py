@@ -141,3 +141,12 @@ def test_paper_figures_are_the_published_ones(run):
 def test_band_is_published_before_the_run():
     b = m.EVAL_BAND
     assert (b.t_low_c, b.t_high_c, b.thi_max, b.rh_min_pct, b.rh_max_pct) == (10.0, 20.0, 74.0, 40.0, 80.0)
+
+
+def test_parallel_workers_give_the_same_records(run, base, ref):
+    res, _ = run
+    par = run_scenarios(_weather(), None, ref, base, ["B0", "B1"], max_workers=2)
+    assert list(par) == ["B0", "B1"]
+    for n in ("B0", "B1"):
+        pd.testing.assert_frame_equal(par[n][0], res[n][0])
+        pd.testing.assert_frame_equal(par[n][1], res[n][1])
