@@ -46,6 +46,8 @@ from models.setd import REQUIRED_DOCS, REQUIRED_TABLES, SETD_CONTENT_VERSION, SE
 #: the edge reads every 5 minutes; a package trained on another step length is refused
 EDGE_DT_S = 300.0
 U0 = (0.2, 0.0, 0.0, 0.28, 0.0)   # the episode's initial command (models/episode/loop.py)
+#: reported actuator position further than this from the command of the last step -> alarm [C]
+FEEDBACK_TOL = 0.25
 REF_COLS = ("day", "bw_ref_kg", "adg_ref_kg", "hp_ref_w_head", "lct_ref_c", "uct_ref_c", "phase")
 
 
@@ -518,6 +520,10 @@ class EdgeController:
         p_hpa = v["pressure_hpa"] if math.isfinite(v["pressure_hpa"]) else pol.spec.p_site_pa / 100.0
         u_prev = np.asarray(st.u_prev, float)
         decided = False
+        # actuator feedback: the position reported for the last step vs what was commanded
+        mismatch = [f"feedback_mismatch:{a} cmd {u_prev[i]:.2f} fb {v['fb_' + a]:.2f}"
+                    for i, a in enumerate(U_COLS[:4])
+                    if math.isfinite(v["fb_" + a]) and abs(v["fb_" + a] - u_prev[i]) > FEEDBACK_TOL]
         if good:
             w = np.array([v["t_out_c"], v["rh_out_pct"], v["wind_ms"],
                           v["ghi_wm2"] if math.isfinite(v["ghi_wm2"]) else 0.0, p_hpa])
@@ -577,15 +583,19 @@ class EdgeController:
                 x_next, kwh = np.full(4, np.nan), math.nan
         if np.all(np.isfinite(x_next)):
             st.x_est = [float(a) for a in x_next]
-        alarm = (not good) or float(x[3]) > LIMITS.co2_hard_ppm or any("co2" in i for i in cmd.interventions)
+        alarm = (not good) or bool(mismatch) or float(x[3]) > LIMITS.co2_hard_ppm \
+            or any("co2" in i for i in cmd.interventions)
+        flags = ";".join((*rd.flags, *mismatch))
+        if mismatch:
+            reason += " | " + "; ".join(mismatch)
         if self.day is not None:
             self._accumulate(good, v, g, kwh)
         st.u_prev = [float(a) for a in u]
         out = {"time_utc": rd.time_text, **dict(zip(U_COLS, map(float, u), strict=True)), "fallback": not good,
-               "alarm": bool(alarm), "reason": reason, "flags": ";".join(rd.flags)}
+               "alarm": bool(alarm), "reason": reason, "flags": flags}
         log = {"time_utc": rd.time_text, "t_in_c": v["t_in_c"], "rh_in_pct": v["rh_in_pct"],
                "co2_ppm": v["co2_ppm"], "t_out_c": v["t_out_c"], "rh_out_pct": v["rh_out_pct"],
-               "wind_ms": v["wind_ms"], "flags": ";".join(rd.flags), "critical": bool(rd.critical),
+               "wind_ms": v["wind_ms"], "flags": flags, "critical": bool(rd.critical),
                "context_id": st.context, "phase": st.phase, "energy_kwh_est": kwh}
         return out, log, adapt_log
 

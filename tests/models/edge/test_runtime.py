@@ -192,3 +192,14 @@ def test_a_cell_the_package_learned_is_exploited_with_at_most_the_capped_explora
         ad.end_day("C02", "P1", 0.0, 0.0, 0.0)             # a neutral day keeps arm 7 best
     share = np.mean(np.array(picks) == 7)
     assert share >= 1 - 2 * adapt.EPSILON_MAX, share       # eps capped at 0.05 (expected >= 0.95)
+
+
+def test_actuator_feedback_far_from_the_command_raises_an_alarm_but_keeps_control(parts):
+    ctrl = EdgeController(EdgePolicy.from_parts(*parts), HERD)
+    rd = _readings(3)
+    first, _, _ = ctrl.step(rd[0])
+    ok, _, _ = ctrl.step({**rd[1], "fb_u_heat": first["u_heat"], "fb_u_vent": first["u_vent"]})
+    assert not ok["alarm"] and "feedback" not in ok["flags"]
+    bad, log, _ = ctrl.step({**rd[2], "fb_u_vent": min(1.0, ok["u_vent"] + 0.5)})   # fan not following
+    assert bad["alarm"] and not bad["fallback"] and "feedback_mismatch:u_vent" in bad["flags"]
+    assert "feedback_mismatch:u_vent" in log["flags"]
