@@ -130,6 +130,9 @@ class EdgePolicy:
         self.package_sha256 = package_sha256
         self.summary = summary or {}
         self.mpc, self.base_params = _build_controller(cfg, spec)
+        if not hasattr(self.mpc, "memory") or self.base_params is None:
+            raise PackageMismatch(f"package trained with controller {getattr(self.mpc, 'name', '?')!r} "
+                                  f"(scenario {cfg.scenario}); the edge runs the candidate MPC (B1-B3)")
         if getattr(self.mpc, "predictor", None) is not None:
             self.mpc.predictor = _CapturingPredictor(self.mpc.predictor)
         self.safety = self.mpc.safety
@@ -548,7 +551,8 @@ class EdgeController:
             terms = " ".join(f"{k}={float(L[k]):.3g}" for k in ("J", "comfort", "energy", "switching", "bio")
                              if k in L and np.ndim(L[k]) == 0)
             reason = (f"ctx {st.context or '-'} q={st.context_confidence:.2f} phase {st.phase or '-'} | "
-                      f"{terms} | safety: {'; '.join(cmd.interventions) or 'none'}")
+                      f"{'' if decided else 'held decision, '}{terms} | "
+                      f"safety: {'; '.join(cmd.interventions) or 'none'}")
             st.in_fallback = False
         else:
             w = self._last_outdoor_w(p_hpa)

@@ -203,3 +203,10 @@ def test_actuator_feedback_far_from_the_command_raises_an_alarm_but_keeps_contro
     bad, log, _ = ctrl.step({**rd[2], "fb_u_vent": min(1.0, ok["u_vent"] + 0.5)})   # fan not following
     assert bad["alarm"] and not bad["fallback"] and "feedback_mismatch:u_vent" in bad["flags"]
     assert "feedback_mismatch:u_vent" in log["flags"]
+
+
+def test_a_package_trained_with_the_thermostat_is_refused(parts):
+    tables, docs = parts
+    rt = {**docs["runtime"], "episode_config": {**docs["runtime"]["episode_config"], "scenario": "B0"}}
+    with pytest.raises(PackageMismatch, match="candidate MPC"):
+        EdgePolicy.from_parts(tables, {**docs, "runtime": rt})
