@@ -41,7 +41,8 @@ def md_table(df: pd.DataFrame) -> str:
 
 def write_report(table: pd.DataFrame, figures: dict, out_dir, title: str = "barn-twin evaluation",
                  notes: list[str] | None = None, windows: pd.DataFrame | None = None,
-                 window_tables: dict | None = None, focus: str = "B3") -> Path:
+                 window_tables: dict | None = None, focus: str = "B3",
+                 main_heading: str = "Scenarios (full run)") -> Path:
     """Write ``out_dir/report.md``; figure paths are made relative to ``out_dir``. Returns the path."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -56,7 +57,7 @@ def write_report(table: pd.DataFrame, figures: dict, out_dir, title: str = "barn
         lines.append(f"- {n}")
     if notes:
         lines.append("")
-    lines += ["## Scenarios (full run)", "", md_table(table[list(TABLE_COLUMNS)]), ""]
+    lines += [f"## {main_heading}", "", md_table(table[list(TABLE_COLUMNS)]), ""]
     extra = [c for c in EXTRA_COLUMNS if c in table.columns]
     if extra:
         lines += ["### Further KPIs", "", md_table(table[["scenario"] + extra]), ""]

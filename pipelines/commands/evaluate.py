@@ -155,7 +155,8 @@ def evaluate_command(
     focus = "B3" if "B3" in names else names[-1]
     table = pd.DataFrame()
     figures: dict = {}
-    notes = [(f"horizon {cfg.n_days} d from {cfg.start_date}, {cfg.n_head} head, seed {cfg.seed}, "
+    horizon = f"horizon {cfg.n_days} d from {cfg.start_date}, " if full else "named windows only, "
+    notes = [(f"{horizon}{cfg.n_head} head, seed {cfg.seed}, "
               f"forecast {cfg.forecast}; weather: {DEFAULT_WEATHER.name} (embedded Qazvin WMO 40731 record)"),
              ("growth reference: the SARG thermoneutral reference path of the same growth model "
               "(not independent: growth accuracy measures the climate's cost to growth)"),
@@ -194,7 +195,8 @@ def evaluate_command(
             table = pd.concat(wtables.values(), ignore_index=True)
             table.to_csv(out / "evaluation.csv", index=False)
     report = write_report(table if full else next(iter(wtables.values())), figures, out,
-                          notes=notes, windows=wtab, window_tables=wtables, focus=focus)
+                          notes=notes, windows=wtab, window_tables=wtables, focus=focus,
+                          main_heading="Scenarios (full run)" if full else f"Scenarios (window {wnames[0]})")
     _rich_tables(table if full else next(iter(wtables.values())), focus)
     typer.echo(f"wrote {out / 'evaluation.csv'}, {report} and {len(figures)} figures "
                f"[{time.perf_counter() - t0:.1f} s]")
