@@ -90,6 +90,7 @@ class StorageSettings(_Strict):
 
     kstore_path: Path = Path("var/kstore.duckdb")
     artefact_dir: Path = Path("var/artefacts")
+    package_out: Path | None = Field(None, description="also copy the SETD package built by the run here")
 
 
 class Settings(_Strict):

@@ -47,6 +47,7 @@ def run(
     kstore: Annotated[Path | None, typer.Option(help="KStore DuckDB file")] = None,
     select: Annotated[str | None, typer.Option(help="Dagster asset selection, e.g. '*ccll_daily'")] = None,
     days: Annotated[int | None, typer.Option(help="episode horizon in days (default from config: 1000)")] = None,
+    package_out: Annotated[Path | None, typer.Option(help="also write the SETD package built by the run here")] = None,
 ) -> None:
     """Materialise the asset graph through Dagster and print a summary."""
     from models.config import ConfigError, load_settings
@@ -55,6 +56,8 @@ def run(
     try:
         base_run = load_settings(config).episode.run if days is not None else None
         overrides = _overrides(weather, format, kstore, days, base_run)
+        if package_out is not None:
+            overrides.setdefault("storage", {})["package_out"] = str(package_out.resolve())
         settings = load_settings(config, overrides)
     except ConfigError as e:
         err.print(f"[red]config error[/red]\n{e}")
@@ -136,11 +139,13 @@ def ui(
 
 
 # commands whose logic lives with their domain (pipelines/commands/)
+from pipelines.commands.edge import edge_command  # noqa: E402
 from pipelines.commands.growth import growth_command  # noqa: E402
 from pipelines.commands.simulate import simulate_command  # noqa: E402
 
 app.command("simulate")(simulate_command)
 app.command("growth")(growth_command)
+app.command("edge")(edge_command)
 
 
 if __name__ == "__main__":

@@ -4,7 +4,7 @@ import dagster as dg
 
 main_job = dg.define_asset_job("main_job", selection=dg.AssetSelection.all(), description="the whole twin")
 retrain_job = dg.define_asset_job(
-    "retrain_job", selection="*single_episode",
+    "retrain_job", selection="*setd_package",
     description="weather -> CCLL -> SARG -> episode (-> package), the weekly retraining",
 )
 weather_ccll_job = dg.define_asset_job(

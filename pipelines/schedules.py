@@ -10,7 +10,7 @@ from pipelines.jobs import retrain_job, weather_ccll_job
 from pipelines.resources import TwinResource
 
 #: the assets rerun when only the episode stage's inputs changed (the weather chain is kept)
-EPISODE_STAGE = ("sarg_reference", "single_episode")
+EPISODE_STAGE = ("sarg_reference", "single_episode", "setd_package")
 RETRAIN_CRON = os.environ.get("BARNTWIN_RETRAIN_CRON", "0 2 * * 1")  # Mondays 02:00 local
 
 

@@ -113,3 +113,14 @@ TABLES["episode_checkpoint"] = """
     written_at TIMESTAMPTZ,
     PRIMARY KEY (run_id, day)
 """
+
+# --- SETD packages built from episodes (issue 7)
+TABLES["setd_package"] = """
+    run_id VARCHAR,
+    episode_run_id VARCHAR,
+    path VARCHAR,
+    sha256 VARCHAR,
+    bytes BIGINT,
+    created_at TIMESTAMPTZ,
+    schema_version INTEGER
+"""

@@ -35,7 +35,7 @@ def test_all_assets_and_checks_succeed(materialised):
     summary, _, _ = materialised
     assert summary.success
     assert {"raw_weather", "weather_clean", "weather_synced", "weather_5min", "weather_daily",
-            "ccll_contexts", "ccll_daily", "sarg_reference", "single_episode"} <= set(summary.materialized)
+            "ccll_contexts", "ccll_daily", "sarg_reference", "single_episode", "setd_package"} <= set(summary.materialized)
     assert summary.checks and all(ok for _, _, ok in summary.checks), summary.checks
 
 
@@ -107,3 +107,18 @@ def test_episode_streamed_two_days_of_5min_steps(materialised):
     assert str(steps["t0"].iloc[0].tz_convert("UTC"))[:16] == "2019-07-09 20:30"
     days = ks.read_df("SELECT * FROM ss_day ORDER BY day")
     assert len(days) == 2 and (days["bw_kg"] > 0).all()
+
+
+def test_package_listed_in_kstore_and_loadable(materialised):
+    import hashlib
+
+    from warehouse.package import read_package
+
+    _, ks, _ = materialised
+    rows = ks.read_df("SELECT * FROM setd_package")
+    assert len(rows) == 1
+    path = rows["path"].iloc[0]
+    assert hashlib.sha256(open(path, "rb").read()).hexdigest() == rows["sha256"].iloc[0]
+    pkg = read_package(path)
+    assert rows["bytes"].iloc[0] < 5 * 1024 * 1024
+    assert set(pkg.tables["coverage"]["context_id"]) >= {f"C{i:02d}" for i in range(12)}

@@ -1,0 +1,101 @@
+"""SETD-KStore package asset: the episode compressed into one verified file for the edge controller."""
+
+import json
+import shutil
+from datetime import UTC, datetime
+
+import dagster as dg
+import pandas as pd
+
+from assets._common import KSTORE_POOL
+from assets.episode import GROUP_EPISODE, episode_config, single_episode
+from models.climate.spec import default_barn
+from models.setd import build_setd_parts, coverage_of, replay_agrees
+from warehouse.kstore import append_rows
+from warehouse.lineage import code_version, record_lineage
+from warehouse.package import PACKAGE_SCHEMA_VERSION, read_package, write_package
+
+
+def _episode_records(ks, run_id: str) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
+    steps = ks.read_df("SELECT * FROM ss_step WHERE run_id = ? ORDER BY day, time_utc", [run_id])
+    days = ks.read_df("SELECT * FROM ss_day WHERE run_id = ? ORDER BY day", [run_id])
+    ck = ks.read_df(
+        """SELECT c.state_json FROM episode_checkpoint c JOIN episode_run r USING (run_id)
+           WHERE run_id = ? AND c.day = r.days_done""", [run_id])
+    if ck.empty:
+        raise ValueError(f"episode {run_id}: no final checkpoint in the KStore; run single_episode first")
+    return steps, days, json.loads(ck["state_json"].iloc[0])
+
+
+@dg.asset(group_name=GROUP_EPISODE, required_resource_keys={"twin"}, pool=KSTORE_POOL, kinds={"duckdb", "parquet"})
+def setd_package(context: dg.AssetExecutionContext, single_episode: dict, ccll_contexts: dict,
+                 sarg_reference: pd.DataFrame) -> dg.Output[dict]:
+    """K_SETD = Psi(E_train, CCLL, SARG): policy, contexts, references, decisions, coverage, lineage."""
+    twin = context.resources.twin
+    s = twin.settings()
+    ks = twin.kstore()
+    rid = single_episode["episode_run_id"]
+    steps, days, checkpoint = _episode_records(ks, rid)
+    cfg = episode_config(s)
+    lineage_rows = ks.read_df("SELECT asset, run_id, config_hash, inputs_json FROM lineage "
+                              "WHERE asset IN ('raw_weather', 'single_episode') ORDER BY materialized_at DESC")
+    lineage = {"dagster_run_id": context.run.run_id, "episode_run_id": rid, "config_hash": s.config_hash(),
+               "episode_config_hash": cfg.config_hash(), "code_version": code_version(),
+               "weather_inputs": json.loads(lineage_rows.loc[lineage_rows["asset"] == "raw_weather", "inputs_json"].iloc[0])
+               if (lineage_rows["asset"] == "raw_weather").any() else []}
+    tables, docs = build_setd_parts(steps, days, ccll_contexts, sarg_reference, checkpoint,
+                                    cfg.model_dump(mode="json"), default_barn().model_dump(mode="json"), lineage)
+    path = s.resolve(s.storage.artefact_dir) / "setd" / f"{rid}.setd"
+    manifest = write_package(path, tables, docs, lineage)
+    read_package(path)  # verify what was written before anyone is told about it
+    if s.storage.package_out is not None:
+        out = s.resolve(s.storage.package_out)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(path, out)
+    row = pd.DataFrame([{"run_id": context.run.run_id, "episode_run_id": rid, "path": str(path),
+                         "sha256": manifest["package_sha256"], "bytes": manifest["package_bytes"],
+                         "created_at": datetime.now(UTC), "schema_version": PACKAGE_SCHEMA_VERSION}])
+    with ks.writer() as con:
+        append_rows(con, "setd_package", row)
+        record_lineage(con, "setd_package", context.run.run_id, s.config_hash(),
+                       inputs={"episode_run_id": rid, "steps": len(steps), "days": len(days)},
+                       row_count=len(tables), details={"sha256": manifest["package_sha256"]})
+    value = {"path": str(path), "sha256": manifest["package_sha256"], "bytes": manifest["package_bytes"],
+             "episode_run_id": rid}
+    return dg.Output(value, metadata={
+        "path": dg.MetadataValue.path(str(path)), "sha256": manifest["package_sha256"],
+        "size_kb": manifest["package_bytes"] / 1024, "parts": len(manifest["parts"]),
+        "cells_visited": int(tables["coverage"]["visited"].sum()) if "coverage" in tables else 0,
+    })
+
+
+@dg.asset_check(asset=setd_package, blocking=True, additional_ins={"ccll_daily": dg.AssetIn("ccll_daily"),
+                                                                    "single_episode": dg.AssetIn("single_episode")},
+                description="the package's visited cells cover the contexts met in the episode's weather")
+def setd_package_coverage(setd_package: dict, ccll_daily: pd.DataFrame, single_episode: dict) -> dg.AssetCheckResult:
+    pkg = read_package(setd_package["path"])
+    cfg = pkg.docs["runtime"]["episode_config"]
+    # the contexts the episode could meet: the days of its own horizon in the weather record
+    d = pd.to_datetime(ccll_daily["date"])
+    start = pd.Timestamp(cfg.get("start_date", d.min()))
+    n = int(cfg.get("n_days", len(d)))
+    window = ccll_daily[(d >= start) & (d < start + pd.Timedelta(days=n))]
+    ok, details = coverage_of(pkg, window)
+    return dg.AssetCheckResult(passed=bool(ok), metadata={"details": dg.MetadataValue.json(details)})
+
+
+@dg.asset_check(asset=setd_package, blocking=True, required_resource_keys={"twin"},
+                additional_ins={"weather_5min": dg.AssetIn("weather_5min")},
+                description="package -> load -> the same decisions on a replayed day as the training controller")
+def setd_package_round_trip(context, setd_package: dict, weather_5min: pd.DataFrame) -> dg.AssetCheckResult:
+    pkg = read_package(setd_package["path"])
+    steps, _, _ = _episode_records(context.resources.twin.kstore(), setd_package["episode_run_id"])
+    last = int(steps["day"].max())
+    day = last - 1 if last >= 2 else last
+    p = weather_5min[["time_utc", "pressure_hpa"]]
+    p = steps[["time_utc"]].merge(p.assign(time_utc=pd.to_datetime(p["time_utc"], utc=True)), on="time_utc", how="left")
+    ok, details = replay_agrees(pkg, steps, day, pressure_hpa=p["pressure_hpa"].to_numpy(float))
+    return dg.AssetCheckResult(passed=bool(ok), metadata={"day": day, "details": dg.MetadataValue.json(details)})
+
+
+PACKAGE_CHECKS = [setd_package_coverage, setd_package_round_trip]
