@@ -7,8 +7,7 @@ Rules (issue 5; barn-physics-and-metrics.md 4.5, 5.3 items 7-8), in this order:
 3. never heat and cool together (keep the one the indoor temperature calls for);
 4. no heating above the ventilation air quality needs (cap ventilation at (1+delta) * need;
    switch the heater off instead when the barn is above its band or CO2 is in alarm);
-4b. evaporative pad locked out below pad_min_outdoor_c outdoor or when the barn is cooler than
-    t_high - pad_band_k (a cooler, not a winter humidifier; frost on wet pads);
+4b. evaporative pad locked out below pad_min_outdoor_c (3 degC) outdoor (frost on wet pads);
 5. CO2 above the hard limit -> ventilation at least the emergency level, no heating cap;
 6. minimum ventilation always.
 Every change is logged as a short text in Command.interventions.
@@ -46,9 +45,10 @@ class SafetyParams:
     m3/h/head maximum is ~0.1, section 2.6). failsafe_vent: ventilation when inputs are
     invalid. co2_hard_ppm: hard CO2 limit; co2_emergency_vent: ventilation forced above it.
     conflict_delta: tolerance on the ventilation need (section 5.3 item 8, 0.1).
-    pad_min_outdoor_c: evaporative pad locked out below this outdoor temperature (pads are run in
-    warm weather only and drained in the cold season - frost; below ~10 degC outdoor air alone
-    cools the barn, and using the pad as a winter humidifier is not what the equipment is for)."""
+    pad_min_outdoor_c: evaporative pad locked out below this outdoor temperature (frost on the
+    wet pad). pad_band_k: optionally also lock the pad out while the barn is cooler than
+    t_high - pad_band_k (off by default: with 10 degC / 2 K the winter week on real weather lost
+    comfort and smoothness - forced switch-offs - so only the frost rule is on)."""
 
     u_vent_min: float = 0.1
     failsafe_vent: float = 0.4
@@ -56,8 +56,8 @@ class SafetyParams:
     co2_hard_ppm: float = 3000.0
     co2_emergency_vent: float = 0.5
     conflict_delta: float = 0.1
-    pad_min_outdoor_c: float = 10.0
-    pad_band_k: float = 2.0
+    pad_min_outdoor_c: float = 3.0
+    pad_band_k: float = float("inf")
 
 
 def _finite_in(v: float, lo: float, hi: float) -> bool:
@@ -103,9 +103,8 @@ class SafetyFilter:
         return min(1.0, max(p.u_vent_min, v)) if math.isfinite(v) else p.failsafe_vent
 
     def pad_allowed(self, obs: Observation, g: Guidance) -> bool:
-        """The evaporative pad may run only in warm weather (outdoor >= pad_min_outdoor_c) and
-        when the barn is warm (indoor >= t_high - pad_band_k): it is a cooler, not a winter
-        humidifier, and wet pads freeze."""
+        """The evaporative pad may run only above pad_min_outdoor_c outdoor (frost) and, if
+        pad_band_k is finite, only while the barn is above t_high - pad_band_k."""
         p = self.params
         t_in = obs.t_in_c if math.isfinite(obs.t_in_c) else float(np.asarray(obs.x)[0])
         return float(np.asarray(obs.w)[0]) >= p.pad_min_outdoor_c and t_in >= g.t_high_c - p.pad_band_k
@@ -148,7 +147,7 @@ class SafetyFilter:
 
         if u[I_COOL] > 0.0 and not self.pad_allowed(obs, g):
             log.append(f"pad lockout: cooler {u[I_COOL]:.2f}->0 (t_out {float(np.asarray(obs.w)[0]):.1f}, "
-                       f"t_in {t_in:.1f}: pad is for cooling a warm barn in warm weather)")
+                       f"t_in {t_in:.1f}: pad lockout rule)")
             u[I_COOL] = 0.0
 
         need = self.required_vent(obs)

@@ -34,8 +34,8 @@ def test_filter_output_is_always_safe(u, t_in, co2, t_out, need, nan_sensor):
     assert np.all(np.isfinite(a)) and np.all(a >= 0) and np.all(a <= 1)
     assert not (out.u_heat > 0 and out.u_cool > 0)                    # never heat + cool
     assert out.u_vent >= p.u_vent_min - 1e-12                          # minimum ventilation
-    if t_out < p.pad_min_outdoor_c or (not nan_sensor and t_in < Guidance().t_high_c - p.pad_band_k):
-        assert out.u_cool == 0.0                                       # pad lockout
+    if t_out < p.pad_min_outdoor_c:
+        assert out.u_cool == 0.0                                       # pad frost lockout
     if out.u_heat > 0:                                                 # no heating above need
         assert out.u_vent <= (1 + p.conflict_delta) * max(need, p.u_vent_min) + 1e-9
     if nan_sensor:                                                     # failsafe ventilation
@@ -54,11 +54,13 @@ def test_heat_and_cool_keeps_the_one_temperature_calls_for():
     assert cold.u_cool == 0 and cold.u_heat == 0.5
 
 
-def test_pad_locked_out_in_cold_weather_or_cool_barn():
+def test_pad_locked_out_in_frost_and_optionally_in_a_cool_barn():
     f = SafetyFilter()
-    for t_in, t_out in ((22.0, 4.0), (15.0, 20.0)):
-        out = f.apply(Command(0.3, 0.0, 0.6, 0.4, 0), obs(t_in=t_in, t_out=t_out), Guidance())
+    strict = SafetyFilter(SafetyParams(pad_min_outdoor_c=10.0, pad_band_k=2.0))
+    for flt, t_in, t_out in ((f, 22.0, 1.0), (strict, 15.0, 20.0), (strict, 22.0, 8.0)):
+        out = flt.apply(Command(0.3, 0.0, 0.6, 0.4, 0), obs(t_in=t_in, t_out=t_out), Guidance())
         assert out.u_cool == 0.0 and any("pad lockout" in s for s in out.interventions)
+    assert f.apply(Command(0.3, 0.0, 0.6, 0.4, 0), obs(t_in=15.0, t_out=20.0), Guidance()).u_cool == 0.6
     ok = f.apply(Command(0.3, 0.0, 0.6, 0.4, 0), obs(t_in=24.0, t_out=30.0), Guidance())
     assert ok.u_cool == 0.6
 
