@@ -71,13 +71,24 @@ mutation($sel: ExecutionParams!) { launchRun(executionParams: $sel) {
 
 RUN_STATUS = """query($id: ID!) { runOrError(runId: $id) { ... on Run { status } } }"""
 
+START_SCHEDULE = """
+mutation($sel: ScheduleSelector!) { startSchedule(scheduleSelector: $sel) {
+  __typename ... on ScheduleStateResult { scheduleState { status } } ... on PythonError { message } } }
+"""
+
+SCHEDULE_TICKS = """
+query($sel: ScheduleSelector!) { scheduleOrError(scheduleSelector: $sel) {
+  __typename ... on Schedule { scheduleState { status ticks(limit: 5) { status timestamp } } } } }
+"""
+
 
 def test_webserver_lists_assets_and_daemon_runs_job(tmp_path, short_config):
     home = tmp_path / "dagster_home"
     home.mkdir()
     (home / "dagster.yaml").write_text((REPO / ".dagster_home" / "dagster.yaml").read_text())
     port = _free_port()
-    env = {**os.environ, "DAGSTER_HOME": str(home), "BARNTWIN_CONFIG": str(short_config)}
+    env = {**os.environ, "DAGSTER_HOME": str(home), "BARNTWIN_CONFIG": str(short_config),
+           "BARNTWIN_RETRAIN_CRON": "* * * * *"}  # the weekly retraining ticks every minute here
     exe = Path(sys.executable).with_name("dagster")
     proc = subprocess.Popen(
         [str(exe), "dev", "-h", "127.0.0.1", "-p", str(port), "-w", str(REPO / "workspace.yaml")],
@@ -112,6 +123,18 @@ def test_webserver_lists_assets_and_daemon_runs_job(tmp_path, short_config):
         print(f"run finished in {time.time() - t0:.0f} s")
         assert status == "SUCCESS", (tmp_path / "dev.log").read_text()[-3000:]
         assert (tmp_path / "kstore.snapshot.duckdb").exists()
+
+        # the daemon's scheduler evaluates the retraining schedule once it is started
+        sel = {"repositoryLocationName": node["location"]["name"], "repositoryName": node["name"],
+               "scheduleName": "weekly_retrain"}
+        started = _gql(port, START_SCHEDULE, {"sel": sel})["startSchedule"]
+        assert started["__typename"] == "ScheduleStateResult", started
+        ticks, t0 = [], time.time()
+        while time.time() - t0 < 150 and not ticks:
+            time.sleep(5)
+            ticks = _gql(port, SCHEDULE_TICKS, {"sel": sel})["scheduleOrError"]["scheduleState"]["ticks"]
+        print(f"schedule ticked after {time.time() - t0:.0f} s: {ticks[:1]}")
+        assert ticks and ticks[0]["status"] in {"SUCCESS", "SKIPPED"}, ticks
     finally:
         os.killpg(proc.pid, signal.SIGTERM)
         try:
