@@ -112,7 +112,7 @@ def evaluate_command(
     out: Annotated[Path, typer.Option(help="output folder for evaluation.csv, report.md and figures/")] = Path("var/evaluation"),
     window: Annotated[str | None, typer.Option(help="named 14-day windows instead of the full run: all, or peak_heat, typical_heat, peak_cold, typical_cold, shoulder (comma list; add 'full' to run the full horizon too)")] = None,
     scenarios: Annotated[str | None, typer.Option(help="comma list of B0, B1, B2, B3, B3-no_ccll, ... or 'baselines' / 'ablations' (default: all)")] = None,
-    workers: Annotated[int, typer.Option(help="scenarios run in parallel processes (bench/bench_evaluation.py: did not pay on the loaded 2-core box)")] = 1,
+    workers: Annotated[int, typer.Option(help="scenarios run in parallel processes (2 pays on 2 cores for long runs; docs/metrics.md)")] = 2,
 ) -> pd.DataFrame:
     """Run the baselines and ablations on the same weather, herd and seed; write the table,
     the Markdown report and the figures; print the table beside the source paper's figures."""
