@@ -7,7 +7,7 @@ peak RSS is its own. Cases run a few days and are extrapolated linearly to 1000 
 has no cost that grows with the day index, except the RL table and the tuner's GP, which the
 longer cases include). The baseline is B0 (thermostat): the floor of plant + loop + growth.
 
-    .venv/bin/python bench/bench_episode.py [--days 10] [--long-days 30] [--quick]
+    .venv/bin/python bench/bench_episode.py [--days 10] [--long-days 30] [--quick] [--full]
 """
 
 from __future__ import annotations
@@ -116,6 +116,8 @@ def main() -> None:
     ap.add_argument("--days", type=int, default=10)
     ap.add_argument("--long-days", type=int, default=30)
     ap.add_argument("--quick", action="store_true", help="3-day cases only (smoke)")
+    ap.add_argument("--full", action="store_true",
+                    help="also the whole 1000-day B3 run (default MPC, decides every 3rd step; ~20 min)")
     a = ap.parse_args()
     days = 3 if a.quick else a.days
     small = {"n_vent_levels": 3, "n_heat_levels": 2, "n_cool_levels": 1, "horizon_steps": 6}
@@ -131,6 +133,9 @@ def main() -> None:
                                                   "decide_every_steps": 6}, days),
         ("B2 default MPC", {"scenario": "B2"}, min(days, 3)),
     ]
+    if a.full:
+        cases.append(("B3 default MPC every 3rd step, FULL 1000 d", {"scenario": "B3",
+                                                                   "decide_every_steps": 3}, 1000))
     with tempfile.TemporaryDirectory() as tmp:
         t = time.perf_counter()
         prep = _run(PREP.format(repo=str(REPO), tmp=tmp))

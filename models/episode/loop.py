@@ -373,7 +373,9 @@ def run_episode(weather_5min: pd.DataFrame, ccll_daily: pd.DataFrame | None,
             wts = (math.nan,) * 4
         load_hp = float(rec_prev["hp_w_head"])
         load_bw = float(rec_prev["bw_kg"])
-        load_adg = float(rec_prev.get("adg_kg", ENTRY_ADG_KG))
+        # the gain only feeds CIGR when no heat is given; HerdLoad takes 0..3.33 kg/d, so a day
+        # of weight loss (heat stress, mobilisation) enters as 0
+        load_adg = min(3.0, max(0.0, float(rec_prev.get("adg_kg", ENTRY_ADG_KG))))
         loads = [HerdLoad(cfg.n_head, load_bw, load_adg, load_hp, float(a)) for a in act]
         buf = new_buffer(spd)
         gcols = ("t_low_c", "t_high_c", "thi_max", "tnz_low_c", "tnz_high_c", "lambda_comfort",

@@ -40,7 +40,7 @@ class StandinGrowth:
         lct, uct = standin_tnz(bw)
         adg_pot = 0.0048 * bw * (1.0 - bw / 1000.0)
         f = 1.0 - self.heat_cut * np.maximum(0.0, t - uct) - 0.02 * np.maximum(0.0, lct - t)
-        adg = adg_pot * np.clip(f, 0.0, 1.0)
+        adg = adg_pot * np.clip(f, -0.5, 1.0)   # strong heat stress: the animals lose weight
         fcr = 5.5 + 4.5 * np.clip((bw - 250.0) / 550.0, 0, 1)
         dmi = fcr * adg_pot
         hp = cigr_total_heat_w(bw, np.maximum(adg, 0.0))

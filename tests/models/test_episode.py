@@ -324,3 +324,17 @@ def test_growing_herd_warms_the_winter_barn_day_by_day_as_the_steady_state_slope
     rise = (t_mean[-1] - t_mean[-3]) / (load[-1] - load[-3])
     assert slope > 0
     assert rise == pytest.approx(slope, rel=0.3)
+
+
+def test_a_day_of_weight_loss_does_not_break_the_herd_load():
+    """Heat stress can make ADG negative; the load still carries the growth model's heat."""
+    n = 2
+    w = synthetic_weather(START, n, t_mean_c=33.0, amp_k=3.0)
+    cfg = EpisodeConfig(n_days=n, n_head=10, start_date=START, scenario="B0")
+    c = Collect()
+    g = StandinGrowth(10, bw0_kg=700.0, heat_cut=0.8)     # 80 % per K above UCT: ADG < 0
+    run_episode(w, None, None, cfg, on_day=c, growth=g,
+                controller=ConstantController(Command(0.1, 0.0, 0.0, 0.2, 0.0)))
+    s, d = c.frames()
+    assert (d["adg_kg"] < 0).any()
+    np.testing.assert_allclose(s.loc[s["day"] == 2, "hp_load_w_head"], d["hp_w_head"].iloc[0])
