@@ -4,6 +4,9 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 export DAGSTER_HOME := $(CURDIR)/.dagster_home
+# `make run` runs the whole chain with a 14-day episode and evaluation (minutes); the source
+# paper's 1000-day horizon is `make run RUN_DAYS=1000` (hours on 2 cores: see README)
+RUN_DAYS ?= 14
 
 .PHONY: run test ui bench lint clean install
 
@@ -19,7 +22,7 @@ $(STAMP): $(BIN)/python pyproject.toml
 install: $(STAMP)
 
 run: $(STAMP)
-	$(BIN)/barntwin run
+	$(BIN)/barntwin run --days $(RUN_DAYS)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q

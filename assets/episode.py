@@ -67,11 +67,11 @@ class _Progress:
 @dg.asset(group_name=GROUP_EPISODE, required_resource_keys={"twin"}, pool=KSTORE_POOL, kinds={"pandas"})
 def sarg_reference(context: dg.AssetExecutionContext) -> dg.Output[pd.DataFrame]:
     """Reference growth-diet paths under a thermoneutral indoor climate, split into phases P1..P5."""
-    from models.episode.loop import _default_growth  # the episode's own growth model construction
+    from models.episode import default_growth
 
     s = context.resources.twin.settings()
     cfg = episode_config(s)
-    ref = build_sarg_reference(_default_growth(cfg), cfg.n_days)
+    ref = build_sarg_reference(default_growth(cfg), cfg.n_days)
     log_lineage(context, context.resources.twin, {"herd_config": str(s.episode.herd_config)}, len(ref),
                 details={"n_days": cfg.n_days})
     phases = ref.groupby("phase")["day"].agg(["min", "max"]).reset_index()

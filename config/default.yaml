@@ -25,6 +25,13 @@ ccll:
   features: [tmean_c, rh_mean_pct, wind_mean_ms]
   seed: 0
 
+evaluation:
+  # B0 thermostat, B1 climate MPC, B2 coupling without memory, B3 full, and the six B3 ablations,
+  # each over the episode's horizon on the same weather, herd entry and seed
+  scenarios: all
+  workers: 2
+  focus: B3
+
 storage:
   kstore_path: var/kstore.duckdb
   artefact_dir: var/artefacts

@@ -85,6 +85,14 @@ class EpisodeSettings(_Strict):
     )
 
 
+class EvaluationSettings(_Strict):
+    """Baselines B0-B3 and the B3 ablations on the episode's weather, herd entry and seed."""
+
+    scenarios: str = Field("all", description="'all', 'baselines', 'ablations' or names: 'B0,B1,B3'")
+    workers: int = Field(2, ge=1, le=16, description="scenarios run side by side (processes)")
+    focus: str = Field("B3", description="the scenario compared with the source paper's figures")
+
+
 class StorageSettings(_Strict):
     """Where the run writes: the DuckDB KStore and the artefact folder (Parquet, JSON, figures)."""
 
@@ -100,6 +108,7 @@ class Settings(_Strict):
     weather: WeatherSettings = WeatherSettings()
     ccll: CcllSettings = CcllSettings()
     episode: EpisodeSettings = EpisodeSettings()
+    evaluation: EvaluationSettings = EvaluationSettings()
     storage: StorageSettings = StorageSettings()
 
     def resolve(self, p: Path | str) -> Path:

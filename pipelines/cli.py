@@ -83,6 +83,14 @@ def run(
             ct.add_row(a, c, "[green]passed[/green]" if ok else "[red]FAILED[/red]")
         console.print(ct)
     console.print(f"KStore: {settings.resolve(settings.storage.kstore_path)}")
+    if "evaluation" in summary.materialized:
+        import pandas as pd
+
+        from pipelines.commands.evaluate import print_evaluation
+
+        ev_dir = settings.resolve(settings.storage.artefact_dir) / "evaluation"
+        print_evaluation(pd.read_csv(ev_dir / "evaluation.csv"), settings.evaluation.focus)
+        console.print(f"report: {ev_dir / 'report.md'}")
     if not summary.success:
         err.print("[red]run failed[/red]: see the Dagster UI (barntwin ui) for the step logs")
         raise typer.Exit(1)
@@ -140,12 +148,14 @@ def ui(
 
 # commands whose logic lives with their domain (pipelines/commands/)
 from pipelines.commands.edge import edge_command  # noqa: E402
+from pipelines.commands.evaluate import evaluate_command  # noqa: E402
 from pipelines.commands.growth import growth_command  # noqa: E402
 from pipelines.commands.simulate import simulate_command  # noqa: E402
 
 app.command("simulate")(simulate_command)
 app.command("growth")(growth_command)
 app.command("edge")(edge_command)
+app.command("evaluate")(evaluate_command)
 
 
 if __name__ == "__main__":

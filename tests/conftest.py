@@ -23,6 +23,7 @@ def short_config(tmp_path) -> Path:
     cfg["weather"]["start"] = "2019-01-01"
     cfg["weather"]["end"] = "2019-12-31"
     cfg["episode"]["run"].update(n_days=2, start_date="2019-07-10")
+    cfg["evaluation"] = {"scenarios": "B0,B3", "workers": 1}
     cfg["weather"]["inbox_dir"] = str(tmp_path / "inbox")
     cfg["storage"]["kstore_path"] = str(tmp_path / "kstore.duckdb")
     cfg["storage"]["artefact_dir"] = str(tmp_path / "artefacts")

@@ -124,3 +124,25 @@ TABLES["setd_package"] = """
     created_at TIMESTAMPTZ,
     schema_version INTEGER
 """
+
+# --- evaluation of baselines and ablations (issue 8): one row per scenario and run
+TABLES["evaluation"] = """
+    run_id VARCHAR,
+    created_at TIMESTAMPTZ,
+    scenario VARCHAR,
+    n_days INTEGER,
+    comfort_pct DOUBLE,
+    outdoor_comfort_pct DOUBLE,
+    violation_kh DOUBLE,
+    growth_accuracy_pct DOUBLE,
+    bw_rmse_kg DOUBLE,
+    energy_kwh_head_day DOUBLE,
+    energy_saving_vs_base_pct DOUBLE,
+    feed_performance_pct DOUBLE,
+    n_changes BIGINT,
+    n_sudden BIGINT,
+    n_reversals BIGINT,
+    conflict_pct DOUBLE,
+    safety_pct DOUBLE,
+    extras_json VARCHAR
+"""

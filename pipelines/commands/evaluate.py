@@ -43,7 +43,7 @@ def prepare_inputs(weather_path: Path = DEFAULT_WEATHER, settings=None) -> dict:
     raw = read_weather(weather_path, lat=s.site.lat_deg, lon=s.site.lon_deg, altitude_m=s.site.altitude_m)
     clean = clean_weather(raw, CleaningLimits(altitude_m=s.site.altitude_m)).clean
     synced = sync_time(clean, tz=s.site.timezone, lon_deg=s.site.lon_deg)
-    w5 = to_5min(synced, max_interp_gap_h=s.weather.max_interp_gap_h)
+    w5 = to_5min(synced, max_interp_gap_h=s.weather.max_interp_gap_h, lat_deg=s.site.lat_deg, lon_deg=s.site.lon_deg)
     daily = aggregate_daily(w5, tz=s.site.timezone)
     model = fit_contexts(daily, n_contexts=s.ccll.n_contexts, features=tuple(s.ccll.features), seed=s.ccll.seed)
     ccll = assign_contexts(model, daily)
@@ -51,15 +51,12 @@ def prepare_inputs(weather_path: Path = DEFAULT_WEATHER, settings=None) -> dict:
 
 
 def base_config(settings, days: int | None):
-    """The episode config of the settings (config/default.yaml episode.run + herd file), with
-    ``days`` as the horizon when given."""
-    from models.episode import EpisodeConfig
+    """The episode config of the settings (the single_episode asset's), with ``days`` as the
+    horizon when given."""
+    from assets.episode import episode_config
 
-    herd = yaml.safe_load(settings.resolve(settings.episode.herd_config).read_text(encoding="utf-8"))
-    fields = {"growth": herd.get("herd", herd), **settings.episode.run}
-    if days is not None:
-        fields["n_days"] = int(days)
-    return EpisodeConfig(**fields)
+    cfg = episode_config(settings)
+    return cfg if days is None else cfg.model_copy(update={"n_days": int(days)})
 
 
 def _parse_window(window: str | None) -> tuple[bool, list[str]]:
@@ -81,7 +78,8 @@ def _parse_window(window: str | None) -> tuple[bool, list[str]]:
     return full, list(dict.fromkeys(names))
 
 
-def _rich_tables(table: pd.DataFrame, focus: str) -> None:
+def print_evaluation(table: pd.DataFrame, focus: str = "B3") -> None:
+    """The evaluation table and the comparison with the source paper's figures, on the terminal."""
     from rich.console import Console
     from rich.table import Table
 
@@ -197,7 +195,7 @@ def evaluate_command(
     report = write_report(table if full else next(iter(wtables.values())), figures, out,
                           notes=notes, windows=wtab, window_tables=wtables, focus=focus,
                           main_heading="Scenarios (full run)" if full else f"Scenarios (window {wnames[0]})")
-    _rich_tables(table if full else next(iter(wtables.values())), focus)
+    print_evaluation(table if full else next(iter(wtables.values())), focus)
     typer.echo(f"wrote {out / 'evaluation.csv'}, {report} and {len(figures)} figures "
                f"[{time.perf_counter() - t0:.1f} s]")
     return table

@@ -22,6 +22,7 @@ def materialised(tmp_path_factory):
     cfg = yaml.safe_load(open(load_settings().resolve("config/default.yaml")))
     cfg["weather"].update(start="2019-01-01", end="2019-12-31")
     cfg["episode"]["run"].update(n_days=2, start_date="2019-07-10")
+    cfg["evaluation"] = {"scenarios": "B0,B3", "workers": 1}
     cfg["weather"]["inbox_dir"] = str(tmp / "inbox")
     cfg["storage"] = {"kstore_path": str(tmp / "k.duckdb"), "artefact_dir": str(tmp / "art")}
     path = tmp / "c.yaml"
@@ -35,7 +36,7 @@ def test_all_assets_and_checks_succeed(materialised):
     summary, _, _ = materialised
     assert summary.success
     assert {"raw_weather", "weather_clean", "weather_synced", "weather_5min", "weather_daily",
-            "ccll_contexts", "ccll_daily", "sarg_reference", "single_episode", "setd_package"} <= set(summary.materialized)
+            "ccll_contexts", "ccll_daily", "sarg_reference", "single_episode", "setd_package", "evaluation"} <= set(summary.materialized)
     assert summary.checks and all(ok for _, _, ok in summary.checks), summary.checks
 
 
@@ -122,3 +123,19 @@ def test_package_listed_in_kstore_and_loadable(materialised):
     pkg = read_package(path)
     assert rows["bytes"].iloc[0] < 5 * 1024 * 1024
     assert set(pkg.tables["coverage"]["context_id"]) >= {f"C{i:02d}" for i in range(12)}
+
+
+def test_evaluation_table_report_and_figures(materialised):
+    import matplotlib.image as mpimg
+
+    _, ks, settings = materialised
+    ev = ks.read_df("SELECT * FROM evaluation ORDER BY scenario")
+    assert ev["scenario"].tolist() == ["B0", "B3"] and (ev["n_days"] == 2).all()
+    assert ((ev["comfort_pct"] >= 0) & (ev["comfort_pct"] <= 100)).all()
+    out = settings.resolve(settings.storage.artefact_dir) / "evaluation"
+    assert (out / "report.md").stat().st_size > 0 and (out / "evaluation.csv").exists()
+    pngs = sorted((out / "figures").glob("*.png"))
+    assert len(pngs) >= 6
+    for p in pngs:
+        img = mpimg.imread(p)
+        assert img.ndim == 3 and img.shape[0] >= 300 and img.shape[1] >= 500

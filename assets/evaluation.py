@@ -1,0 +1,70 @@
+"""Evaluation asset: B0-B3 and the B3 ablations on identical weather, with the report and figures."""
+
+import base64
+import json
+from datetime import UTC, datetime
+
+import dagster as dg
+import pandas as pd
+
+from assets._common import KSTORE_POOL, md_table
+from assets.episode import episode_config
+from models.evaluation.figures import make_figures
+from models.evaluation.report import write_report
+from models.evaluation.scenarios import parse_scenarios, run_scenarios
+from models.evaluation.table import evaluation_table
+from warehouse.kstore import append_rows
+from warehouse.lineage import record_lineage
+from warehouse.schema import table_columns
+
+
+def kstore_rows(table: pd.DataFrame, run_id: str, n_days: int) -> pd.DataFrame:
+    """The evaluation table in the KStore's columns; everything else goes to ``extras_json``."""
+    cols = set(table_columns("evaluation"))
+    main = [c for c in table.columns if c in cols]
+    extra = [c for c in table.columns if c not in cols]
+    out = table[main].copy()
+    out["extras_json"] = [json.dumps({k: (None if pd.isna(v) else v) for k, v in r.items()}, default=str)
+                          for r in table[extra].to_dict("records")]
+    return out.assign(run_id=run_id, created_at=datetime.now(UTC), n_days=n_days)
+
+
+def _img(path) -> str:
+    return f"![{path.stem}](data:image/png;base64,{base64.b64encode(path.read_bytes()).decode()})"
+
+
+@dg.asset(group_name="evaluation", required_resource_keys={"twin"}, pool=KSTORE_POOL, kinds={"matplotlib", "duckdb"})
+def evaluation(context: dg.AssetExecutionContext, weather_5min: pd.DataFrame, weather_daily: pd.DataFrame,
+               ccll_daily: pd.DataFrame, sarg_reference: pd.DataFrame) -> dg.Output[pd.DataFrame]:
+    """Every scenario over the episode horizon: comfort, violations, growth, energy, feed, switching."""
+    twin = context.resources.twin
+    s = twin.settings()
+    base = episode_config(s)
+    names = parse_scenarios(s.evaluation.scenarios)
+
+    def progress(name, done, total, meta):
+        context.log.info(f"evaluation: {name} done ({done} of {total})")
+
+    results = run_scenarios(weather_5min, ccll_daily, sarg_reference, base, names, progress=progress,
+                            max_workers=s.evaluation.workers)
+    table = evaluation_table(results, sarg_reference, n_head=base.n_head)
+    out_dir = s.resolve(s.storage.artefact_dir) / "evaluation"
+    figures = make_figures(results, table, sarg_reference, out_dir / "figures", weather_daily=weather_daily,
+                           ccll_daily=ccll_daily, focus=s.evaluation.focus, n_head=base.n_head)
+    report = write_report(table, figures, out_dir, focus=s.evaluation.focus,
+                          main_heading=f"Scenarios ({base.n_days} days from {base.start_date})")
+    table.to_csv(out_dir / "evaluation.csv", index=False)
+    with twin.kstore().writer() as con:
+        append_rows(con, "evaluation", kstore_rows(table, context.run.run_id, base.n_days))
+        record_lineage(con, "evaluation", context.run.run_id, s.config_hash(),
+                       inputs={"scenarios": names, "n_days": base.n_days}, row_count=len(table),
+                       details={"report": str(report)})
+    key = [f for f in ("comfort_tracking", "switching_events", "growth_trajectory") if f in figures]
+    return dg.Output(table, metadata={
+        "scenarios": len(table),
+        "report": dg.MetadataValue.path(str(report)),
+        "table": md_table(table[[c for c in ("scenario", "comfort_pct", "violation_kh", "growth_accuracy_pct",
+                                             "energy_kwh_head_day", "n_changes", "n_reversals", "safety_pct")
+                                 if c in table.columns]], max_rows=20),
+        "figures": dg.MetadataValue.md("\n\n".join(_img(figures[k]) for k in key)),
+    })
