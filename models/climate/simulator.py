@@ -177,6 +177,12 @@ def _arr(a) -> np.ndarray:
     return np.asarray(a, dtype=float)
 
 
+try:  # the ufunc np.clip dispatches to, without its Python wrappers (same loop, same results)
+    from numpy._core.umath import clip as _clip
+except ImportError:  # pragma: no cover - other numpy layouts
+    _clip = np.clip
+
+
 def fan_flow(u_vent, u_damper, rho_kg_m3, spec: BarnSpec):
     """Fan flow (m3/s) and static pressure (Pa) where the fan curve meets the inlet characteristic.
 
@@ -185,9 +191,9 @@ def fan_flow(u_vent, u_damper, rho_kg_m3, spec: BarnSpec):
     Eliminating dp gives Q = n Q_free * 2 / (1 + sqrt(1 + 4k)), k = rho Q_free^2 / (2 p_0 (C_d A)^2),
     independent of n: flow is proportional to speed, and the damper sets the factor.
     """
-    n = np.clip(_arr(u_vent), 0.0, 1.0)
+    n = _clip(_arr(u_vent), 0.0, 1.0)
     inl = spec.inlet
-    open_frac = inl.min_open_frac + (1.0 - inl.min_open_frac) * np.clip(_arr(u_damper), 0.0, 1.0)
+    open_frac = inl.min_open_frac + (1.0 - inl.min_open_frac) * _clip(_arr(u_damper), 0.0, 1.0)
     cda = inl.cd * inl.area_max_m2 * open_frac
     qf = spec.fan_free_m3s
     k = rho_kg_m3 * qf * qf / (2.0 * spec.fans.shutoff_pa * cda * cda)
@@ -205,7 +211,7 @@ def fan_power_w(u_vent, q_m3s, dp_pa, q_full_m3s, cda_m2, rho_kg_m3, spec: BarnS
     (physics sheet 3.5: 15-25 %). 'staged' fans run at full speed for a fraction u_vent of the time.
     """
     f = spec.fans
-    n = np.clip(_arr(u_vent), 0.0, 1.0)
+    n = _clip(_arr(u_vent), 0.0, 1.0)
     a_out = f.outlet_area_m2
     if f.mode == "staged":
         dp_full = 0.5 * rho_kg_m3 * (q_full_m3s / cda_m2) ** 2
@@ -263,9 +269,9 @@ def _actuators(u: np.ndarray, w: np.ndarray, spec: BarnSpec, t_wb=None) -> _Act:
 
     # Evaporative pad on the fan air: t_pad = t_o - eps c (t_o - t_wb) (saturation efficiency);
     # W moves along the (straight) adiabatic-saturation line towards W_s(t_wb).
-    cool = np.clip(u[..., IU["u_cool"]], 0.0, 1.0)
+    cool = _clip(u[..., IU["u_cool"]], 0.0, 1.0)
     eff = spec.cooler.saturation_efficiency * cool
-    if np.any(eff > 0):
+    if (eff > 0).any():
         # within 0.01 K of the wet bulb and never below it (psychrometrics.wet_bulb_fast), so the
         # pad cannot cool below the outdoor wet bulb
         if t_wb is None:
@@ -280,7 +286,7 @@ def _actuators(u: np.ndarray, w: np.ndarray, spec: BarnSpec, t_wb=None) -> _Act:
     water_kg_s = m_fan * (w_pad - w_o) * (1.0 + spec.cooler.bleed_frac)
 
     h = spec.heater
-    q_heat = np.clip(u[..., IU["u_heat"]], 0.0, 1.0) * h.capacity_kw * 1000.0
+    q_heat = _clip(u[..., IU["u_heat"]], 0.0, 1.0) * h.capacity_kw * 1000.0
     fuel_w = q_heat / h.efficiency
     if h.kind == "direct_gas":
         m_h2o_heater = fuel_w / _J_PER_KWH * GAS_H2O_KG_PER_KWH
@@ -288,7 +294,7 @@ def _actuators(u: np.ndarray, w: np.ndarray, spec: BarnSpec, t_wb=None) -> _Act:
     else:
         m_h2o_heater = 0.0 * fuel_w
         co2_heater = 0.0 * fuel_w
-    light_w = np.clip(u[..., IU["u_light"]], 0.0, 1.0) * spec.lights.power_w
+    light_w = _clip(u[..., IU["u_light"]], 0.0, 1.0) * spec.lights.power_w
     pump_w = cool * spec.cooler.pump_kw * 1000.0
     return _Act(p, t_o, w_o, ghi, q_fan_m3s, q_inf, dp, p_fan, t_pad, w_pad, m_fan, m_inf, water_kg_s,
                 q_heat, fuel_w, m_h2o_heater, co2_heater, light_w, pump_w)
@@ -370,7 +376,8 @@ def _consts(spec: BarnSpec) -> tuple:
     )
 
 
-def _advance(x: np.ndarray, pr: _Prep, pref, cigr: bool, consts: tuple, spec: BarnSpec, dt_s: float):
+def _advance(x: np.ndarray, pr: _Prep, pref, cigr: bool, consts: tuple, spec: BarnSpec, dt_s: float,
+             out: np.ndarray | None = None):
     """Advance states x (..., n_x) one step using prepared coefficients pr.
 
     Returns (x1 stacked (..., 4), aux) with aux = (q_sens, ta1 before condensation, w1 before
@@ -397,11 +404,18 @@ def _advance(x: np.ndarray, pr: _Prep, pref, cigr: bool, consts: tuple, spec: Ba
     # the exact test
     p_v = pr.p_pa * w1 / (EPSILON_W + w1)
     m_cond = 0.0
-    if np.any(p_v > 0.9 * 610.94 * np.exp(17.625 * ta1 / (ta1 + 243.04))):
+    if (p_v > 0.9 * 610.94 * np.exp(17.625 * ta1 / (ta1 + 243.04))).any():
         over = w1 > w_sat(ta1, pr.p_pa)
-        if np.any(over):
+        if over.any():
             ta1, w1, m_cond = _condense(ta1, w1, over, pr.p_pa, spec)
-    return np.stack(np.broadcast_arrays(ta1, ts1, w1, c1), axis=-1), (q_sens, ta1_pre, w1_pre, m_prod, m_cond)
+    aux = (q_sens, ta1_pre, w1_pre, m_prod, m_cond)
+    if out is not None:  # the caller's (..., 4) buffer (rollout): no stacking per step
+        out[..., 0] = ta1
+        out[..., 1] = ts1
+        out[..., 2] = w1
+        out[..., 3] = c1
+        return out, aux
+    return np.stack(np.broadcast_arrays(ta1, ts1, w1, c1), axis=-1), aux
 
 
 def _integrals(pr: _Prep, x0: np.ndarray, x1: np.ndarray, aux, spec: BarnSpec, dt_s: float):
@@ -455,7 +469,8 @@ def _flows(pr: _Prep, aux, spec: BarnSpec, dt_s: float) -> StepFlows:
     shape = np.broadcast_shapes(np.shape(i1), np.shape(pr.q_heat))
 
     def b(a):
-        return a if np.shape(a) == shape else np.broadcast_to(a, shape)
+        sh = getattr(a, "shape", None)
+        return a if (sh if sh is not None else np.shape(a)) == shape else np.broadcast_to(a, shape)
 
     return StepFlows(
         e_fan_kwh=b(pr.p_fan_w * dt_s / _J_PER_KWH),
@@ -562,7 +577,7 @@ def rollout(x0, U, W, load: HerdLoad, spec: BarnSpec, dt_s: float = 300.0):
     cigr = load.hp_total_w_per_head is None
     consts = _consts(spec)
     for k in range(horizon):
-        X[k + 1], a = _advance(X[k], _Prep._make(P[k]), pref, cigr, consts, spec, dt_s)
+        _, a = _advance(X[k], _Prep._make(P[k]), pref, cigr, consts, spec, dt_s, out=X[k + 1])
         aux[k, :4] = a[:4]
         if not np.isscalar(a[4]):
             aux[k, 4] = a[4]
