@@ -6,11 +6,15 @@ Group II "Climatization of animal houses - heat and moisture production at anima
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from models.climate.constants import CO2_MOL_H_PER_HPU, HPU_W, S_PER_H
+
+_PLAIN = (float, int)
+_PLAIN_OR_NONE = (float, int, type(None))
 
 
 @dataclass(frozen=True)
@@ -31,6 +35,15 @@ class HerdLoad:
     activity: float = 1.0
 
     def __post_init__(self):
+        # fast path for plain Python numbers (the episode builds 288 loads a day): the same
+        # checks as below, without the 0-d array round trips
+        vals = (self.n_head, self.mass_kg, self.activity, self.gain_kg_d, self.hp_total_w_per_head)
+        if all(type(v) in _PLAIN for v in vals[:4]) and type(vals[4]) in _PLAIN_OR_NONE:
+            n, m, a, g, h = vals
+            if (math.isfinite(n) and n > 0 and math.isfinite(m) and m > 0 and math.isfinite(a) and a > 0
+                    and math.isfinite(g) and 0 <= g < 1.0 / 0.3
+                    and (h is None or (math.isfinite(h) and h >= 0))):
+                return
         for name in ("n_head", "mass_kg", "activity"):
             v = np.asarray(getattr(self, name), dtype=float)
             if not np.all(np.isfinite(v)) or np.any(v <= 0):
