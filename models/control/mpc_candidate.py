@@ -103,6 +103,7 @@ class CandidateMPC:
         if name:
             self.name = name
         self.memory = ActuatorMemory()
+        self._cand_cache: tuple | None = None
         self.last: dict = {}
         self.decide_s: list[float] = []
 
@@ -110,6 +111,20 @@ class CandidateMPC:
         self.memory.reset()
         self.last = {}
         self.decide_s = []
+
+    def _candidates(self, u_prev: np.ndarray, cfg, shift: np.ndarray, light: float) -> np.ndarray:
+        """build_candidates, memoised on everything it reads (u_prev, the dwell mask, the prior
+        shift, the light level, the config object): the lattice repeats while the command holds
+        (~90 % of decisions). Returns a fresh copy (decide edits it)."""
+        ssc = self.memory.steps_since_change
+        key = (u_prev.tobytes(), (np.asarray(ssc) < np.asarray(cfg.min_dwell_steps)).tobytes(),
+               shift.tobytes(), light)
+        c = self._cand_cache
+        if c is not None and c[0] is cfg and c[1] == key:
+            return c[2].copy()
+        U = build_candidates(u_prev, cfg, ssc, shift, light=light)
+        self._cand_cache = (cfg, key, U.copy())
+        return U
 
     def _guidance(self, g: Guidance | None) -> Guidance:
         if self.params.fixed_guidance is not None:
@@ -166,8 +181,7 @@ class CandidateMPC:
         shift = np.zeros(N_U)
         shift[I_VENT] = p.prior_gain * g.vent_bias
         shift[I_HEAT] = p.prior_gain * g.heat_bias
-        U = build_candidates(u_prev, p.candidates, self.memory.steps_since_change, shift,
-                             light=p.lights.at(observation.hour_local))
+        U = self._candidates(u_prev, p.candidates, shift, p.lights.at(observation.hour_local))
         if not self.safety.pad_allowed(observation, g):
             U[:, I_COOL] = 0.0  # pad locked out (safety filter rule); do not plan with it
         J, terms = self.score(observation, g, U)
