@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import socket
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -27,6 +28,36 @@ class RunSummary:
     success: bool
     materialized: dict[str, dict]  # asset key -> numeric/text metadata
     checks: list[tuple[str, str, bool]]  # (asset, check, passed)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    try:  # a reused pid that is not a barn-twin process does not count
+        return b"barntwin" in Path(f"/proc/{pid}/cmdline").read_bytes() or b"python" in Path(
+            f"/proc/{pid}/cmdline").read_bytes()
+    except OSError:
+        return True
+
+
+def reap_dead_cli_runs(instance: dg.DagsterInstance) -> list[str]:
+    """CLI runs of this host whose process is gone (e.g. SIGKILL): mark them failed and free the
+    concurrency-pool slots they held, so the single-writer pool does not block the next run forever."""
+    runs = instance.get_runs(filters=dg.RunsFilter(
+        statuses=[dg.DagsterRunStatus.STARTED, dg.DagsterRunStatus.STARTING],
+        tags={"barntwin/source": "cli", "barntwin/host": socket.gethostname()}))
+    reaped = []
+    for run in runs:
+        pid = run.tags.get("barntwin/pid", "")
+        if pid.isdigit() and not _alive(int(pid)):
+            instance.report_run_failed(run, f"barntwin CLI process {pid} is gone; pool slots freed")
+            instance.event_log_storage.free_concurrency_slots_for_run(run.run_id)
+            reaped.append(run.run_id)
+    return reaped
 
 
 def _plain(v) -> object:
@@ -53,6 +84,7 @@ def materialize_graph(
     if instance is None:
         ensure_dagster_home()
         instance = dg.DagsterInstance.get()
+    reap_dead_cli_runs(instance)
     result = dg.materialize(
         [*ALL_ASSETS, *ALL_CHECKS],
         selection=selection,
@@ -61,7 +93,8 @@ def materialize_graph(
         raise_on_error=False,
         # the terminal shows warnings and the summary; every event is in DAGSTER_HOME's event log
         run_config={"loggers": {"console": {"config": {"log_level": console_log_level}}}},
-        tags=tags or {"barntwin/source": "cli"},
+        tags={"barntwin/source": "cli", "barntwin/host": socket.gethostname(),
+              "barntwin/pid": str(os.getpid()), **(tags or {})},
     )
     materialized: dict[str, dict] = {}
     for ev in result.get_asset_materialization_events():
