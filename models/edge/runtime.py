@@ -38,7 +38,7 @@ from models.edge.adapt import EdgeAdapter
 from models.edge.sensors import Reading, SensorValidator, ValidationParams, ValidatorState
 from models.edge.state import DayAccumulator, EdgeState
 from models.episode.config import EpisodeConfig
-from models.episode.loop import EVAL_BAND, LIMITS, _build_controller, step_reward
+from models.episode.loop import EVAL_BAND, LIMITS, build_controller, step_reward
 from models.guidance.ccll import CcllModel, assign_contexts
 from models.guidance.sarg import fallback_tnz, guidance_for_day
 from models.setd import REQUIRED_DOCS, REQUIRED_TABLES, SETD_CONTENT_VERSION, SETD_KIND, spec_sha256
@@ -129,7 +129,7 @@ class EdgePolicy:
         self.cfg, self.spec, self.ccll, self.cold = cfg, spec, ccll, cold
         self.package_sha256 = package_sha256
         self.summary = summary or {}
-        self.mpc, self.base_params = _build_controller(cfg, spec)
+        self.mpc, self.base_params = build_controller(cfg, spec)
         if not hasattr(self.mpc, "memory") or self.base_params is None:
             raise PackageMismatch(f"package trained with controller {getattr(self.mpc, 'name', '?')!r} "
                                   f"(scenario {cfg.scenario}); the edge runs the candidate MPC (B1-B3)")

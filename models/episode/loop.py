@@ -125,7 +125,9 @@ def _ref_map(sarg_ref: pd.DataFrame | None) -> dict:
 
 
 # ---- controller and learners ---------------------------------------------------------------
-def _build_controller(cfg: EpisodeConfig, spec):
+def build_controller(cfg: EpisodeConfig, spec):
+    """The scenario's controller and its base MPC parameters; the edge runtime rebuilds the
+    training controller with this same function, so a package replays its decisions exactly."""
     from models.control.candidates import CandidateConfig
     from models.control.factory import make_controller
     from models.control.mpc_candidate import MPCParams
@@ -278,7 +280,7 @@ def run_episode(weather_5min: pd.DataFrame, ccll_daily: pd.DataFrame | None,
     if cfg.use_sarg and sarg_ref is None:
         sarg_ref = sarg_reference(growth, cfg.n_days)   # growth models are stateless objects
     ref = _ref_map(sarg_ref) if cfg.use_sarg else {}
-    ctrl, base_params = _build_controller(cfg, spec)
+    ctrl, base_params = build_controller(cfg, spec)
     if controller is not None:
         ctrl = controller
         p = getattr(ctrl, "params", None)
