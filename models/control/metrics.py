@@ -58,48 +58,11 @@ def conflict_share_pct(u, vent_required_frac, delta: float = 0.1) -> float:
     return 100.0 * float(np.mean(c))
 
 
-def run_report(trace, g: Guidance | None = None, n_head: float = 120.0, dt_s: float = 300.0,
-               vent_required_frac=0.13) -> dict[str, float]:
-    """The `--report` KPIs of a 5-min trace (a DataFrame or dict of arrays with the columns of
-    `barntwin simulate`: t_in_c, thi_in, rh_in_pct, co2_ppm, u_vent, u_heat, u_cool, u_damper,
-    u_light, e_fan_kwh, e_heat_kwh, e_cool_kwh, e_light_kwh; optional t_out_c, rh_out_pct).
-
-    Returns comfort %, violation %, tdis (K h), thidis (THI h above thi_max), hours THI >= 79,
-    CO2 exceedance (ppm h above 3000), energy per head-day (kWh), changes, sudden changes,
-    reversals, TV, conflict share % and, given outdoor columns, the outdoor-air comfort %
-    (the difficulty index of section 5.3 item 1).
-    """
-    g = g or Guidance()
-    col = (lambda k: np.asarray(trace[k], float))
-    t, thi, rh = col("t_in_c"), col("thi_in"), col("rh_in_pct")
-    u = np.column_stack([col(a) for a in ACTUATORS])
-    dt_h = dt_s / 3600.0
-    days = len(t) * dt_h / 24.0
-    e = sum(col(k) for k in ("e_fan_kwh", "e_heat_kwh", "e_cool_kwh", "e_light_kwh"))
-    comfort = comfort_pct(t, thi, rh, g)
-    out = {
-        "comfort_pct": comfort, "violation_pct": 100.0 - comfort, "tdis_kh": tdis_kh(t, g, dt_s),
-        "thidis_thi_h": float(np.sum(np.maximum(0.0, thi - g.thi_max)) * dt_h),
-        "hours_thi_ge_79": float(np.sum(thi >= 79.0) * dt_h),
-        "co2_exceed_ppm_h": float(np.sum(np.maximum(0.0, col("co2_ppm") - 3000.0)) * dt_h),
-        "energy_kwh_per_head_day": float(np.sum(e) / (n_head * days)) if days > 0 else float("nan"),
-        **smoothness(u),
-        "conflict_pct": conflict_share_pct(u, vent_required_frac),
-    }
-    keys = trace.keys() if hasattr(trace, "keys") else trace.columns
-    if "t_out_c" in keys and "rh_out_pct" in keys:
-        to, rho = col("t_out_c"), col("rh_out_pct")
-        thi_o = (1.8 * to + 32.0) - (0.55 - 0.0055 * rho) * (1.8 * to - 26.0)  # NRC 1971 (sheet 2.1)
-        out["outdoor_comfort_pct"] = comfort_pct(to, thi_o, rho, g)
-    return out
-
-
 __all__ = [
     "ACTUATORS",
     "comfort_mask",
     "comfort_pct",
     "conflict_share_pct",
-    "run_report",
     "smoothness",
     "tdis_kh",
 ]
