@@ -24,29 +24,13 @@ REQUIRED_COLUMNS = (
 )
 
 
-def _to_5min_simple(df: pd.DataFrame) -> pd.DataFrame:
-    """Fallback: linear interpolation of the normalized frame onto a 5-min UTC grid."""
-    df = df.sort_values("time_utc").drop_duplicates("time_utc")
-    idx = pd.date_range(df["time_utc"].iloc[0].ceil("5min"), df["time_utc"].iloc[-1], freq="5min")
-    cols = ["temp_c", "rh_pct", "wind_ms", "ghi_wm2", "pressure_hpa"]
-    src = df.set_index("time_utc")[cols].astype(float)
-    out = src.reindex(src.index.union(idx)).interpolate(method="time", limit_area="inside").reindex(idx)
-    return out.rename_axis("time_utc").reset_index()
-
-
 @lru_cache(maxsize=2)
 def _read_clean(path_str: str, mtime_ns: int, altitude_m: float) -> pd.DataFrame:
     """read_weather + clean_weather, cached per (file, modification time, altitude)."""
+    from models.weather.clean import clean_weather
     from models.weather.readers import read_weather
 
-    df = read_weather(Path(path_str), altitude_m=altitude_m)
-    try:
-        from models.weather.clean import clean_weather
-
-        df = clean_weather(df).clean
-    except ImportError:
-        pass
-    return df
+    return clean_weather(read_weather(Path(path_str), altitude_m=altitude_m)).clean
 
 
 def load_weather_5min(weather: str, start: pd.Timestamp, days: int, altitude_m: float) -> pd.DataFrame:
@@ -60,13 +44,10 @@ def load_weather_5min(weather: str, start: pd.Timestamp, days: int, altitude_m: 
     df = df[(df["time_utc"] >= start - margin) & (df["time_utc"] <= end + margin)]
     if len(df) < 2:
         raise ValueError(f"{path}: no weather between {start} and {end}")
-    try:
-        from models.weather.resample import to_5min
-        from models.weather.timeaxis import sync_time
+    from models.weather.resample import to_5min
+    from models.weather.timeaxis import sync_time
 
-        w5 = to_5min(sync_time(df))
-    except ImportError:
-        w5 = _to_5min_simple(df)
+    w5 = to_5min(sync_time(df))
     w5 = w5[(w5["time_utc"] >= start) & (w5["time_utc"] < end)].reset_index(drop=True)
     expected = days * 288
     if len(w5) < expected:
@@ -82,10 +63,8 @@ def _controller(name: str, spec):
         return make_simple_controller(name, spec.p_site_pa)
     except ValueError:
         pass
-    try:
-        from models.control.factory import make_controller
-    except ImportError:
-        raise ValueError(f"unknown controller {name!r}: use 'constant:vent=1,heat=0,cool=0,damper=1' or 'thermostat'") from None
+    from models.control.factory import make_controller
+
     return _ControlAdapter(make_controller(name, spec))
 
 
