@@ -2,8 +2,8 @@
 
 from assets.ccll import ccll_contexts, ccll_daily
 from assets.checks import ALL_CHECKS as WEATHER_CHECKS
-from assets.evaluation import evaluation
 from assets.episode import EPISODE_CHECKS, sarg_reference, single_episode
+from assets.evaluation import evaluation
 from assets.package import PACKAGE_CHECKS, setd_package
 from assets.weather import raw_weather, weather_5min, weather_clean, weather_daily, weather_synced
 

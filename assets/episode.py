@@ -6,10 +6,11 @@ import time
 
 import dagster as dg
 import pandas as pd
+import pydantic
 import yaml
 
-from assets.fingerprints import stage_fingerprints
 from assets._common import KSTORE_POOL, log_lineage, md_table
+from assets.fingerprints import stage_fingerprints
 from models.episode import EpisodeConfig, run_episode
 from models.episode.checks import ALL_CHECKS as COUPLING_CHECKS
 from models.guidance.sarg import sarg_reference as build_sarg_reference
@@ -25,7 +26,7 @@ def episode_config(settings) -> EpisodeConfig:
     fields = {"growth": herd.get("herd", herd), **settings.episode.run}
     try:
         return EpisodeConfig(**fields)
-    except Exception as e:  # pydantic names the field
+    except pydantic.ValidationError as e:  # pydantic names the field
         raise ValueError(f"episode.run: {e}") from None
 
 
@@ -42,7 +43,13 @@ class _Progress:
         self.log, self.every_s, self.t_last = log, every_s, 0.0
         self.bar = None
         if sys.stderr.isatty() and os.environ.get("BARNTWIN_PROGRESS", "1") != "0":
-            from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+            from rich.progress import (
+                BarColumn,
+                MofNCompleteColumn,
+                Progress,
+                TextColumn,
+                TimeRemainingColumn,
+            )
 
             self.bar = Progress(TextColumn("episode"), BarColumn(), MofNCompleteColumn(), TextColumn("days"),
                                 TimeRemainingColumn(), TextColumn("{task.fields[info]}"), transient=False)
@@ -121,7 +128,7 @@ def single_episode(
     summary = {"episode_run_id": run_id, "scenario": cfg.scenario, "n_days": cfg.n_days,
                "days_done": stream.days_done, "resumed_after_day": resume.days_done,
                "config_hash": cfg.config_hash(), "wall_s": wall_s, "steps_per_s": sps}
-    return dg.Output(summary, metadata={k: v for k, v in summary.items() if v == v})
+    return dg.Output(summary, metadata={k: v for k, v in summary.items() if not pd.isna(v)})
 
 
 def _episode_frames(context, summary: dict) -> tuple[pd.DataFrame, pd.DataFrame]:

@@ -8,7 +8,7 @@ import dagster as dg
 import pandas as pd
 
 from assets._common import KSTORE_POOL
-from assets.episode import GROUP_EPISODE, episode_config, single_episode
+from assets.episode import GROUP_EPISODE, episode_config
 from models.climate.spec import default_barn
 from models.setd import build_setd_parts, coverage_of, replay_agrees
 from warehouse.kstore import append_rows

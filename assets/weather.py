@@ -7,8 +7,8 @@ Each asset reads its inputs, calls one or two domain functions and returns the v
 import dagster as dg
 import pandas as pd
 
-from assets.fingerprints import stage_fingerprints
 from assets._common import GROUP_WEATHER, KSTORE_POOL, log_lineage, md_table, store_table
+from assets.fingerprints import stage_fingerprints
 from models.weather.clean import CleaningLimits, clean_weather
 from models.weather.daily import aggregate_daily
 from models.weather.readers import read_weather

@@ -32,7 +32,7 @@ from models.control.candidates import CandidateConfig
 from models.control.closed_loop import run_closed_loop
 from models.control.command import Guidance, Observation
 from models.control.factory import make_controller
-from models.control.forecast import NoisyForecast, PerfectForecast, PersistenceForecast  # noqa: E402
+from models.control.forecast import NoisyForecast, PerfectForecast, PersistenceForecast
 from models.control.metrics import comfort_pct, conflict_share_pct, smoothness, tdis_kh
 from models.control.mpc_candidate import CandidateMPC, MPCParams
 from models.control.mpc_casadi import CasadiParams

@@ -147,10 +147,10 @@ def ui(
 
 
 # commands whose logic lives with their domain (pipelines/commands/)
-from pipelines.commands.edge import edge_command  # noqa: E402
-from pipelines.commands.evaluate import evaluate_command  # noqa: E402
-from pipelines.commands.growth import growth_command  # noqa: E402
-from pipelines.commands.simulate import simulate_command  # noqa: E402
+from pipelines.commands.edge import edge_command
+from pipelines.commands.evaluate import evaluate_command
+from pipelines.commands.growth import growth_command
+from pipelines.commands.simulate import simulate_command
 
 app.command("simulate")(simulate_command)
 app.command("growth")(growth_command)

@@ -14,7 +14,13 @@ import dagster as dg
 import pandas as pd
 
 from models.config import load_settings
-from warehouse.artefacts import read_json, read_parquet, write_json, write_parquet, write_partitioned
+from warehouse.artefacts import (
+    read_json,
+    read_parquet,
+    write_json,
+    write_parquet,
+    write_partitioned,
+)
 
 
 class ArtefactIOManager(dg.ConfigurableIOManager):

@@ -5,9 +5,11 @@ import json
 import os
 
 import dagster as dg
+import duckdb
 
 from pipelines.jobs import retrain_job, weather_ccll_job
 from pipelines.resources import TwinResource
+from warehouse.kstore import KStoreError
 
 #: the assets rerun when only the episode stage's inputs changed (the weather chain is kept)
 EPISODE_STAGE = ("sarg_reference", "single_episode", "setd_package")
@@ -19,7 +21,7 @@ def _last_fingerprint(kstore, asset: str) -> str | None:
         df = kstore.read_df(
             "SELECT details_json FROM lineage WHERE asset = ? ORDER BY materialized_at DESC LIMIT 1", [asset]
         )
-    except Exception:  # no KStore yet: everything is new
+    except (KStoreError, duckdb.Error):  # no KStore yet: everything is new
         return None
     if df.empty:
         return None

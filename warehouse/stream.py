@@ -155,9 +155,7 @@ class EpisodeStream:
                 continue
             for f in folder.iterdir():
                 m = _SEG.search(f.name)
-                if ".tmp" in f.name:  # a segment whose write was interrupted
-                    f.unlink()
-                elif m and int(m.group(2)) > days_done:
+                if ".tmp" in f.name or m and int(m.group(2)) > days_done:  # a segment whose write was interrupted
                     f.unlink()
 
     def _ensure_views(self, con) -> None:

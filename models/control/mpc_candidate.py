@@ -16,7 +16,16 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from models.control.candidates import ActuatorMemory, CandidateConfig, build_candidates
-from models.control.command import I_COOL, I_HEAT, I_LIGHT, I_VENT, N_U, Command, Guidance, Observation
+from models.control.command import (
+    I_COOL,
+    I_HEAT,
+    I_LIGHT,
+    I_VENT,
+    N_U,
+    Command,
+    Guidance,
+    Observation,
+)
 from models.control.cost import (
     CostWeights,
     SafetyLimits,

@@ -16,7 +16,6 @@ from typing import Annotated
 
 import pandas as pd
 import typer
-import yaml
 
 REPO = Path(__file__).resolve().parents[2]
 DEFAULT_WEATHER = REPO / "data" / "weather" / "qazvin_40731_synop_3h_2015-2024.csv.gz"

@@ -33,7 +33,7 @@ def test_retrain_reruns_only_changed_stages(short_config, tmp_path):
     _record(ks, "single_episode", fp["episode"])
     assert retrain_selection(s, ks) == (None, "inputs unchanged since the last retraining")
     # a herd config change reruns the episode stage only
-    herd = yaml.safe_load(open(s.resolve(s.episode.herd_config)))
+    herd = yaml.safe_load(s.resolve(s.episode.herd_config).read_text())
     herd["herd"]["slaughter_kg"] = 650
     hp = tmp_path / "herd.yaml"
     hp.write_text(yaml.safe_dump(herd))

@@ -15,7 +15,8 @@ pytestmark = pytest.mark.slow
 
 def _cli(*args, home: Path, check=True) -> subprocess.CompletedProcess:
     env = {**os.environ, "DAGSTER_HOME": str(home), "COLUMNS": "200"}
-    out = subprocess.run([str(EXE), *args], capture_output=True, text=True, cwd=REPO, env=env, timeout=600)
+    out = subprocess.run([str(EXE), *args], capture_output=True, text=True, cwd=REPO, env=env, timeout=600,
+                         check=False)
     if check and out.returncode != 0:
         raise AssertionError(f"barntwin {' '.join(args)} -> {out.returncode}\n{out.stdout}\n{out.stderr}")
     return out

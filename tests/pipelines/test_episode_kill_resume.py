@@ -9,11 +9,12 @@ import sys
 import time
 from pathlib import Path
 
+import duckdb
 import pandas as pd
 import pytest
 import yaml
 
-from warehouse.kstore import KStore
+from warehouse.kstore import KStore, KStoreError
 
 REPO = Path(__file__).resolve().parents[2]
 EXE = Path(sys.executable).with_name("barntwin")
@@ -42,9 +43,9 @@ def _start(cfg: Path, home: Path) -> subprocess.Popen:
 
 def _days_done(ks: KStore) -> int:
     try:
-        df = ks.read_df("SELECT max(days_done) AS d FROM episode_run")
-        return int(df["d"].iloc[0] or 0)
-    except Exception:
+        df = ks.read_df("SELECT coalesce(max(days_done), 0) AS d FROM episode_run")
+        return int(df["d"].iloc[0])
+    except (KStoreError, duckdb.Error):
         return 0
 
 

@@ -2,6 +2,7 @@
 holds what the issue asks, and bad input leaves an existing KStore exactly as it was."""
 
 import hashlib
+from pathlib import Path
 
 import dagster as dg
 import duckdb
@@ -19,7 +20,7 @@ pytestmark = pytest.mark.slow
 @pytest.fixture(scope="module")
 def materialised(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("mat")
-    cfg = yaml.safe_load(open(load_settings().resolve("config/default.yaml")))
+    cfg = yaml.safe_load(load_settings().resolve("config/default.yaml").read_text())
     cfg["weather"].update(start="2019-01-01", end="2019-12-31")
     cfg["episode"]["run"].update(n_days=2, start_date="2019-07-10")
     cfg["evaluation"] = {"scenarios": "B0,B3", "workers": 1}
@@ -79,7 +80,7 @@ def test_quarantine_rows_name_source_row_field_and_reason(materialised):
 
 
 def test_bad_weather_file_fails_and_keeps_kstore(materialised, tmp_path):
-    summary, ks, settings = materialised
+    _, ks, settings = materialised
     before = {t: ks.read_df(f"SELECT * FROM {t} ORDER BY ALL") for t in ("weather_daily", "ccll_daily", "lineage")}
     bad = tmp_path / "bad.csv"
     good = pd.read_csv(settings.resolve(settings.weather.paths[0]), nrows=50)
@@ -119,7 +120,7 @@ def test_package_listed_in_kstore_and_loadable(materialised):
     rows = ks.read_df("SELECT * FROM setd_package")
     assert len(rows) == 1
     path = rows["path"].iloc[0]
-    assert hashlib.sha256(open(path, "rb").read()).hexdigest() == rows["sha256"].iloc[0]
+    assert hashlib.sha256(Path(path).read_bytes()).hexdigest() == rows["sha256"].iloc[0]
     pkg = read_package(path)
     assert rows["bytes"].iloc[0] < 5 * 1024 * 1024
     assert set(pkg.tables["coverage"]["context_id"]) >= {f"C{i:02d}" for i in range(12)}

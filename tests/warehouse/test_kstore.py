@@ -28,10 +28,9 @@ def test_failed_write_leaves_store_as_it_was(tmp_path):
     ks = KStore(tmp_path / "k.duckdb")
     with ks.writer() as con:
         replace_table(con, "weather_daily", _daily(3))
-    with pytest.raises(RuntimeError, match="boom"):
-        with ks.writer() as con:
-            replace_table(con, "weather_daily", _daily(10, "2021-01-01"))
-            raise RuntimeError("boom")
+    with pytest.raises(RuntimeError, match="boom"), ks.writer() as con:
+        replace_table(con, "weather_daily", _daily(10, "2021-01-01"))
+        raise RuntimeError("boom")
     live = duckdb.connect(str(ks.path), read_only=True)
     assert live.execute("SELECT count(*) FROM weather_daily").fetchone()[0] == 3
     live.close()
@@ -40,9 +39,8 @@ def test_failed_write_leaves_store_as_it_was(tmp_path):
 
 def test_unknown_column_refused_with_table_name(tmp_path):
     ks = KStore(tmp_path / "k.duckdb")
-    with pytest.raises(KStoreError, match="weather_daily.*bogus"):
-        with ks.writer() as con:
-            append_rows(con, "weather_daily", _daily(2).assign(bogus=1))
+    with pytest.raises(KStoreError, match="weather_daily.*bogus"), ks.writer() as con:
+        append_rows(con, "weather_daily", _daily(2).assign(bogus=1))
 
 
 @pytest.mark.parametrize(
@@ -83,9 +81,8 @@ def test_newer_schema_refused(tmp_path):
     con.execute("CREATE TABLE kstore_meta (key VARCHAR PRIMARY KEY, value VARCHAR)")
     con.execute("INSERT INTO kstore_meta VALUES ('schema_version', ?)", [str(SCHEMA_VERSION + 1)])
     con.close()
-    with pytest.raises(SchemaVersionError, match="newer"):
-        with KStore(p).writer():
-            pass
+    with pytest.raises(SchemaVersionError, match="newer"), KStore(p).writer():
+        pass
 
 
 def _hold_writer(path, seconds, started):

@@ -6,7 +6,13 @@ import zipfile
 import pandas as pd
 import pytest
 
-from warehouse.package import MANIFEST, PACKAGE_SCHEMA_VERSION, PackageError, read_package, write_package
+from warehouse.package import (
+    MANIFEST,
+    PACKAGE_SCHEMA_VERSION,
+    PackageError,
+    read_package,
+    write_package,
+)
 
 
 @pytest.fixture

@@ -12,7 +12,7 @@ import duckdb
 import pandas as pd
 import pytest
 
-from warehouse.kstore import KStore
+from warehouse.kstore import KStore, KStoreError
 from warehouse.query import run_readonly_sql
 
 HERE = Path(__file__).resolve().parent
@@ -27,8 +27,8 @@ def _run(kstore: Path, sleep_s: float = 0.0) -> subprocess.Popen:
 
 def _days_done(kstore: Path) -> int:
     try:
-        return int(run_readonly_sql(KStore(kstore), "SELECT max(days_done) AS d FROM episode_run")["d"].item() or 0)
-    except Exception:  # no snapshot yet
+        return int(run_readonly_sql(KStore(kstore), "SELECT coalesce(max(days_done), 0) AS d FROM episode_run")["d"].item())
+    except (KStoreError, duckdb.Error):  # no snapshot yet
         return 0
 
 

@@ -25,7 +25,7 @@ def main(kstore_path: str, n_days: int, sleep_s: float) -> None:
         t = x + np.cumsum(noise) * 0.01
         x = float(t[-1])
         steps = pd.DataFrame({"step": np.arange(288), "t_in_c": t})
-        stream.add_day(day, steps, {"x_end": x, "t_mean": float(t.mean())}, checkpoint=lambda: {"x": x})
+        stream.add_day(day, steps, {"x_end": x, "t_mean": float(t.mean())}, checkpoint=lambda x=x: {"x": x})
         time.sleep(sleep_s)
 
 
