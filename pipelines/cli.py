@@ -59,7 +59,10 @@ def run(
         if package_out is not None:
             overrides.setdefault("storage", {})["package_out"] = str(package_out.resolve())
         settings = load_settings(config, overrides)
-    except ConfigError as e:
+        from assets.episode import episode_config
+
+        episode_config(settings)  # the episode.run fields are validated by EpisodeConfig
+    except (ConfigError, ValueError) as e:
         err.print(f"[red]config error[/red]\n{e}")
         raise typer.Exit(2) from None
     for p in settings.weather.paths:

@@ -51,3 +51,10 @@ def test_run_rejects_bad_config_naming_the_key(tmp_path):
 def test_run_with_user_weather_file_missing(tmp_path):
     out = _cli("run", "--weather", str(tmp_path / "nope.csv"), home=tmp_path, check=False)
     assert out.returncode == 2 and "nope.csv" in out.stderr
+
+
+def test_run_rejects_bad_episode_key_before_running(tmp_path):
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text("episode:\n  run:\n    n_dayz: 3\n")
+    out = _cli("run", "--config", str(cfg), home=tmp_path, check=False)
+    assert out.returncode == 2 and "n_dayz" in out.stderr
