@@ -42,6 +42,26 @@ def _weather(start_date: str, n_days: int, t_mean_c: float = 4.0):
                          "ghi_wm2": np.maximum(0.0, 700 * np.sin(np.pi * (h - 6) / 12)), "pressure_hpa": 868.0})
 
 
+def _contexts(w):
+    """A seeded 12-context CCLL model on a synthetic 90-day climate, the bench weather's days, and
+    the generator (its later draws make the sensor noise)."""
+    import numpy as np
+    import pandas as pd
+
+    from models.guidance.ccll import fit_contexts
+
+    rng = np.random.default_rng(0)
+    tm = np.linspace(-5, 30, 90) + rng.normal(0, 1, 90)
+    daily = pd.DataFrame({"date": pd.date_range("2015-01-01", periods=90), "tmean_c": tm,
+                          "rh_mean_pct": np.clip(80 - 1.5 * tm + rng.normal(0, 5, 90), 10, 100),
+                          "wind_mean_ms": np.abs(2 + rng.normal(0, 1, 90))})
+    model = fit_contexts(daily, 12, seed=0)
+    loc = w["time_utc"] + pd.Timedelta(hours=3.5)
+    wd = pd.DataFrame({"date": loc.dt.tz_localize(None).dt.normalize(), "tmean_c": w["temp_c"],
+                       "rh_mean_pct": w["rh_pct"], "wind_mean_ms": w["wind_ms"]}).groupby("date").mean().reset_index()
+    return model, wd, rng
+
+
 def child(readings: int, small: bool, tmp: str, extra: dict | None = None) -> dict:
     import numpy as np
     import pandas as pd
@@ -53,7 +73,7 @@ def child(readings: int, small: bool, tmp: str, extra: dict | None = None) -> di
     from models.edge.runtime import EdgeController, EdgePolicy, HerdConfig
     from models.episode import EpisodeConfig, run_episode
     from models.episode.loop import default_growth
-    from models.guidance.ccll import assign_contexts, fit_contexts
+    from models.guidance.ccll import assign_contexts
     from models.guidance.phases import PHASES
     from models.guidance.sarg import sarg_reference
     from models.setd import build_setd_parts
@@ -66,15 +86,7 @@ def child(readings: int, small: bool, tmp: str, extra: dict | None = None) -> di
     start = "2016-01-10"
     cfg = EpisodeConfig(n_days=2, start_date=start, scenario="B3", keep_steps=True, growth=herd, **size)
     w = _weather(start, 2)
-    rng = np.random.default_rng(0)
-    tm = np.linspace(-5, 30, 90) + rng.normal(0, 1, 90)
-    daily = pd.DataFrame({"date": pd.date_range("2015-01-01", periods=90), "tmean_c": tm,
-                          "rh_mean_pct": np.clip(80 - 1.5 * tm + rng.normal(0, 5, 90), 10, 100),
-                          "wind_mean_ms": np.abs(2 + rng.normal(0, 1, 90))})
-    model = fit_contexts(daily, 12, seed=0)
-    loc = w["time_utc"] + pd.Timedelta(hours=3.5)
-    wd = pd.DataFrame({"date": loc.dt.tz_localize(None).dt.normalize(), "tmean_c": w["temp_c"],
-                       "rh_mean_pct": w["rh_pct"], "wind_mean_ms": w["wind_ms"]}).groupby("date").mean().reset_index()
+    model, wd, rng = _contexts(w)
     ccll_daily = assign_contexts(model, wd)
     t0 = time.perf_counter()
     ref = sarg_reference(default_growth(cfg), 400)
@@ -173,7 +185,7 @@ def compare(n_days: int, edge_days: int = 3) -> None:
     from models.edge.runtime import EdgeController, EdgePolicy, HerdConfig
     from models.episode import EpisodeConfig, run_episode
     from models.episode.loop import default_growth
-    from models.guidance.ccll import assign_contexts, fit_contexts
+    from models.guidance.ccll import assign_contexts
     from models.guidance.sarg import sarg_reference
     from models.setd import build_setd_parts
 
@@ -184,15 +196,7 @@ def compare(n_days: int, edge_days: int = 3) -> None:
     w = _weather(start, total)
     day_i = np.arange(len(w)) // 288
     w["temp_c"] = w["temp_c"] + 5.0 + 5.0 * np.sin(2 * np.pi * day_i / 10.0) - 4.0
-    rng = np.random.default_rng(0)
-    tm = np.linspace(-5, 30, 90) + rng.normal(0, 1, 90)
-    daily = pd.DataFrame({"date": pd.date_range("2015-01-01", periods=90), "tmean_c": tm,
-                          "rh_mean_pct": np.clip(80 - 1.5 * tm + rng.normal(0, 5, 90), 10, 100),
-                          "wind_mean_ms": np.abs(2 + rng.normal(0, 1, 90))})
-    model = fit_contexts(daily, 12, seed=0)
-    loc = w["time_utc"] + pd.Timedelta(hours=3.5)
-    wd = pd.DataFrame({"date": loc.dt.tz_localize(None).dt.normalize(), "tmean_c": w["temp_c"],
-                       "rh_mean_pct": w["rh_pct"], "wind_mean_ms": w["wind_ms"]}).groupby("date").mean().reset_index()
+    model, wd, rng = _contexts(w)
     cfg = EpisodeConfig(n_days=n_days, start_date=start, scenario="B3", keep_steps=True, growth=herd,
                         tuner_period_days=3, **size)
     ref = sarg_reference(default_growth(cfg), n_days + edge_days + 30)

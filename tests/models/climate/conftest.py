@@ -1,20 +1,6 @@
 import numpy as np
 import pytest
 
-from models.climate.simulator import HerdLoad
-from models.climate.spec import default_barn
-
-
-@pytest.fixture(scope="session")
-def spec():
-    return default_barn()
-
-
-@pytest.fixture(scope="session")
-def load():
-    return HerdLoad(120, 450.0, 1.3)
-
-
 
 @pytest.fixture(scope="session")
 def qazvin_W_heldout(spec):

@@ -3,18 +3,6 @@ import pytest
 
 
 @pytest.fixture(scope="session")
-def spec():
-    from models.climate.spec import default_barn
-    return default_barn()
-
-
-@pytest.fixture(scope="session")
-def load():
-    from models.climate.simulator import HerdLoad
-    return HerdLoad(120, 450.0, 1.3)
-
-
-@pytest.fixture(scope="session")
 def predictor(spec):
     from models.control.predictor import ClimatePredictor
     return ClimatePredictor(spec)
