@@ -20,6 +20,8 @@ modes (time constants down to ~3 min, below the 5-min step) where explicit Euler
 The flows are integrated exactly too (integral of the state over the step), so the heat and
 moisture balances close to round-off. Supersaturation after the step is condensed (isenthalpic
 Newton solve, latent heat released into the air node) and reported as condensation_kg.
+The step itself is compiled (models/climate/kernel.py, numba); this module holds the array front
+ends, the state-independent actuator/supply-air quantities (numpy) and the steady state.
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from models.climate import kernel as _kernel
 from models.climate.constants import (
     CP_DA_J_KGK,
     CP_V_J_KGK,
@@ -38,8 +41,6 @@ from models.climate.constants import (
     GAS_LHV_KWH_PER_M3,
     M_CO2_KG_MOL,
     M_DRY_AIR_KG_MOL,
-    R_UNIVERSAL_J_MOLK,
-    T0_K,
 )
 from models.climate.herd_load import (
     HerdLoad,
@@ -51,7 +52,6 @@ from models.climate.herd_load import (
 from models.climate.psychrometrics import (
     dew_point,
     dry_air_density,
-    dw_sat_dt,
     humidity_ratio,
     latent_heat_j_kg,
     relative_humidity,
@@ -132,45 +132,21 @@ class LazyFlows(StepFlows):
 
 
 class _Prep(NamedTuple):
-    """State-independent per-step quantities (any batch shape)."""
+    """State-independent per-step quantities (any batch shape) that steady_state balances."""
 
     p_pa: np.ndarray
     t_out: np.ndarray
-    w_out: np.ndarray
     t_sup: np.ndarray
     w_sup: np.ndarray
     m_v: np.ndarray  # dry-air mass flow, kg/s
-    q_sup_m3s: np.ndarray
-    dp: np.ndarray
     g_vent: np.ndarray  # W/K
     q_heat: np.ndarray
     q_light: np.ndarray
-    light_w: np.ndarray
     q_fan: np.ndarray
     q_sol: np.ndarray
-    p_fan_w: np.ndarray
-    fuel_w: np.ndarray
     m_h2o_heater: np.ndarray  # kg/s
     co2_heater: np.ndarray  # mol/s
-    pump_w: np.ndarray
-    water_kg_s: np.ndarray
-    # exponential-integration coefficients
-    a11: np.ndarray
-    det: np.ndarray
-    p11: np.ndarray
-    p12: np.ndarray
-    p21: np.ndarray
-    p22: np.ndarray
-    xs1: np.ndarray  # T_a* without herd
-    xs2: np.ndarray
-    g1: np.ndarray  # dT_a*/dq_herd
-    g2: np.ndarray
-    e_w: np.ndarray  # exp(-m_v dt / M_da)
     nv: np.ndarray  # molar ventilation flow, mol/s
-    inv_mv: np.ndarray  # 1 / m_v
-    kc: np.ndarray  # CO2 decay exponent per kelvin of T_a: n_v R dt / (p V)
-    c_pre: np.ndarray  # CO2 steady level without herd: x_o + 1e6 G_heater / n_v
-    c_per_w: np.ndarray  # ppm of steady CO2 rise per W of herd total heat
 
 
 def _arr(a) -> np.ndarray:
@@ -300,59 +276,23 @@ def _actuators(u: np.ndarray, w: np.ndarray, spec: BarnSpec, t_wb=None) -> _Act:
                 q_heat, fuel_w, m_h2o_heater, co2_heater, light_w, pump_w)
 
 
-def _prepare(u: np.ndarray, w: np.ndarray, spec: BarnSpec, dt_s: float) -> _Prep:
-    """Everything that does not depend on the state, vectorised over any broadcast batch shape."""
-    (p, t_o, w_o, ghi, q_fan_m3s, q_inf, dp, p_fan, t_pad, w_pad, m_fan, m_inf, water_kg_s,
-     q_heat, fuel_w, m_h2o_heater, co2_heater, light_w, pump_w) = _actuators(u, w, spec)
+def _prepare(u: np.ndarray, w: np.ndarray, spec: BarnSpec) -> _Prep:
+    """Supply air and heat inputs from u and w alone, vectorised over any broadcast batch shape
+    (the same equations as kernel.step_element, which integrates the step)."""
+    a = _actuators(u, w, spec)
+    p, t_o, w_o, m_fan, m_inf, q_heat, light_w = a.p, a.t_o, a.w_o, a.m_fan, a.m_inf, a.q_heat, a.light_w
     m_v = m_fan + m_inf
-    t_sup = (m_fan * t_pad + m_inf * t_o) / m_v
-    w_sup = (m_fan * w_pad + m_inf * w_o) / m_v
+    t_sup = (m_fan * a.t_pad + m_inf * t_o) / m_v
+    w_sup = (m_fan * a.w_pad + m_inf * w_o) / m_v
     g_vent = m_v * (CP_DA_J_KGK + CP_V_J_KGK * w_sup)
     q_light = light_w * spec.lights.heat_to_air_frac
-    q_fan = spec.fans.motor_heat_to_air_frac * p_fan
+    q_fan = spec.fans.motor_heat_to_air_frac * a.p_fan
     s = spec.solar
-    q_sol = spec.ua_solair_w_k * s.r_se_m2k_w * (s.roof_absorptance * ghi - s.roof_emissivity * s.delta_r_lw_wm2)
-    q_sol = q_sol + s.aperture_m2 * ghi
-
-    # 2x2 air/structure system dx/dt = M x + b (herd heat enters b, added in the loop).
-    ca, cs = spec.c_air_j_k, spec.thermal_mass.structure_capacity_j_k
-    ha, gg = spec.thermal_mass.h_s_a_s_w_k, spec.g_ground_w_k
-    ua = spec.ua_env_w_k
-    a11 = -(ua + g_vent + ha) / ca
-    a12 = ha / ca
-    a21 = ha / cs
-    a22 = -(ha + gg) / cs
-    b1 = (q_heat + q_light + q_fan + q_sol + ua * t_o + g_vent * t_sup) / ca
-    b2 = gg * spec.thermal_mass.ground_temp_c / cs
-    det = a11 * a22 - a12 * a21
-    xs1 = -(a22 * b1 - a12 * b2) / det
-    xs2 = -(-a21 * b1 + a11 * b2) / det
-    g1 = -a22 / (ca * det)
-    g2 = a21 / (ca * det)
-    # exp(M dt) for a 2x2 with real distinct eigenvalues (a12 a21 > 0 => discriminant > 0).
-    tr = a11 + a22
-    sq = np.sqrt((a11 - a22) ** 2 + 4.0 * a12 * a21)
-    l1 = 0.5 * (tr + sq)
-    l2 = 0.5 * (tr - sq)
-    e1 = np.exp(l1 * dt_s)
-    e2 = np.exp(l2 * dt_s)
-    c0 = (l1 * e2 - l2 * e1) / sq
-    c1 = (e1 - e2) / sq
-    p11 = c0 + c1 * a11
-    p12 = c1 * a12
-    p21 = c1 * a21
-    p22 = c0 + c1 * a22
-
-    e_w = np.exp(-m_v * dt_s / spec.m_da_kg)
+    q_sol = spec.ua_solair_w_k * s.r_se_m2k_w * (s.roof_absorptance * a.ghi - s.roof_emissivity * s.delta_r_lw_wm2)
+    q_sol = q_sol + s.aperture_m2 * a.ghi
     nv = m_v * (1.0 + w_sup / EPSILON_W) / M_DRY_AIR_KG_MOL
-    kc = nv * R_UNIVERSAL_J_MOLK * dt_s / (p * spec.geometry.volume_m3)
-    c_pre = spec.air.co2_outdoor_ppm + 1e6 * co2_heater / nv
-    c_per_w = 1e6 * herd_co2_mol_s(1.0) / nv
-    return _Prep(
-        p, t_o, w_o, t_sup, w_sup, m_v, q_fan_m3s + q_inf, dp, g_vent, q_heat, q_light, light_w, q_fan, q_sol,
-        p_fan, fuel_w, m_h2o_heater, co2_heater, pump_w, water_kg_s,
-        a11, det, p11, p12, p21, p22, xs1, xs2, g1, g2, e_w, nv, 1.0 / m_v, kc, c_pre, c_per_w,
-    )
+    return _Prep(p, t_o, t_sup, w_sup, m_v, g_vent, q_heat, q_light, q_fan, q_sol, a.m_h2o_heater,
+                 a.co2_heater, nv)
 
 
 def _herd(t_a0: np.ndarray, pref: np.ndarray, cigr: bool, wet: float):
@@ -360,144 +300,6 @@ def _herd(t_a0: np.ndarray, pref: np.ndarray, cigr: bool, wet: float):
     q_tot = pref * temperature_factor(t_a0) if cigr else pref * np.ones_like(t_a0)
     q_sens = q_tot * sensible_heat_fraction(t_a0) * (1.0 - wet)
     return q_tot, q_sens
-
-
-def _consts(spec: BarnSpec) -> tuple:
-    """Spec constants the hot loop needs (a12, a21, a22, M_da, V, CO2_out, wet fraction)."""
-    tm = spec.thermal_mass
-    return (
-        tm.h_s_a_s_w_k / spec.c_air_j_k,
-        tm.h_s_a_s_w_k / tm.structure_capacity_j_k,
-        -(tm.h_s_a_s_w_k + spec.g_ground_w_k) / tm.structure_capacity_j_k,
-        spec.m_da_kg,
-        spec.geometry.volume_m3,
-        spec.air.co2_outdoor_ppm,
-        spec.air.wet_surface_frac,
-    )
-
-
-def _advance(x: np.ndarray, pr: _Prep, pref, cigr: bool, consts: tuple, spec: BarnSpec, dt_s: float,
-             out: np.ndarray | None = None):
-    """Advance states x (..., n_x) one step using prepared coefficients pr.
-
-    Returns (x1 stacked (..., 4), aux) with aux = (q_sens, ta1 before condensation, w1 before
-    condensation, m_prod, m_cond); the exact step integrals are formed afterwards by _integrals.
-    """
-    ta0 = x[..., 0]
-    ts0 = x[..., 1]
-    q_tot, q_sens = _herd(ta0, pref, cigr, consts[6])
-    # temperatures: exact solution of the 2x2 linear system with frozen herd heat
-    d1 = ta0 - (pr.xs1 + pr.g1 * q_sens)
-    d2 = ts0 - (pr.xs2 + pr.g2 * q_sens)
-    ta1 = ta0 + (pr.p11 * d1 + pr.p12 * d2 - d1)
-    ts1 = ts0 + (pr.p21 * d1 + pr.p22 * d2 - d2)
-    # moisture: M dW/dt = m_prod + m_v (W_sup - W), exact
-    m_prod = (q_tot - q_sens) / latent_heat_j_kg(ta0) + pr.m_h2o_heater
-    w_star = pr.w_sup + m_prod * pr.inv_mv
-    w1 = w_star + (x[..., 2] - w_star) * pr.e_w
-    # CO2 (ppm mole fraction): n_air dx/dt = G + n_v (x_o - x), n_air = p V / (R T_a), exact
-    c_star = pr.c_pre + q_tot * pr.c_per_w
-    c1 = c_star + (x[..., 3] - c_star) * np.exp(-pr.kc * (ta0 + T0_K))
-    ta1_pre, w1_pre = ta1, w1
-    # condensation of any supersaturation (latent heat into the fast air node); cheap screen with
-    # the Magnus saturation pressure (within ~1 % of eq. 6 over -40..60 degC; 10 % margin) before
-    # the exact test
-    p_v = pr.p_pa * w1 / (EPSILON_W + w1)
-    m_cond = 0.0
-    if (p_v > 0.9 * 610.94 * np.exp(17.625 * ta1 / (ta1 + 243.04))).any():
-        over = w1 > w_sat(ta1, pr.p_pa)
-        if over.any():
-            ta1, w1, m_cond = _condense(ta1, w1, over, pr.p_pa, spec)
-    aux = (q_sens, ta1_pre, w1_pre, m_prod, m_cond)
-    if out is not None:  # the caller's (..., 4) buffer (rollout): no stacking per step
-        out[..., 0] = ta1
-        out[..., 1] = ts1
-        out[..., 2] = w1
-        out[..., 3] = c1
-        return out, aux
-    return np.stack(np.broadcast_arrays(ta1, ts1, w1, c1), axis=-1), aux
-
-
-def _integrals(pr: _Prep, x0: np.ndarray, x1: np.ndarray, aux, spec: BarnSpec, dt_s: float):
-    """Exact integrals over the step of T_a, T_s (K s) and W (s) from the step's end points."""
-    q_sens, ta1_pre, w1_pre, m_prod, m_cond = aux
-    a12, a21, a22, m_da = _consts(spec)[:4]
-    f1 = ta1_pre - x0[..., 0]
-    f2 = x1[..., 1] - x0[..., 1]
-    i1 = (pr.xs1 + pr.g1 * q_sens) * dt_s + (a22 * f1 - a12 * f2) / pr.det
-    i2 = (pr.xs2 + pr.g2 * q_sens) * dt_s + (pr.a11 * f2 - a21 * f1) / pr.det
-    w_star = pr.w_sup + m_prod * pr.inv_mv
-    iw = w_star * dt_s + (x0[..., 2] - w1_pre) * m_da * pr.inv_mv
-    return (q_sens, i1, i2, m_prod, iw, np.broadcast_to(m_cond, np.shape(i1)), x1[..., 0])
-
-
-def _condense(ta1, w1, over, p_pa, spec: BarnSpec, iterations: int = 6):
-    """Isenthalpic removal of supersaturation: find T with W_sat(T) = W1 - C_a (T - T1)/(h_fg M_da)."""
-    ta1, w1, over = np.broadcast_arrays(ta1, w1, over)
-    p = np.broadcast_to(p_pa, ta1.shape)
-    t = ta1[over]
-    w = w1[over]
-    pp = p[over]
-    ca, mda = spec.c_air_j_k, spec.m_da_kg
-    t_new = t.copy()
-    for _ in range(iterations):
-        hfg = latent_heat_j_kg(t_new)
-        fval = ca * (t_new - t) - hfg * mda * (w - w_sat(t_new, pp))
-        fder = ca + hfg * mda * dw_sat_dt(t_new, pp)
-        t_new = t_new - fval / fder
-    hfg = latent_heat_j_kg(t_new)
-    dm = ca * (t_new - t) / (hfg * mda)  # kg water per kg dry air condensed (energy-consistent)
-    ta_out = ta1.copy()
-    w_out = w1.copy()
-    mc = np.zeros(ta1.shape)
-    ta_out[over] = t_new
-    w_out[over] = w - dm
-    mc[over] = dm * mda
-    return ta_out, w_out, mc
-
-
-def _flows(pr: _Prep, aux, spec: BarnSpec, dt_s: float) -> StepFlows:
-    """Step flows from the prepared coefficients and the exact state integrals."""
-    q_sens, i1, i2, m_prod, iw, m_cond, ta1 = aux
-    ua, ha, gg = spec.ua_env_w_k, spec.thermal_mass.h_s_a_s_w_k, spec.g_ground_w_k
-    tg = spec.thermal_mass.ground_temp_c
-    h = spec.heater
-    e_heat = pr.q_heat * dt_s / _J_PER_KWH
-    fuel = pr.fuel_w * dt_s / _J_PER_KWH
-    gas = fuel / GAS_LHV_KWH_PER_M3 if h.kind in ("direct_gas", "indirect_gas") else 0.0 * fuel
-    q_cond = m_cond * latent_heat_j_kg(ta1) / dt_s
-    shape = np.broadcast_shapes(np.shape(i1), np.shape(pr.q_heat))
-
-    def b(a):
-        sh = getattr(a, "shape", None)
-        return a if (sh if sh is not None else np.shape(a)) == shape else np.broadcast_to(a, shape)
-
-    return StepFlows(
-        e_fan_kwh=b(pr.p_fan_w * dt_s / _J_PER_KWH),
-        e_heat_kwh=b(e_heat),
-        fuel_kwh=b(fuel),
-        gas_m3=b(gas),
-        e_cool_kwh=b(pr.pump_w * dt_s / _J_PER_KWH),
-        e_light_kwh=b(pr.light_w * dt_s / _J_PER_KWH),
-        water_l=b(pr.water_kg_s * dt_s),
-        condensation_kg=b(m_cond),
-        q_herd_w=b(q_sens),
-        q_heat_w=b(pr.q_heat),
-        q_light_w=b(pr.q_light),
-        q_fan_w=b(pr.q_fan),
-        q_solar_w=b(pr.q_sol),
-        q_env_w=b(ua * (pr.t_out * dt_s - i1) / dt_s),
-        q_vent_w=b(pr.g_vent * (pr.t_sup * dt_s - i1) / dt_s),
-        q_struct_w=b(ha * (i1 - i2) / dt_s),
-        q_ground_w=b(gg * (tg * dt_s - i2) / dt_s),
-        q_cond_w=b(q_cond),
-        m_vapour_prod_kg=b(m_prod * dt_s),
-        m_vapour_vent_kg=b(pr.m_v * (pr.w_sup * dt_s - iw)),
-        vent_m3h=b(pr.q_sup_m3s * 3600.0),
-        dp_pa=b(pr.dp),
-        t_supply_c=b(pr.t_sup),
-        w_supply_kgkg=b(pr.w_sup),
-    )
 
 
 def energy_flows(U, W, spec: BarnSpec, dt_s: float = 300.0, t_wb=None) -> StepFlows:
@@ -533,27 +335,40 @@ def _check(name: str, a, last: int) -> np.ndarray:
 
 
 def step(x, u, w, load: HerdLoad, spec: BarnSpec, dt_s: float = 300.0):
-    """Advance the barn one step of dt_s seconds.
+    """Advance the barn one step of dt_s seconds (the compiled element step, kernel.py).
 
-    x (..., 4) STATE_NAMES; u (..., 5) U_NAMES in 0..1; w (..., 5) W_NAMES; leading axes broadcast.
-    Returns (x_next (..., 4), StepFlows with arrays of the broadcast batch shape).
+    x (..., 4) STATE_NAMES; u (..., 5) U_NAMES in 0..1; w (..., 5) W_NAMES; leading axes (and
+    array-valued HerdLoad fields) broadcast. Returns (x_next (..., 4), StepFlows with arrays of
+    the broadcast batch shape).
     """
     x = _check("x", x, N_X)
     u = _check("u", u, N_U)
     w = _check("w", w, N_W)
-    pr = _prepare(u, w, spec, dt_s)
-    batch = np.broadcast_shapes(x.shape[:-1], u.shape[:-1], w.shape[:-1])
-    x = np.broadcast_to(x, batch + (N_X,))
-    x1, aux = _advance(x, pr, herd_prefactor_w(load), load.hp_total_w_per_head is None, _consts(spec), spec, dt_s)
-    return x1, _flows(pr, _integrals(pr, x, x1, aux, spec, dt_s), spec, dt_s)
+    pref = herd_prefactor_w(load)
+    cigr = load.hp_total_w_per_head is None
+    k = _kernel.spec_constants(spec)
+    if x.ndim == 1 and u.ndim == 1 and w.ndim == 1 and np.ndim(pref) == 0:   # the plant
+        x1, f = _kernel.step_one(x, u, w, k, float(pref), cigr, float(dt_s))
+        return x1, StepFlows(*f)
+    batch = np.broadcast_shapes(x.shape[:-1], u.shape[:-1], w.shape[:-1], np.shape(pref))
+    m = int(np.prod(batch))
+
+    def flat(a, last):
+        return np.ascontiguousarray(np.broadcast_to(a, batch + (last,)).reshape(m, last))
+
+    X1 = np.empty((m, N_X))
+    F = np.empty((m, len(FLOW_NAMES)))
+    _kernel.step_batch(flat(x, N_X), flat(u, N_U), flat(w, N_W),
+                       np.ascontiguousarray(np.broadcast_to(pref, batch).reshape(m)), cigr, float(dt_s), k, X1, F)
+    return X1.reshape(batch + (N_X,)), StepFlows(*(F[:, j].reshape(batch) for j in range(F.shape[1])))
 
 
 def rollout(x0, U, W, load: HerdLoad, spec: BarnSpec, dt_s: float = 300.0):
-    """Roll N candidate command sequences over H steps in one batched call.
+    """Roll N candidate command sequences over H steps in one compiled call (kernel.py).
 
-    x0 (N, 4) or (4,); U (N, H, 5); W (H, 5) or (N, H, 5). Returns X (N, H+1, 4) with X[:, 0] = x0
-    and StepFlows with arrays (N, H). Everything state-independent is computed once for all N x H;
-    the Python loop runs over H only.
+    x0 (N, 4) or (4,); U (N, H, 5); W (H, 5) or (N, H, 5); HerdLoad fields scalar, (N,) (one
+    herd per candidate) or (N, H). Returns X (N, H+1, 4) with X[:, 0] = x0 and StepFlows with arrays
+    (N, H). The outdoor state and wet bulb are computed once per weather row.
     """
     U = _check("U", U, N_U)
     W = _check("W", W, N_W)
@@ -564,26 +379,19 @@ def rollout(x0, U, W, load: HerdLoad, spec: BarnSpec, dt_s: float = 300.0):
         W = W[None, :, :]
     if W.shape[-2] != horizon:
         raise ValueError(f"W has {W.shape[-2]} steps, U has {horizon}")
+    if W.shape[0] not in (1, n):
+        W = np.broadcast_to(W, (n, horizon, N_W))
     x0 = np.broadcast_to(_check("x0", x0, N_X), (n, N_X))
-    pr = _prepare(U, W, spec, dt_s)
-    # time-major contiguous copy of the prepared fields: P[k] is (n_fields, N) for step k
-    P = np.empty((horizon, len(pr), n))
-    for j, a in enumerate(pr):
-        P[:, j, :] = np.asarray(a).T
-    X = np.empty((horizon + 1, n, N_X))  # time-major while looping
-    X[0] = x0
-    aux = np.zeros((horizon, 5, n))
-    pref = herd_prefactor_w(load)
-    cigr = load.hp_total_w_per_head is None
-    consts = _consts(spec)
-    for k in range(horizon):
-        _, a = _advance(X[k], _Prep._make(P[k]), pref, cigr, consts, spec, dt_s, out=X[k + 1])
-        aux[k, :4] = a[:4]
-        if not np.isscalar(a[4]):
-            aux[k, 4] = a[4]
-    X = X.transpose(1, 0, 2)
-    aux_nh = tuple(aux[:, j, :].T for j in range(5))
-    return X, _flows(pr, _integrals(pr, X[:, :-1], X[:, 1:], aux_nh, spec, dt_s), spec, dt_s)
+    pref = np.asarray(herd_prefactor_w(load), dtype=float)
+    if pref.ndim == 1:   # one herd per candidate (N,), as the batch axis of step
+        pref = pref[:, None]
+    pref = np.ascontiguousarray(np.broadcast_to(pref, (n, horizon)))
+    X = np.empty((n, horizon + 1, N_X))
+    F = np.empty((n, horizon, len(FLOW_NAMES)))
+    _kernel.rollout_into(np.ascontiguousarray(x0), np.ascontiguousarray(U), np.ascontiguousarray(W),
+                         _kernel.spec_constants(spec), pref, load.hp_total_w_per_head is None,
+                         float(dt_s), X, F)
+    return X, StepFlows(*np.moveaxis(F, -1, 0))
 
 
 def derived(x, w, spec: BarnSpec, u=None) -> dict[str, np.ndarray]:
@@ -624,7 +432,7 @@ def steady_state(u, w, load: HerdLoad, spec: BarnSpec) -> np.ndarray:
     """
     u = _check("u", u, N_U)
     w = _check("w", w, N_W)
-    pr = _prepare(u, w, spec, 300.0)
+    pr = _prepare(u, w, spec)
     ha, gg, tg = spec.thermal_mass.h_s_a_s_w_k, spec.g_ground_w_k, spec.thermal_mass.ground_temp_c
     g_sg = ha * gg / (ha + gg)
     ua = spec.ua_env_w_k
