@@ -64,9 +64,10 @@ def cigr_total_heat_w(mass_kg, gain_kg_d) -> np.ndarray:
     Physics sheet 1.2 tags the coefficients [R]; they agree with the heifer equation (2.2.3) within
     +-5 % over 150-700 kg, and e.g. 450 kg at 1.3 kg/d gives about 870 W.
     """
-    m = np.asarray(mass_kg, dtype=float)
-    y2 = np.asarray(gain_kg_d, dtype=float)
-    if np.any(y2 >= 1.0 / 0.3):
+    plain = type(mass_kg) in _PLAIN and type(gain_kg_d) in _PLAIN
+    m = float(mass_kg) if plain else np.asarray(mass_kg, dtype=float)
+    y2 = float(gain_kg_d) if plain else np.asarray(gain_kg_d, dtype=float)
+    if (y2 >= 1.0 / 0.3) if plain else np.any(y2 >= 1.0 / 0.3):
         raise ValueError("gain_kg_d must be below 3.33 kg/d for the CIGR beef equation")
     return 6.44 * m**0.70 + 13.3 * y2 * (6.28 + 0.0188 * m) / (1.0 - 0.3 * y2)
 
@@ -115,6 +116,11 @@ def herd_co2_mol_s(total_heat_w) -> np.ndarray:
 
 def herd_prefactor_w(load: HerdLoad) -> np.ndarray:
     """Per-herd constant so that total heat = prefactor x temperature_factor(t) (hot-loop helper)."""
+    if all(type(v) in _PLAIN for v in (load.n_head, load.mass_kg, load.gain_kg_d, load.activity)) \
+            and type(load.hp_total_w_per_head) in _PLAIN_OR_NONE:   # plain numbers: float arithmetic
+        base = (cigr_total_heat_w(load.mass_kg, load.gain_kg_d) if load.hp_total_w_per_head is None
+                else float(load.hp_total_w_per_head))
+        return float(load.n_head) * base * float(load.activity)
     if load.hp_total_w_per_head is None:
         base = cigr_total_heat_w(load.mass_kg, load.gain_kg_d)
     else:

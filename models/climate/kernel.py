@@ -42,7 +42,9 @@ from models.climate.constants import (
 from models.climate.psychrometrics import _C8, _C9, _C10, _C11, _C12, _C13
 
 _J_PER_KWH = 3.6e6
-_CO2_MOL_S_PER_W = CO2_MOL_H_PER_HPU / HPU_W / S_PER_H   # herd_load.herd_co2_mol_s per W
+CO2_MOL_S_PER_W = CO2_MOL_H_PER_HPU / HPU_W / S_PER_H   # herd_load.herd_co2_mol_s per W
+#: fast-math without nnan/ninf (the NaN and range checks must stay exact)
+_FM = {"nsz", "arcp", "contract", "afn", "reassoc"}
 N_FLOWS = 24   # simulator.FLOW_NAMES, in that order
 
 # indices of the spec constant vector (spec_constants)
@@ -88,31 +90,57 @@ def spec_constants(spec) -> np.ndarray:
 
 
 # ---- psychrometrics (ASHRAE 2017 ch. 1; the same formulas as psychrometrics.py) -------------
-@njit(cache=True, inline="always")
+@njit(cache=True, fastmath=_FM, inline="always")
 def _p_ws(t_c):
     """Saturation pressure over water, Pa (eq. 6, Hyland & Wexler)."""
     tk = t_c + T0_K
     return math.exp(_C8 / tk + _C9 + tk * (_C10 + tk * (_C11 + tk * _C12)) + _C13 * math.log(tk))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, fastmath=_FM, inline="always")
 def _dln_p_ws(t_c):
     tk = t_c + T0_K
     return -_C8 / (tk * tk) + _C10 + tk * (2.0 * _C11 + 3.0 * _C12 * tk) + _C13 / tk
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, fastmath=_FM, inline="always")
 def _w_sat(t_c, p):
     pws = _p_ws(t_c)
     return EPSILON_W * pws / (p - pws)
 
 
-@njit(cache=True, inline="always")
-def _h_fg(t_c):
+@njit(cache=True, fastmath=_FM, inline="always")
+def h_fg(t_c):
     return H_FG0_J_KG - H_FG_SLOPE_J_KGK * t_c
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=_FM, inline="always")
+def humidity_ratio(t_c, rh_pct, p):
+    """W from dry bulb, RH and pressure, kg/kg (psychrometrics.humidity_ratio, eqs. 20, 24)."""
+    pv = min(max(rh_pct, 0.0), 100.0) * 0.01 * _p_ws(t_c)
+    return EPSILON_W * pv / (p - pv)
+
+
+@njit(cache=True, fastmath=_FM, inline="always")
+def dry_air_density(t_c, w, p):
+    """Dry air per m3 of moist air, kg/m3 (psychrometrics.dry_air_density, eq. 28)."""
+    return p / (R_DA_J_KGK * (t_c + T0_K) * (1.0 + 1.607858 * w))
+
+
+@njit(cache=True, fastmath=_FM, inline="always")
+def herd_heat(t_in_c, pref, cigr, wet):
+    """(total, sensible) herd heat at indoor t, W (herd_load.temperature_factor and
+    sensible_heat_fraction, CIGR 2002; the sensible part after wet-surface evaporation)."""
+    if cigr:
+        d = 20.0 - min(max(t_in_c, 5.0), 30.0)
+        q_tot = pref * (1.0 + 4e-5 * (d * d * d))
+    else:
+        q_tot = pref
+    tt = max(t_in_c, 0.0)
+    return q_tot, q_tot * max(0.8 - 0.38e-3 * (tt * tt), 0.0) * (1.0 - wet)
+
+
+@njit(cache=True, fastmath=_FM)
 def wet_bulb_fast(t, w, p):
     """psychrometrics.wet_bulb_fast for one point: 3 Magnus + 1 Hyland-Wexler Newton steps."""
     ts = t
@@ -136,34 +164,46 @@ def wet_bulb_fast(t, w, p):
     return min(ts, t)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, fastmath=_FM, inline="always")
 def _clip01(v):
     return min(max(v, 0.0), 1.0)
 
 
-@njit(cache=True)
-def outdoor(w, k):
-    """(p_pa, W_out kg/kg, dry-air density kg/m3) of one weather row (simulator._actuators)."""
+@njit(cache=True, fastmath=_FM)
+def outdoor(w, k, env, wet_bulb):
+    """env[:] = (p_pa, W_out kg/kg, dry-air density kg/m3, wet bulb degC, W_sat at the wet bulb)
+    of one weather row (simulator._actuators); the last two NaN unless wet_bulb."""
     p = w[4] * 100.0
     if not (math.isfinite(p) and p > 0.0):
         p = k[K_P_SITE]
-    t_o = w[0]
-    pv = min(max(w[1], 0.0), 100.0) * 0.01 * _p_ws(t_o)
-    w_o = EPSILON_W * pv / (p - pv)
-    rho = p / (R_DA_J_KGK * (t_o + T0_K) * (1.0 + 1.607858 * w_o))
-    return p, w_o, rho
+    w_o = humidity_ratio(w[0], w[1], p)
+    env[0] = p
+    env[1] = w_o
+    env[2] = dry_air_density(w[0], w_o, p)
+    env[3] = math.nan
+    env[4] = math.nan
+    if wet_bulb:
+        env[3] = wet_bulb_fast(w[0], w_o, p)
+        env[4] = _w_sat(env[3], p)
+
+
+@njit(cache=True, fastmath=_FM, inline="always")
+def rh_thi(t_c, w, p):
+    """Indoor RH (%) and THI (NRC 1971) from T, W, p (psychrometrics.relative_humidity, thi_nrc)."""
+    rh = 100.0 * (p * w / (EPSILON_W + w)) / _p_ws(t_c)
+    return rh, (1.8 * t_c + 32.0) - (0.55 - 0.0055 * rh) * (1.8 * t_c - 26.0)
 
 
 # ---- one element of the step ------------------------------------------------------------------
-@njit(cache=True)
-def step_element(x, u, w, k, pref, cigr, dt, p, w_o, rho, t_wb, xo, fo):
+@njit(cache=True, fastmath=_FM, inline="always")
+def step_element(x, u, w, k, pref, cigr, dt, env, xo, fo):
     """Advance one state x (4,) under command u (5,) and weather w (5,) over dt seconds.
 
-    p, w_o, rho: outdoor pressure, humidity ratio, density (outdoor()); t_wb: outdoor wet bulb or
-    NaN (computed here if the pad runs). Writes x_next into xo (4,) and the StepFlows fields
+    env: outdoor() of w (the wet bulb is computed here if the pad runs and env has none). Writes x_next into xo (4,) and the StepFlows fields
     (simulator.FLOW_NAMES order) into fo (24,). Equations: simulator._actuators, _prepare,
     _advance, _integrals, _flows.
     """
+    p, w_o, rho = env[0], env[1], env[2]
     t_o = w[0]
     wind = max(w[2], 0.0)
     ghi = max(w[3], 0.0)
@@ -186,10 +226,12 @@ def step_element(x, u, w, k, pref, cigr, dt, p, w_o, rho, t_wb, xo, fo):
     cool = _clip01(u[2])
     eff = k[K_SAT_EFF] * cool
     if eff > 0.0:
+        t_wb, ws_wb = env[3], env[4]
         if not math.isfinite(t_wb):
             t_wb = wet_bulb_fast(t_o, w_o, p)
+            ws_wb = _w_sat(t_wb, p)
         t_pad = t_o - eff * max(t_o - t_wb, 0.0)
-        w_pad = w_o + eff * max(_w_sat(t_wb, p) - w_o, 0.0)
+        w_pad = w_o + eff * max(ws_wb - w_o, 0.0)
     else:
         t_pad = t_o
         w_pad = w_o
@@ -243,22 +285,16 @@ def step_element(x, u, w, k, pref, cigr, dt, p, w_o, rho, t_wb, xo, fo):
     nv = m_v * (1.0 + w_sup / EPSILON_W) / M_DRY_AIR_KG_MOL
     kc = nv * R_UNIVERSAL_J_MOLK * dt / (p * k[K_VOL])
     c_pre = k[K_CO2_OUT] + 1e6 * co2_h / nv
-    c_per_w = 1e6 * _CO2_MOL_S_PER_W / nv
+    c_per_w = 1e6 * CO2_MOL_S_PER_W / nv
     inv_mv = 1.0 / m_v
     # herd heat (herd_load.temperature_factor, sensible_heat_fraction) and the exact step
     ta0, ts0, wi0, co0 = x[0], x[1], x[2], x[3]
-    if cigr:
-        d = 20.0 - min(max(ta0, 5.0), 30.0)
-        q_tot = pref * (1.0 + 4e-5 * (d * d * d))
-    else:
-        q_tot = pref
-    tt = max(ta0, 0.0)
-    q_sens = q_tot * max(0.8 - 0.38e-3 * (tt * tt), 0.0) * (1.0 - k[K_WET])
+    q_tot, q_sens = herd_heat(ta0, pref, cigr, k[K_WET])
     d1 = ta0 - (xs1 + g1 * q_sens)
     d2 = ts0 - (xs2 + g2 * q_sens)
     ta1 = ta0 + (p11 * d1 + p12 * d2 - d1)
     ts1 = ts0 + (p21 * d1 + p22 * d2 - d2)
-    m_prod = (q_tot - q_sens) / _h_fg(ta0) + m_h2o_h
+    m_prod = (q_tot - q_sens) / h_fg(ta0) + m_h2o_h
     w_star = w_sup + m_prod * inv_mv
     w1 = w_star + (wi0 - w_star) * e_w
     c_star = c_pre + q_tot * c_per_w
@@ -271,12 +307,12 @@ def step_element(x, u, w, k, pref, cigr, dt, p, w_o, rho, t_wb, xo, fo):
         # isenthalpic condensation (simulator._condense, 6 Newton steps)
         t_new = ta1
         for _ in range(6):
-            hfg = _h_fg(t_new)
+            hfg = h_fg(t_new)
             pws = _p_ws(t_new)
             ws = EPSILON_W * pws / (p - pws)
             dws = EPSILON_W * p * pws * _dln_p_ws(t_new) / (p - pws) ** 2
             t_new = t_new - (ca * (t_new - ta1) - hfg * m_da * (w1 - ws)) / (ca + hfg * m_da * dws)
-        dm = ca * (t_new - ta1) / (_h_fg(t_new) * m_da)
+        dm = ca * (t_new - ta1) / (h_fg(t_new) * m_da)
         ta1 = t_new
         w1 = w1 - dm
         m_cond = dm * m_da
@@ -308,7 +344,7 @@ def step_element(x, u, w, k, pref, cigr, dt, p, w_o, rho, t_wb, xo, fo):
     fo[14] = g_vent * (t_sup * dt - i1) / dt
     fo[15] = ha * (i1 - i2) / dt
     fo[16] = gg * (k[K_T_GROUND] * dt - i2) / dt
-    fo[17] = m_cond * _h_fg(ta1) / dt
+    fo[17] = m_cond * h_fg(ta1) / dt
     fo[18] = m_prod * dt
     fo[19] = m_v * (w_sup * dt - iw)
     fo[20] = (q + q_inf) * 3600.0
@@ -317,42 +353,44 @@ def step_element(x, u, w, k, pref, cigr, dt, p, w_o, rho, t_wb, xo, fo):
     fo[23] = w_sup
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=_FM)
 def step_one(x, u, w, k, pref, cigr, dt):
     """One plant step: (x_next (4,), flows (24,))."""
     xo = np.empty(4)
     fo = np.empty(N_FLOWS)
-    p, w_o, rho = outdoor(w, k)
-    step_element(x, u, w, k, pref, cigr, dt, p, w_o, rho, math.nan, xo, fo)
+    env = np.empty(5)
+    outdoor(w, k, env, False)
+    step_element(x, u, w, k, pref, cigr, dt, env, xo, fo)
     return xo, fo
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=_FM)
 def step_batch(X, U, W, pref, cigr, dt, k, X1, F):
     """M independent steps: X, U, W (M, 4|5|5), pref (M,) -> X1 (M, 4), F (M, 24)."""
+    env = np.empty(5)
     for i in range(X.shape[0]):
-        p, w_o, rho = outdoor(W[i], k)
-        step_element(X[i], U[i], W[i], k, pref[i], cigr, dt, p, w_o, rho, math.nan, X1[i], F[i])
+        outdoor(W[i], k, env, False)
+        step_element(X[i], U[i], W[i], k, pref[i], cigr, dt, env, X1[i], F[i])
 
 
-@njit(cache=True)
-def rollout_into(x0, U, W, k, pref, cigr, dt, X, F):
+@njit(cache=True, fastmath=_FM)
+def rollout_into(x0, U, W, k, pref, cigr, dt, X, F, RH, THI):
     """Roll N command sequences U (N, H, 5) from x0 (N, 4) under weather W (NW, H, 5), NW in
-    {1, N}, herd prefactor pref (N, H): X (N, H+1, 4) with X[:, 0] = x0, flows F (N, H, 24).
-    The outdoor quantities and the wet bulb are computed once per weather row."""
+    {1, N}, herd prefactor pref (N, H): X (N, H+1, 4) with X[:, 0] = x0, flows F (N, H, 24),
+    indoor RH and THI after each step (N, H). The outdoor quantities and the wet bulb are
+    computed once per weather row."""
     n_c, horizon = U.shape[0], U.shape[1]
     nw = W.shape[0]
-    env = np.empty((nw, horizon, 4))
+    env = np.empty((nw, horizon, 5))
     for i in range(nw):
         for h in range(horizon):
-            p, w_o, rho = outdoor(W[i, h], k)
-            env[i, h, 0] = p
-            env[i, h, 1] = w_o
-            env[i, h, 2] = rho
-            env[i, h, 3] = wet_bulb_fast(W[i, h, 0], w_o, p)
+            outdoor(W[i, h], k, env[i, h], True)
     for c in range(n_c):
         X[c, 0, :] = x0[c]
         i = c if nw > 1 else 0
         for h in range(horizon):
-            step_element(X[c, h], U[c, h], W[i, h], k, pref[c, h], cigr, dt, env[i, h, 0], env[i, h, 1],
-                         env[i, h, 2], env[i, h, 3], X[c, h + 1], F[c, h])
+            step_element(X[c, h], U[c, h], W[i, h], k, pref[c, h], cigr, dt, env[i, h], X[c, h + 1], F[c, h])
+    for c in range(n_c):   # a second, independent pass (the stepping loop above is a serial chain)
+        i = c if nw > 1 else 0
+        for h in range(horizon):
+            RH[c, h], THI[c, h] = rh_thi(X[c, h + 1, 0], X[c, h + 1, 2], env[i, h, 0])

@@ -363,12 +363,14 @@ def step(x, u, w, load: HerdLoad, spec: BarnSpec, dt_s: float = 300.0):
     return X1.reshape(batch + (N_X,)), StepFlows(*(F[:, j].reshape(batch) for j in range(F.shape[1])))
 
 
-def rollout(x0, U, W, load: HerdLoad, spec: BarnSpec, dt_s: float = 300.0):
+def rollout(x0, U, W, load: HerdLoad, spec: BarnSpec, dt_s: float = 300.0, indices: bool = False):
     """Roll N candidate command sequences over H steps in one compiled call (kernel.py).
 
     x0 (N, 4) or (4,); U (N, H, 5); W (H, 5) or (N, H, 5); HerdLoad fields scalar, (N,) (one
     herd per candidate) or (N, H). Returns X (N, H+1, 4) with X[:, 0] = x0 and StepFlows with arrays
-    (N, H). The outdoor state and wet bulb are computed once per weather row.
+    (N, H). The outdoor state and wet bulb are computed once per weather row. indices=True
+    also returns the indoor RH (%) and THI (NRC 1971) after each step, (N, H) each (the same
+    values as derived() of X[:, 1:], computed in the same loop).
     """
     U = _check("U", U, N_U)
     W = _check("W", W, N_W)
@@ -381,17 +383,25 @@ def rollout(x0, U, W, load: HerdLoad, spec: BarnSpec, dt_s: float = 300.0):
         raise ValueError(f"W has {W.shape[-2]} steps, U has {horizon}")
     if W.shape[0] not in (1, n):
         W = np.broadcast_to(W, (n, horizon, N_W))
-    x0 = np.broadcast_to(_check("x0", x0, N_X), (n, N_X))
-    pref = np.asarray(herd_prefactor_w(load), dtype=float)
-    if pref.ndim == 1:   # one herd per candidate (N,), as the batch axis of step
-        pref = pref[:, None]
-    pref = np.ascontiguousarray(np.broadcast_to(pref, (n, horizon)))
+    x0 = _check("x0", x0, N_X)
+    x0 = np.repeat(x0[None, :], n, axis=0) if x0.ndim == 1 else np.broadcast_to(x0, (n, N_X))
+    pref = herd_prefactor_w(load)
+    if np.ndim(pref) == 0:
+        pref = np.full((n, horizon), float(pref))
+    else:
+        pref = np.asarray(pref, dtype=float)
+        if pref.ndim == 1:   # one herd per candidate (N,), as the batch axis of step
+            pref = pref[:, None]
+        pref = np.ascontiguousarray(np.broadcast_to(pref, (n, horizon)))
     X = np.empty((n, horizon + 1, N_X))
     F = np.empty((n, horizon, len(FLOW_NAMES)))
+    rh = np.empty((n, horizon))
+    thi = np.empty((n, horizon))
     _kernel.rollout_into(np.ascontiguousarray(x0), np.ascontiguousarray(U), np.ascontiguousarray(W),
                          _kernel.spec_constants(spec), pref, load.hp_total_w_per_head is None,
-                         float(dt_s), X, F)
-    return X, StepFlows(*np.moveaxis(F, -1, 0))
+                         float(dt_s), X, F, rh, thi)
+    flows = StepFlows(*F.transpose(2, 0, 1))
+    return (X, flows, rh, thi) if indices else (X, flows)
 
 
 def derived(x, w, spec: BarnSpec, u=None) -> dict[str, np.ndarray]:

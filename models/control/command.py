@@ -53,7 +53,7 @@ class Command:
         u = np.asarray(u, dtype=float).reshape(-1)
         if u.shape[0] != N_U:
             raise ValueError(f"command array must have {N_U} entries {ACTUATORS}, got {u.shape[0]}")
-        return cls(*(float(v) for v in u), reason=reason, interventions=tuple(interventions))
+        return cls(*u.tolist(), reason=reason, interventions=tuple(interventions))
 
     def with_(self, **changes: Any) -> Command:
         """A copy with some fields replaced."""

@@ -6,15 +6,21 @@ Every function takes arrays with candidates on axis 0 and horizon steps on axis 
 one value per candidate, shape (N,). Units are stated per term; time integrals are in hours
 so that a 1 h horizon gives values of order one.
 
+The per-candidate sums run in small compiled loops (numba; one implementation each, the public
+functions are their array front ends): the MPC evaluates them every 5 minutes on (N, H) arrays
+of ~550 elements, where numpy's per-call overhead is most of the cost.
+
 Limits: CO2 3000 ppm (CIGR; DIN 18910 4.6 g/kg), RH <= 85 %, THI danger 79 / emergency 84
 (LWSI; barn-physics-and-metrics.md sections 2.2, 4.5, 5.3 item 7).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from models.control.candidates import CHANGE_EPS
 from models.control.command import I_COOL, I_HEAT, I_VENT, Guidance
@@ -72,13 +78,42 @@ def comfort_cost(t_in_c, thi, rh_pct, g: Guidance, dt_s: float = 300.0) -> np.nd
     Units: h + K h (+ THI h, % h with the stated scaling). The indicator is the comfort %
     definition of barn-physics-and-metrics.md 5.3 item 1; the severity is tdis / thidis (5.2).
     """
-    dt_h = dt_s / 3600.0
-    below = np.maximum(0.0, g.t_low_c - t_in_c)
-    above = np.maximum(0.0, t_in_c - g.t_high_c)
-    thi_x = np.maximum(0.0, thi - g.thi_max)
-    rh_x = np.maximum(0.0, rh_pct - g.rh_max_pct) + np.maximum(0.0, g.rh_min_pct - rh_pct)
-    out = (below > 0) | (above > 0) | (thi_x > 0) | (rh_x > 0)
-    return dt_h * np.sum(out + below + above + 0.5 * thi_x + 0.1 * rh_x, axis=1)
+    t, th, rh = _as2d(t_in_c, thi, rh_pct)
+    return _comfort_core(t, th, rh, float(g.t_low_c), float(g.t_high_c), float(g.thi_max),
+                         float(g.rh_min_pct), float(g.rh_max_pct), dt_s / 3600.0)
+
+
+@njit(cache=True, inline="always")
+def _pos(v):
+    """max(0, v) with NaN kept (as np.maximum(0, v))."""
+    return v if (v > 0.0 or math.isnan(v)) else 0.0
+
+
+def _as2d(*arrays) -> list[np.ndarray]:
+    """Float (N, H) C arrays, broadcast together (the compiled cores index [n, h])."""
+    out = [np.asarray(a, dtype=float) for a in arrays]
+    if any(a.shape != out[0].shape for a in out):
+        out = np.broadcast_arrays(*out)
+    if out[0].ndim != 2:
+        raise ValueError(f"expected (N, H) arrays, got shape {out[0].shape}")
+    return [np.ascontiguousarray(a) for a in out]
+
+
+@njit(cache=True)
+def _comfort_core(t, thi, rh, t_low, t_high, thi_max, rh_min, rh_max, dt_h):
+    n, h = t.shape
+    out = np.empty(n)
+    for i in range(n):
+        acc = 0.0
+        for j in range(h):
+            below = _pos(t_low - t[i, j])
+            above = _pos(t[i, j] - t_high)
+            thi_x = _pos(thi[i, j] - thi_max)
+            rh_x = _pos(rh[i, j] - rh_max) + _pos(rh_min - rh[i, j])
+            outside = 1.0 if (below > 0.0 or above > 0.0 or thi_x > 0.0 or rh_x > 0.0) else 0.0
+            acc += outside + below + above + 0.5 * thi_x + 0.1 * rh_x
+        out[i] = dt_h * acc
+    return out
 
 
 def energy_cost(energy_kwh, tariff: Tariff, hour_local) -> tuple[np.ndarray, np.ndarray]:
@@ -87,8 +122,29 @@ def energy_cost(energy_kwh, tariff: Tariff, hour_local) -> tuple[np.ndarray, np.
     energy_kwh: (N, H, 4) final energy per step by ENERGY_KINDS; hour_local: (H,) local hour of
     each step. Returns (cost (N,) in tariff units, kwh (N,)).
     """
-    p = tariff.prices(hour_local)  # (H, 4)
-    return np.einsum("nhk,hk->n", energy_kwh, p), energy_kwh.sum(axis=(1, 2))
+    e = np.ascontiguousarray(np.asarray(energy_kwh, dtype=float))
+    h = np.ascontiguousarray(np.broadcast_to(np.asarray(hour_local, dtype=float), e.shape[1:2]))
+    return _energy_core(e, h, tariff.electricity_per_kwh, tariff.fuel_per_kwh, tariff.night_factor,
+                        tariff.night_start_h, tariff.night_end_h)
+
+
+@njit(cache=True)
+def _energy_core(e, hours, el_price, fuel_price, night_factor, night_start, night_end):
+    """sum_h sum_k E[n, h, k] price_k(h) and sum E[n], with Tariff.prices inlined."""
+    n, nh = e.shape[0], e.shape[1]
+    cost = np.zeros(n)
+    kwh = np.zeros(n)
+    for j in range(nh):
+        hh = hours[j] % 24.0
+        if night_start > night_end:
+            night = hh >= night_start or hh < night_end
+        else:
+            night = night_start <= hh < night_end
+        el = el_price * (night_factor if night else 1.0)
+        for i in range(n):
+            cost[i] += el * (e[i, j, 0] + e[i, j, 2] + e[i, j, 3]) + fuel_price * e[i, j, 1]
+            kwh[i] += e[i, j, 0] + e[i, j, 1] + e[i, j, 2] + e[i, j, 3]
+    return cost, kwh
 
 
 def safety_cost(t_in_c, co2_ppm, rh_pct, thi, lim: SafetyLimits) -> tuple[np.ndarray, np.ndarray]:
@@ -100,18 +156,32 @@ def safety_cost(t_in_c, co2_ppm, rh_pct, thi, lim: SafetyLimits) -> tuple[np.nda
     3000 ppm, RH 85 %, THI 79, T < t_min_safe, T > t_max_safe (scaled the same way); > 0
     removes a candidate when any candidate has 0.
     """
-    co2 = np.maximum(0.0, (co2_ppm - lim.co2_soft_ppm) / 500.0)
-    rh = np.maximum(0.0, (rh_pct - (lim.rh_hard_pct - 5.0)) / 5.0)
-    th = np.maximum(0.0, (thi - lim.thi_alert) / 4.0)
-    cold = np.maximum(0.0, (lim.t_cold_soft_c - t_in_c) / 3.0)
-    soft = np.mean(co2**2 + rh**2 + th**2 + cold**2, axis=1)
-    hard = (
-        np.maximum(0.0, co2_ppm - lim.co2_hard_ppm) / 500.0
-        + np.maximum(0.0, rh_pct - lim.rh_hard_pct) / 5.0
-        + np.maximum(0.0, thi - lim.thi_danger) / 4.0
-        + np.maximum(0.0, lim.t_min_safe_c - t_in_c) / 3.0
-        + np.maximum(0.0, t_in_c - lim.t_max_safe_c) / 3.0
-    ).sum(axis=1)
+    t, co2, rh, th = _as2d(t_in_c, co2_ppm, rh_pct, thi)
+    return _safety_core(t, co2, rh, th, lim.co2_soft_ppm, lim.co2_hard_ppm, lim.rh_hard_pct,
+                        lim.thi_alert, lim.thi_danger, lim.t_cold_soft_c, lim.t_min_safe_c,
+                        lim.t_max_safe_c)
+
+
+@njit(cache=True)
+def _safety_core(t, co2, rh, thi, co2_soft, co2_hard, rh_hard, thi_alert, thi_danger, t_cold_soft,
+                 t_min, t_max):
+    n, h = t.shape
+    soft = np.empty(n)
+    hard = np.empty(n)
+    for i in range(n):
+        s_acc = 0.0
+        h_acc = 0.0
+        for j in range(h):
+            a = _pos((co2[i, j] - co2_soft) / 500.0)
+            b = _pos((rh[i, j] - (rh_hard - 5.0)) / 5.0)
+            c = _pos((thi[i, j] - thi_alert) / 4.0)
+            d = _pos((t_cold_soft - t[i, j]) / 3.0)
+            s_acc += a * a + b * b + c * c + d * d
+            h_acc += (_pos(co2[i, j] - co2_hard) / 500.0 + _pos(rh[i, j] - rh_hard) / 5.0
+                      + _pos(thi[i, j] - thi_danger) / 4.0 + _pos(t_min - t[i, j]) / 3.0
+                      + _pos(t[i, j] - t_max) / 3.0)
+        soft[i] = s_acc / h
+        hard[i] = h_acc
     return soft, hard
 
 
@@ -126,9 +196,21 @@ def conflict_cost(U, vent_required_frac, dt_s: float = 300.0, delta: float = 0.1
     U = np.asarray(U, float)
     if U.ndim == 2:
         U = U[:, None, :]
-    excess = np.maximum(0.0, U[..., I_VENT] - (1.0 + delta) * np.asarray(vent_required_frac))
-    per = U[..., I_HEAT] * excess + U[..., I_HEAT] * U[..., I_COOL]
-    return (dt_s / 3600.0) * per.sum(axis=1)
+    req = np.broadcast_to(np.asarray(vent_required_frac, float), U.shape[:2])
+    return _conflict_core(np.ascontiguousarray(U), np.ascontiguousarray(req), float(delta), dt_s / 3600.0)
+
+
+@njit(cache=True)
+def _conflict_core(U, req, delta, dt_h):
+    n, h = U.shape[0], U.shape[1]
+    out = np.empty(n)
+    for i in range(n):
+        acc = 0.0
+        for j in range(h):
+            heat = U[i, j, I_HEAT]
+            acc += heat * _pos(U[i, j, I_VENT] - (1.0 + delta) * req[i, j]) + heat * U[i, j, I_COOL]
+        out[i] = dt_h * acc
+    return out
 
 
 @dataclass(frozen=True)
@@ -152,14 +234,26 @@ def switching_cost(U_first, u_prev, last_dir, w: SwitchingWeights, actuators=(0,
     last change (0 if none). Only the listed actuators are scored (vent, heat, cool by default;
     the damper follows ventilation).
     """
-    a = list(actuators)
-    du = np.asarray(U_first, float)[:, a] - np.asarray(u_prev, float)[a]
-    mag = np.abs(du)
-    chg = mag > w.eps
-    sud = mag >= w.sudden_delta
-    ld = np.asarray(last_dir, float)[a]
-    rev = chg & (np.sign(du) * ld < 0)
-    return (w.change * chg + w.sudden * sud + w.reversal * rev + w.tv * mag).sum(axis=1)
+    return _switching_core(np.ascontiguousarray(np.asarray(U_first, float)),
+                           np.ascontiguousarray(np.asarray(u_prev, float)),
+                           np.ascontiguousarray(np.asarray(last_dir, float)),
+                           np.asarray(actuators, np.int64), w.change, w.sudden, w.reversal, w.tv, w.eps,
+                           w.sudden_delta)
+
+
+@njit(cache=True)
+def _switching_core(U, u_prev, last_dir, acts, w_change, w_sudden, w_rev, w_tv, eps, sudden_delta):
+    out = np.zeros(U.shape[0])
+    for i in range(U.shape[0]):
+        acc = 0.0
+        for a in acts:
+            du = U[i, a] - u_prev[a]
+            mag = abs(du)
+            chg = mag > eps
+            rev = chg and np.sign(du) * last_dir[a] < 0.0
+            acc += w_change * chg + w_sudden * (mag >= sudden_delta) + w_rev * rev + w_tv * mag
+        out[i] = acc
+    return out
 
 
 def bio_benefit(t_in_c, thi, g: Guidance, dt_s: float = 300.0, thi_bio: float = 72.0) -> np.ndarray:
@@ -169,11 +263,20 @@ def bio_benefit(t_in_c, thi, g: Guidance, dt_s: float = 300.0, thi_bio: float = 
     enters J with a minus sign. Cold below LCT raises maintenance, heat above UCT and THI cuts
     intake (sections 2.3, 2.4).
     """
-    dt_h = dt_s / 3600.0
-    cold = np.maximum(0.0, g.tnz_low_c - t_in_c)
-    heat = np.maximum(0.0, t_in_c - g.tnz_high_c)
-    thi_x = np.maximum(0.0, thi - thi_bio)
-    return -dt_h * np.sum(cold + heat + thi_x, axis=1)
+    t, th = _as2d(t_in_c, thi)
+    return _bio_core(t, th, float(g.tnz_low_c), float(g.tnz_high_c), float(thi_bio), dt_s / 3600.0)
+
+
+@njit(cache=True)
+def _bio_core(t, thi, tnz_low, tnz_high, thi_bio, dt_h):
+    n, h = t.shape
+    out = np.empty(n)
+    for i in range(n):
+        acc = 0.0
+        for j in range(h):
+            acc += _pos(tnz_low - t[i, j]) + _pos(t[i, j] - tnz_high) + _pos(thi[i, j] - thi_bio)
+        out[i] = -dt_h * acc
+    return out
 
 
 @dataclass(frozen=True)

@@ -113,6 +113,7 @@ class CandidateMPC:
             self.name = name
         self.memory = ActuatorMemory()
         self._cand_cache: tuple | None = None
+        self._ew_cache: tuple | None = None
         self.last: dict = {}
         self.decide_s: list[float] = []
 
@@ -169,8 +170,10 @@ class CandidateMPC:
             "switching": switching_cost(U, u_prev, self.memory.last_dir, p.switching),
             "bio": bio_benefit(pred.t_in_c, pred.thi, g, p.dt_s),
         }
-        w = effective_weights(p.weights, g, p.use_bio)
-        J = total_cost(terms, w)
+        c = self._ew_cache   # the weights and the guidance hold for a day: reuse the product
+        if c is None or c[0] is not p.weights or c[1] is not g or c[2] != p.use_bio:
+            c = self._ew_cache = (p.weights, g, p.use_bio, effective_weights(p.weights, g, p.use_bio))
+        J = total_cost(terms, c[3])
         if g.vent_bias or g.heat_bias:
             J = J - p.prior_weight * (g.vent_bias * (U[:, I_VENT] - u_prev[I_VENT])
                                       + g.heat_bias * (U[:, I_HEAT] - u_prev[I_HEAT]))

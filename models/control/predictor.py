@@ -56,7 +56,9 @@ class ClimatePredictor:
         self._derived = simulator.derived
         self._need_cache: tuple = (None, 0.0)
         if kind == "mechanistic":
-            self._rollout = lambda x0, U, W, load: simulator.rollout(x0, U, W, load, spec, self.dt_s)
+            # the compiled rollout also returns RH and THI after each step (one loop)
+            self._rollout = lambda x0, U, W, load: simulator.rollout(x0, U, W, load, spec, self.dt_s,
+                                                                     indices=True)
         elif kind == "qlpv":
             from models.climate import qlpv
 
@@ -65,15 +67,19 @@ class ClimatePredictor:
             raise ValueError(f"ClimatePredictor: unknown kind {kind!r} (mechanistic | qlpv)")
 
     def rollout(self, x0, U, W, load) -> Prediction:
-        X, flows = self._rollout(np.asarray(x0, float), U, np.asarray(W, float), load)
+        out = self._rollout(np.asarray(x0, float), U, np.asarray(W, float), load)
+        X, flows = out[0], out[1]
         Xs = X[:, 1:, :]
-        W = np.asarray(W, float)
-        # RH and THI as models.climate.simulator.derived computes them (site pressure from W,
-        # NRC 1971 THI), without the dew point the cost terms do not need
-        p = W[..., 4] * 100.0
-        p = np.where(np.isfinite(p) & (p > 0), p, self.spec.p_site_pa)
-        rh = self._psy.relative_humidity(Xs[..., 0], Xs[..., 2], p)
-        thi = self._psy.thi_nrc(Xs[..., 0], rh)
+        if len(out) == 4:
+            rh, thi = out[2], out[3]
+        else:
+            # RH and THI as models.climate.simulator.derived computes them (site pressure from W,
+            # NRC 1971 THI), without the dew point the cost terms do not need
+            W = np.asarray(W, float)
+            p = W[..., 4] * 100.0
+            p = np.where(np.isfinite(p) & (p > 0), p, self.spec.p_site_pa)
+            rh = self._psy.relative_humidity(Xs[..., 0], Xs[..., 2], p)
+            thi = self._psy.thi_nrc(Xs[..., 0], rh)
         return Prediction(Xs[..., 0], rh, thi, Xs[..., 3], flows_energy_kwh(flows), X)
 
     def vent_need(self, obs) -> float:

@@ -64,23 +64,37 @@ def _finite_in(v: float, lo: float, hi: float) -> bool:
     return math.isfinite(v) and lo <= v <= hi
 
 
+_XW_LO = np.array([r[0] for r in STATE_RANGE.values()] + [r[0] for r in OUTDOOR_RANGE])
+_XW_HI = np.array([r[1] for r in STATE_RANGE.values()] + [r[1] for r in OUTDOOR_RANGE])
+
+
 def input_faults(obs: Observation) -> list[str]:
     """Names of invalid inputs in an observation (empty if all valid)."""
-    faults: list[str] = []
     x = np.asarray(obs.x, float).reshape(-1)
+    w = np.asarray(obs.w, float).reshape(-1)
+    if x.shape[0] == 4 and w.shape[0] == 5:   # every step: one vector test, then the names
+        v = np.concatenate([x, w])
+        if bool(np.all((v >= _XW_LO) & (v <= _XW_HI))) and not _measured_faults(obs):
+            return []
+    faults: list[str] = []
     for i, (name, (lo, hi)) in enumerate(STATE_RANGE.items()):
         if i < x.shape[0] and not _finite_in(float(x[i]), lo, hi):
             faults.append(f"state {name}={x[i]!r}")
-    w = np.asarray(obs.w, float).reshape(-1)
     names = ("t_out_c", "rh_out_pct", "wind_ms", "ghi_wm2", "pressure_hpa")
     for i, (lo, hi) in enumerate(OUTDOOR_RANGE):
         if i < w.shape[0] and not _finite_in(float(w[i]), lo, hi):
             faults.append(f"outdoor {names[i]}={w[i]!r}")
+    return faults + _measured_faults(obs)
+
+
+def _measured_faults(obs: Observation) -> list[str]:
+    """Measured indoor values outside their range (None or NaN = not measured, no fault)."""
+    out = []
     for name, (lo, hi) in (("t_in_c", (-40, 60)), ("rh_in_pct", (0, 100)), ("co2_ppm", (200, 30000))):
         v = getattr(obs, name)
         if v is not None and not (isinstance(v, float) and math.isnan(v)) and not _finite_in(float(v), lo, hi):
-            faults.append(f"measured {name}={v!r}")
-    return faults
+            out.append(f"measured {name}={v!r}")
+    return out
 
 
 class SafetyFilter:

@@ -11,11 +11,13 @@ real fan curve); NH3 is not modelled, so the design minimum covers it.
 
 from __future__ import annotations
 
-import numpy as np
+import math
 
-from models.climate import herd_load as hl
-from models.climate import psychrometrics as psy
+from numba import njit
+
+from models.climate import kernel as kn
 from models.climate.constants import R_UNIVERSAL_J_MOLK, T0_K
+from models.climate.herd_load import herd_prefactor_w
 
 
 def required_vent_frac(
@@ -30,21 +32,26 @@ def required_vent_frac(
     p_pa: float | None = None,
 ) -> float:
     """Fraction of fan capacity (0..1) the CO2 and moisture balances need at steady state."""
-    p = spec.p_site_pa if p_pa is None or not np.isfinite(p_pa) else float(p_pa)
+    p = spec.p_site_pa if p_pa is None or not math.isfinite(p_pa) else float(p_pa)
     if load is None:
         return float(u_min)
-    q_tot_w = float(hl.herd_total_heat_w(load, t_in_c))
-    g_mol_s = float(hl.herd_co2_mol_s(q_tot_w))
-    n_air = p / (R_UNIVERSAL_J_MOLK * (t_in_c + T0_K))
-    dc = max((co2_target_ppm - spec.air.co2_outdoor_ppm) * 1e-6, 1e-6)
+    return float(_vent_core(float(herd_prefactor_w(load)), load.hp_total_w_per_head is None,
+                            float(t_in_c), float(t_out_c), float(rh_out_pct), p,
+                            float(spec.air.co2_outdoor_ppm), float(co2_target_ppm), float(rh_target_pct),
+                            float(u_min), float(spec.fans.capacity_m3h)))
+
+
+@njit(cache=True)
+def _vent_core(pref, cigr, t_in, t_out, rh_out, p, co2_out, co2_target, rh_target, u_min, cap_m3h):
+    q_tot, q_sens = kn.herd_heat(t_in, pref, cigr, 0.0)
+    g_mol_s = q_tot * kn.CO2_MOL_S_PER_W
+    n_air = p / (R_UNIVERSAL_J_MOLK * (t_in + T0_K))
+    dc = max((co2_target - co2_out) * 1e-6, 1e-6)
     v_co2 = g_mol_s / (n_air * dc)
-    latent_w = q_tot_w * (1.0 - float(hl.sensible_heat_fraction(t_in_c)))
-    m_w = latent_w / float(psy.latent_heat_j_kg(t_in_c))
-    w_out = float(psy.humidity_ratio(t_out_c, rh_out_pct, p))
-    w_tgt = float(psy.humidity_ratio(t_in_c, rh_target_pct, p))
-    rho = float(psy.dry_air_density(t_in_c, w_tgt, p))
+    m_w = (q_tot - q_sens) / kn.h_fg(t_in)
+    w_out = kn.humidity_ratio(t_out, rh_out, p)
+    w_tgt = kn.humidity_ratio(t_in, rh_target, p)
     dw = w_tgt - w_out
-    v_rh = m_w / (rho * dw) if dw > 1e-4 else np.inf
-    v = max(v_co2, v_rh)
-    frac = v * 3600.0 / spec.fans.capacity_m3h
-    return float(np.clip(frac, u_min, 1.0)) if np.isfinite(frac) else 1.0
+    v_rh = m_w / (kn.dry_air_density(t_in, w_tgt, p) * dw) if dw > 1e-4 else math.inf
+    frac = max(v_co2, v_rh) * 3600.0 / cap_m3h
+    return min(max(frac, u_min), 1.0) if math.isfinite(frac) else 1.0

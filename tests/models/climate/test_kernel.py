@@ -62,9 +62,9 @@ def test_batch_step_and_rollout_equal_single_steps(spec):
     X1, F1 = sim.step(x, u, w, load, spec, 300.0)
     for i in range(16):
         xi, fi = sim.step(x[i], u[i], w[i], load, spec, 300.0)
-        np.testing.assert_array_equal(X1[i], xi)
+        np.testing.assert_allclose(X1[i], xi, rtol=1e-13, atol=1e-15)
         for name in FLOW_NAMES:
-            np.testing.assert_array_equal(getattr(F1, name)[i], getattr(fi, name))
+            np.testing.assert_allclose(getattr(F1, name)[i], getattr(fi, name), rtol=1e-12, atol=1e-12)
     H = 6
     U = np.repeat(u[:, None, :], H, axis=1)
     U[:, 3:, 1] = rng.uniform(0, 1, (16, H - 3))
@@ -74,8 +74,8 @@ def test_batch_step_and_rollout_equal_single_steps(spec):
             xc = x[0]
             for h in range(H):
                 xc, fc = sim.step(xc, U[c, h], (W if W.ndim == 2 else W[c])[h], load, spec, 300.0)
-                np.testing.assert_allclose(X[c, h + 1], xc, rtol=1e-14, atol=1e-15)
-                np.testing.assert_allclose(F.e_fan_kwh[c, h], fc.e_fan_kwh, rtol=1e-14)
+                np.testing.assert_allclose(X[c, h + 1], xc, rtol=1e-13, atol=1e-15)
+                np.testing.assert_allclose(F.e_fan_kwh[c, h], fc.e_fan_kwh, rtol=1e-13)
                 np.testing.assert_allclose(F.q_vent_w[c, h], fc.q_vent_w, rtol=1e-12, atol=1e-9)
 
 
@@ -87,3 +87,14 @@ def test_kernel_wet_bulb_is_the_reference_one():
     ref = psy.wet_bulb_fast(t, w, p)
     got = np.array([wet_bulb_fast(a, b, c) for a, b, c in zip(t, w, p)])
     np.testing.assert_allclose(got, ref, rtol=0, atol=1e-12)
+
+
+def test_rollout_indices_equal_derived(spec):
+    """rollout(indices=True) RH and THI are derived() of the predicted states."""
+    rng = np.random.default_rng(6)
+    x, u, w = _draws(rng, 20)
+    U = np.repeat(u[:, None, :], 8, axis=1)
+    X, _, rh, thi = sim.rollout(x[0], U, w[:8], HerdLoad(120, 500.0, 1.1), spec, 300.0, indices=True)
+    d = sim.derived(X[:, 1:], np.broadcast_to(w[:8], (20, 8, 5)), spec)
+    np.testing.assert_allclose(rh, d["rh_in_pct"], rtol=1e-12)
+    np.testing.assert_allclose(thi, d["thi_in"], rtol=1e-12)
