@@ -187,6 +187,13 @@ def outdoor(w, k, env, wet_bulb):
         env[4] = _w_sat(env[3], p)
 
 
+@njit(cache=True, fastmath=_FM)
+def outdoor_rows(W, k, env):
+    """outdoor() with the wet bulb for every row of W (M, 5): env (M, 5)."""
+    for i in range(W.shape[0]):
+        outdoor(W[i], k, env[i], True)
+
+
 @njit(cache=True, fastmath=_FM, inline="always")
 def rh_thi(t_c, w, p):
     """Indoor RH (%) and THI (NRC 1971) from T, W, p (psychrometrics.relative_humidity, thi_nrc)."""
@@ -194,20 +201,17 @@ def rh_thi(t_c, w, p):
     return rh, (1.8 * t_c + 32.0) - (0.55 - 0.0055 * rh) * (1.8 * t_c - 26.0)
 
 
-# ---- one element of the step ------------------------------------------------------------------
+# ---- actuators, then one element of the step ------------------------------------------------
 @njit(cache=True, fastmath=_FM, inline="always")
-def step_element(x, u, w, k, pref, cigr, dt, env, xo, fo):
-    """Advance one state x (4,) under command u (5,) and weather w (5,) over dt seconds.
-
-    env: outdoor() of w (the wet bulb is computed here if the pad runs and env has none). Writes x_next into xo (4,) and the StepFlows fields
-    (simulator.FLOW_NAMES order) into fo (24,). Equations: simulator._actuators, _prepare,
-    _advance, _integrals, _flows.
-    """
+def actuators(u, w, k, env):
+    """Fans against the inlet, pad, heater, lights from u (5,), w (5,) and outdoor() env: (fan
+    flow m3/s, infiltration m3/s, inlet dp Pa, fan power W, pad outlet T degC and W kg/kg, fan and
+    infiltration dry-air flows kg/s, cooler water kg/s, heat to air W, fuel W, heater vapour kg/s,
+    heater CO2 mol/s, light power W, pump power W). Equations: simulator._actuators, fan_flow,
+    fan_power_w (physics sheet 3.2, 3.5)."""
     p, w_o, rho = env[0], env[1], env[2]
     t_o = w[0]
     wind = max(w[2], 0.0)
-    ghi = max(w[3], 0.0)
-    # fans against the inlet (simulator.fan_flow, fan_power_w)
     n = _clip01(u[0])
     cda = k[K_CDA_MAX] * (k[K_MIN_OPEN] + (1.0 - k[K_MIN_OPEN]) * _clip01(u[3]))
     qf = k[K_Q_FREE]
@@ -222,7 +226,6 @@ def step_element(x, u, w, k, pref, cigr, dt, env, xo, fo):
     else:
         p_fan = q * (dp + 0.5 * rho * (q / k[K_A_OUT]) ** 2) / k[K_ETA] + k[K_LIN_W] * n
     q_inf = k[K_QINF0] + k[K_QINF_WIND] * wind
-    # evaporative pad
     cool = _clip01(u[2])
     eff = k[K_SAT_EFF] * cool
     if eff > 0.0:
@@ -248,6 +251,57 @@ def step_element(x, u, w, k, pref, cigr, dt, env, xo, fo):
         co2_h = 0.0
     light_w = _clip01(u[4]) * k[K_LIGHT_W]
     pump_w = cool * k[K_PUMP_W]
+    return (q, q_inf, dp, p_fan, t_pad, w_pad, m_fan, m_inf, water, q_heat, fuel_w, m_h2o_h, co2_h,
+            light_w, pump_w)
+
+
+#: the state-independent StepFlows fields energy_into writes, in its order
+ENERGY_FIELDS = ("e_fan_kwh", "e_heat_kwh", "fuel_kwh", "gas_m3", "e_cool_kwh", "e_light_kwh", "water_l",
+                 "vent_m3h", "dp_pa")
+
+
+@njit(cache=True, fastmath=_FM)
+def energy_into(U, W, k, dt, E):
+    """The state-independent flows (ENERGY_FIELDS) for commands U (N, H, 5) under weather
+    W (NW, H, 5), NW in {1, N}: E (N, H, 9); the same numbers as step_element's flows (the QLPV
+    surrogate's honest energy)."""
+    n_c, horizon = U.shape[0], U.shape[1]
+    nw = W.shape[0]
+    env = np.empty((nw, horizon, 5))
+    for i in range(nw):
+        for h in range(horizon):
+            outdoor(W[i, h], k, env[i, h], True)
+    for c in range(n_c):
+        i = c if nw > 1 else 0
+        for h in range(horizon):
+            (q, q_inf, dp, p_fan, _, _, _, _, water, q_heat, fuel_w, _, _, light_w,
+             pump_w) = actuators(U[c, h], W[i, h], k, env[i, h])
+            e = E[c, h]
+            e[0] = p_fan * dt / _J_PER_KWH
+            e[1] = q_heat * dt / _J_PER_KWH
+            e[2] = fuel_w * dt / _J_PER_KWH
+            e[3] = e[2] / GAS_LHV_KWH_PER_M3 if k[K_GAS] > 0.0 else 0.0
+            e[4] = pump_w * dt / _J_PER_KWH
+            e[5] = light_w * dt / _J_PER_KWH
+            e[6] = water * dt
+            e[7] = (q + q_inf) * 3600.0
+            e[8] = dp
+
+
+# ---- one element of the step ------------------------------------------------------------------
+@njit(cache=True, fastmath=_FM, inline="always")
+def step_element(x, u, w, k, pref, cigr, dt, env, xo, fo):
+    """Advance one state x (4,) under command u (5,) and weather w (5,) over dt seconds.
+
+    env: outdoor() of w (the wet bulb is computed here if the pad runs and env has none). Writes
+    x_next into xo (4,) and the StepFlows fields (simulator.FLOW_NAMES order) into fo (24,).
+    Equations: simulator._prepare, and docs/barn-model.md section 4 for the exact step.
+    """
+    p, w_o = env[0], env[1]
+    t_o = w[0]
+    ghi = max(w[3], 0.0)
+    (q, q_inf, dp, p_fan, t_pad, w_pad, m_fan, m_inf, water, q_heat, fuel_w, m_h2o_h, co2_h, light_w,
+     pump_w) = actuators(u, w, k, env)
     # supply air and the 2x2 air/structure system (simulator._prepare)
     m_v = m_fan + m_inf
     t_sup = (m_fan * t_pad + m_inf * t_o) / m_v

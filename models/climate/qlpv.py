@@ -22,9 +22,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from numba import njit
 
+from models.climate import kernel as _kernel
 from models.climate.herd_load import HerdLoad, herd_prefactor_w
-from models.climate.psychrometrics import humidity_ratio, w_sat, wet_bulb_fast
 from models.climate.simulator import IU, IW, N_U, N_W, N_X, LazyFlows, energy_flows, fan_flow
 from models.climate.simulator import initial_state as _mech_initial_state
 from models.climate.simulator import rollout as _mech_rollout
@@ -60,14 +61,15 @@ def _q_open(spec: BarnSpec) -> float:
 
 def _weather_features(W: np.ndarray, spec: BarnSpec):
     """Disturbance features at W's own shape: t_o, w~ (..., 5), wet-bulb depression, pad dW (g/kg)."""
-    p = W[..., IW["pressure_hpa"]] * 100.0
-    p = np.where(np.isfinite(p) & (p > 0), p, spec.p_site_pa)
+    # pressure, W_out, the wet bulb and W_sat there: the simulator's own outdoor() (kernel.py),
+    # so the pad features see exactly the wet bulb the mechanistic pad uses
+    env = np.empty(W.shape[:-1] + (5,))
+    _kernel.outdoor_rows(np.ascontiguousarray(W.reshape(-1, N_W)), _kernel.spec_constants(spec),
+                         env.reshape(-1, 5))
     t_o = W[..., IW["t_out_c"]]
-    w_o = humidity_ratio(t_o, W[..., IW["rh_out_pct"]], p)
-    # the same wet bulb as the simulator's pad (within 0.01 K, never below)
-    t_wb = wet_bulb_fast(t_o, w_o, p)
+    w_o, t_wb = env[..., 1], env[..., 3]
     dep = t_o - t_wb
-    dw_pad = np.maximum(w_sat(t_wb, p) - w_o, 0.0) * 1000.0
+    dw_pad = np.maximum(env[..., 4] - w_o, 0.0) * 1000.0
     wt = np.stack([t_o, w_o * 1000.0, W[..., IW["wind_ms"]], W[..., IW["ghi_wm2"]] / 100.0, dep], axis=-1)
     return t_o, wt, dep, dw_pad, t_wb
 
@@ -155,8 +157,8 @@ class QLPVModel:
             raise ValueError(f"W must have shape (H, {N_W}) or (N, H, {N_W}) with H={horizon}, got {W.shape}")
         x0 = np.broadcast_to(np.asarray(x0, dtype=float), (n, N_X))
         if W.shape[0] == 1 and np.ndim(herd_prefactor_w(load)) == 0 and np.ndim(load.mass_kg) == 0:
-            X, t_wb = self._rollout_shared(x0, U, W[0], load, spec)
-            return X, LazyFlows(lambda: energy_flows(U, W, spec, dt_s, t_wb))
+            X = self._rollout_shared(x0, U, W[0], load, spec)
+            return X, LazyFlows(lambda: energy_flows(U, W, spec, dt_s))
         q_h = np.asarray(herd_prefactor_w(load) / 1000.0)
         mass = np.asarray(load.mass_kg, dtype=float)
         if q_h.ndim == 1:  # per-candidate herd (N,)
@@ -192,42 +194,59 @@ class QLPVModel:
         return Xs * _UNSCALE, LazyFlows(lambda: energy_flows(U, W, spec, dt_s))
 
     def _rollout_shared(self, x0, U, W, load: HerdLoad, spec: BarnSpec) -> np.ndarray:
-        """Fast path for weather (H, 5) and herd shared by all candidates: the W-only parts of the
-        features are contracted with the coefficients once per step instead of once per candidate.
+        """Fast path for weather (H, 5) and herd shared by all candidates: one compiled loop over
+        candidates and steps evaluating x+ = x + phi(x, u, w~, rho) theta_cell (_shared_core).
         Same numbers as the general path (tested)."""
         n, horizon = U.shape[:2]
         q_h = float(herd_prefactor_w(load)) / 1000.0 / 100.0
-        t_o, wt, dep, dw_pad, t_wb = _weather_features(W, spec)  # (H,), (H, 5)
-        th = self.theta[_cells(t_o, load.mass_kg)]  # (H, N_FEAT, N_X)
-        na = N_SCHED * N_X
-        nb = N_BASE - N_X  # u (5) + w~ (5) + 1
-        A = th[:, :na, :].reshape(horizon, N_X, N_SCHED * N_X)
-        tb = th[:, na:na + 3 * nb, :].reshape(horizon, nb, 3, N_X)
-        t_pad = th[:, na + 3 * nb:na + 3 * nb + 2, :]  # (H, 2, N_X)
-        t_h = th[:, na + 3 * nb + 2:, :]  # (H, 3, N_X)
-        nu = _nu(U, spec)  # (N, H)
-        uc = np.clip(U, 0.0, 1.0).transpose(1, 0, 2)  # (H, N, 5)
-        g = np.matmul(uc, tb[:, :N_U].reshape(horizon, N_U, 3 * N_X)).reshape(horizon, n, 3, N_X)
-        w1 = np.concatenate([wt, np.ones((horizon, 1))], axis=-1)  # (H, 6)
-        g_w = np.einsum("kb,kbmj->kmj", w1, tb[:, N_U:]) + q_h * t_h  # (H, 3, N_X)
-        nut = nu.T  # (H, N)
-        c_eff = g[:, :, 0] + g_w[:, None, 0] + nut[..., None] * (g[:, :, 1] + g_w[:, None, 1]) \
-            + (nut * nut)[..., None] * (g[:, :, 2] + g_w[:, None, 2])
-        ucool_nu = uc[..., IU["u_cool"]] * nut  # (H, N)
-        c_eff = c_eff + ucool_nu[..., None] * (dep[:, None, None] * t_pad[:, None, 0] + dw_pad[:, None, None] * t_pad[:, None, 1])
-        # fold the candidate-independent scheduling (1, q_h, t_out) and the identity into one matrix:
-        # x+ = x (I + A_0 + q_h A_3 + t_o/10 A_4) + nu x A_1 + nu^2 x A_2 + c
-        A5 = A.reshape(horizon, N_X, N_SCHED, N_X)
-        M0 = np.eye(N_X) + A5[:, :, 0] + q_h * A5[:, :, 3] + (t_o / 10.0)[:, None, None] * A5[:, :, 4]
-        M = np.concatenate([M0, A5[:, :, 1], A5[:, :, 2]], axis=-1)  # (H, N_X, 3 N_X)
-        nuc = nut[..., None]  # (H, N, 1)
-        Xs = np.empty((horizon + 1, n, N_X))
-        Xs[0] = _scale_x(np.broadcast_to(np.asarray(x0, dtype=float), (n, N_X)))
-        x = Xs[0]
-        for k in range(horizon):
-            y = x @ M[k]
-            x = Xs[k + 1] = y[:, :N_X] + nuc[k] * (y[:, N_X:2 * N_X] + nuc[k] * y[:, 2 * N_X:]) + c_eff[k]
-        return Xs.transpose(1, 0, 2) * _UNSCALE, t_wb
+        t_o, wt, dep, dw_pad, _ = _weather_features(W, spec)  # (H,), (H, 5)
+        th = np.ascontiguousarray(self.theta[_cells(t_o, load.mass_kg)])  # (H, N_FEAT, N_X)
+        Xs = np.empty((n, horizon + 1, N_X))
+        _shared_core(np.ascontiguousarray(_scale_x(np.broadcast_to(np.asarray(x0, dtype=float), (n, N_X)))),
+                     np.ascontiguousarray(np.clip(U, 0.0, 1.0)), np.ascontiguousarray(_nu(U, spec)), th,
+                     np.ascontiguousarray(wt), np.ascontiguousarray(dep), np.ascontiguousarray(dw_pad), q_h,
+                     np.ascontiguousarray(t_o / 10.0), Xs)
+        return Xs * _UNSCALE
+
+
+@njit(cache=True)
+def _shared_core(xs0, uc, nu, th, wt, dep, dw_pad, qh, t_o10, Xs):
+    """Xs (N, H+1, 4) scaled states: the feature vector of _features/_exogenous (x (x) s, then
+    (u, w~, 1) (x) [1, nu, nu^2], the two pad terms, q_h [1, nu, nu^2]) times theta, per step."""
+    n, horizon = uc.shape[0], uc.shape[1]
+    nf = th.shape[1]
+    f = np.empty(nf)
+    sv = np.empty(N_SCHED)
+    base = np.empty(N_BASE - N_X)
+    for c in range(n):
+        for j in range(N_X):
+            Xs[c, 0, j] = xs0[c, j]
+        for h in range(horizon):
+            v = nu[c, h]
+            sv[0], sv[1], sv[2], sv[3], sv[4] = 1.0, v, v * v, qh, t_o10[h]
+            for i in range(N_X):
+                for m in range(N_SCHED):
+                    f[i * N_SCHED + m] = Xs[c, h, i] * sv[m]
+            for b in range(N_U):
+                base[b] = uc[c, h, b]
+            for b in range(5):
+                base[N_U + b] = wt[h, b]
+            base[N_BASE - N_X - 1] = 1.0
+            o = N_SCHED * N_X
+            for b in range(N_BASE - N_X):
+                for m in range(3):
+                    f[o + b * 3 + m] = base[b] * sv[m]
+            o += 3 * (N_BASE - N_X)
+            ucn = uc[c, h, 2] * v
+            f[o] = ucn * dep[h]
+            f[o + 1] = ucn * dw_pad[h]
+            for m in range(3):
+                f[o + 2 + m] = qh * sv[m]
+            for j in range(N_X):
+                acc = Xs[c, h, j]
+                for q in range(nf):
+                    acc += f[q] * th[h, q, j]
+                Xs[c, h + 1, j] = acc
 
 
 def _excite(rng: np.random.Generator, n: int, horizon: int) -> np.ndarray:

@@ -38,7 +38,6 @@ from models.climate.constants import (
     EPSILON_W,
     GAS_CO2_KG_PER_KWH,
     GAS_H2O_KG_PER_KWH,
-    GAS_LHV_KWH_PER_M3,
     M_CO2_KG_MOL,
     M_DRY_AIR_KG_MOL,
 )
@@ -302,28 +301,32 @@ def _herd(t_a0: np.ndarray, pref: np.ndarray, cigr: bool, wet: float):
     return q_tot, q_sens
 
 
-def energy_flows(U, W, spec: BarnSpec, dt_s: float = 300.0, t_wb=None) -> StepFlows:
+def energy_flows(U, W, spec: BarnSpec, dt_s: float = 300.0) -> StepFlows:
     """Energy and water per step from commands and weather alone (they do not depend on the state).
 
-    U (..., 5), W (..., 5) broadcast. The energy/water fields equal those of step/rollout exactly;
-    the state-dependent fields (q_*, vapour, condensation, supply air) are NaN. Used by the QLPV
-    surrogate so that its rollouts report honest energy.
+    U (..., 5), W (..., 5) broadcast. The energy/water fields equal those of step/rollout (the
+    same compiled actuator equations, kernel.energy_into); the state-dependent fields (q_*,
+    vapour, condensation, supply air) are NaN. Used by the QLPV surrogate so that its rollouts
+    report honest energy.
     """
-    a = _actuators(_check("U", U, N_U), _check("W", W, N_W), spec, t_wb)
-    shape = np.broadcast_shapes(np.shape(a.p_fan), np.shape(a.q_heat), np.shape(a.water_kg_s), np.shape(a.t_o))
-    nan = np.full(shape, np.nan)
-    fuel = a.fuel_w * dt_s / _J_PER_KWH
-    gas = fuel / GAS_LHV_KWH_PER_M3 if spec.heater.kind in ("direct_gas", "indirect_gas") else 0.0 * fuel
-
-    def b(x):
-        return np.broadcast_to(x, shape)
-
-    vals = {
-        "e_fan_kwh": b(a.p_fan * dt_s / _J_PER_KWH), "e_heat_kwh": b(a.q_heat * dt_s / _J_PER_KWH),
-        "fuel_kwh": b(fuel), "gas_m3": b(gas), "e_cool_kwh": b(a.pump_w * dt_s / _J_PER_KWH),
-        "e_light_kwh": b(a.light_w * dt_s / _J_PER_KWH), "water_l": b(a.water_kg_s * dt_s),
-        "vent_m3h": b((a.q_fan_m3s + a.q_inf) * 3600.0), "dp_pa": b(a.dp),
-    }
+    U = _check("U", U, N_U)
+    W = _check("W", W, N_W)
+    if U.ndim == 3 and W.ndim in (2, 3) and (W.ndim == 2 or W.shape[0] in (1, U.shape[0])) \
+            and W.shape[-2] == U.shape[1]:   # (N, H) candidates under shared or own weather
+        batch = U.shape[:2]
+        E = np.empty(batch + (len(_kernel.ENERGY_FIELDS),))
+        _kernel.energy_into(np.ascontiguousarray(U), np.ascontiguousarray(W if W.ndim == 3 else W[None]),
+                            _kernel.spec_constants(spec), float(dt_s), E)
+    else:
+        batch = np.broadcast_shapes(U.shape[:-1], W.shape[:-1])
+        m = int(np.prod(batch))
+        E = np.empty((m, 1, len(_kernel.ENERGY_FIELDS)))
+        _kernel.energy_into(np.ascontiguousarray(np.broadcast_to(U, batch + (N_U,)).reshape(m, 1, N_U)),
+                            np.ascontiguousarray(np.broadcast_to(W, batch + (N_W,)).reshape(m, 1, N_W)),
+                            _kernel.spec_constants(spec), float(dt_s), E)
+        E = E.reshape(batch + (E.shape[-1],))
+    vals = dict(zip(_kernel.ENERGY_FIELDS, np.moveaxis(E, -1, 0)))
+    nan = np.full(batch, np.nan)
     return StepFlows(**{name: vals.get(name, nan) for name in FLOW_NAMES})
 
 

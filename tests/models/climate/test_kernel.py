@@ -33,11 +33,18 @@ def _draws(rng, n):
 @pytest.mark.parametrize("hp", [None, 900.0])
 def test_kernel_supply_air_and_energy_match_the_numpy_actuators(spec, hp):
     """The kernel's actuator/supply-air/energy numbers equal the numpy implementation of the
-    same equations (simulator._prepare, energy_flows), row by row, pad on and off."""
+    same equations (simulator._actuators, _prepare; gas LHV 9.6 kWh/m3), row by row, pad on
+    and off; energy_flows (the QLPV's energy) gives the same numbers."""
     rng = np.random.default_rng(3)
     x, u, w = _draws(rng, 400)
     load = HerdLoad(120, 450.0, 1.2, hp, 1.1)
     pr = sim._prepare(u, w, spec)
+    a = sim._actuators(u, w, spec)
+    j = 300.0 / 3.6e6
+    gas = spec.heater.kind in ("direct_gas", "indirect_gas")
+    ref = {"e_fan_kwh": a.p_fan * j, "e_heat_kwh": a.q_heat * j, "fuel_kwh": a.fuel_w * j,
+           "gas_m3": a.fuel_w * j / 9.6 * gas, "e_cool_kwh": a.pump_w * j, "e_light_kwh": a.light_w * j,
+           "water_l": a.water_kg_s * 300.0, "vent_m3h": (a.q_fan_m3s + a.q_inf) * 3600.0, "dp_pa": a.dp}
     ef = sim.energy_flows(u, w, spec, 300.0)
     cond = 0
     for i in range(len(x)):
@@ -47,7 +54,8 @@ def test_kernel_supply_air_and_energy_match_the_numpy_actuators(spec, hp):
         np.testing.assert_allclose(f.q_solar_w, pr.q_sol[i], rtol=1e-12, atol=1e-9)
         for name in ("e_fan_kwh", "e_heat_kwh", "fuel_kwh", "gas_m3", "e_cool_kwh", "e_light_kwh",
                      "water_l", "vent_m3h", "dp_pa"):
-            np.testing.assert_allclose(getattr(f, name), getattr(ef, name)[i], rtol=1e-12, atol=1e-12,
+            np.testing.assert_allclose(getattr(f, name), ref[name][i], rtol=1e-12, atol=1e-12, err_msg=name)
+            np.testing.assert_allclose(getattr(ef, name)[i], ref[name][i], rtol=1e-12, atol=1e-12,
                                        err_msg=name)
         cond += float(f.condensation_kg) > 0
     assert cond > 10   # the draws reached the condensation branch

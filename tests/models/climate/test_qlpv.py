@@ -131,3 +131,17 @@ def test_transition_matrices_are_not_unstable_inside_each_cell(model):
                     m = np.eye(4) + np.einsum("m,imj->ij", s, A)
                     worst = max(worst, float(np.abs(np.linalg.eigvals(m)).max()))
     assert worst < 1.005
+
+
+def test_compiled_shared_path_equals_the_general_numpy_path(model, spec, qazvin_W_heldout):
+    """Weather shared by all candidates takes the compiled loop; the same weather repeated per
+    candidate takes the general numpy path (per-candidate coefficient gather): same states."""
+    rng = np.random.default_rng(11)
+    n, h = 30, 12
+    W = qazvin_W_heldout[2000:2000 + h]
+    U = rng.uniform(0, 1, (n, h, 5))
+    load = HerdLoad(120, 420.0, 1.2, None, 1.05)
+    x0 = initial_state(W[0], spec, load, U[0, 0])
+    X_shared, _ = model.rollout(x0, U, W, load, spec)
+    X_general, _ = model.rollout(x0, U, np.repeat(W[None], n, axis=0), load, spec)
+    np.testing.assert_allclose(X_shared, X_general, rtol=1e-10, atol=1e-12)
