@@ -29,6 +29,8 @@ SCENARIOS: dict[str, dict] = {
     "B3-qlpv_predictor": {"scenario": "B3", "qlpv_predictor": True},
 }
 BASELINES = ("B0", "B1", "B2", "B3")
+#: wall time per step relative to an MPC scenario (bench/bench_evaluation.py), for scheduling
+_RELATIVE_COST = {"B3-qlpv_predictor": 1.5, "B0": 0.3}
 ABLATIONS = tuple(n for n in SCENARIOS if n.startswith("B3-"))
 #: ablation flags a scenario name may carry; the scenario fields reset them all first
 _FLAGS = ("no_ccll", "no_sarg", "no_rl", "no_tuner", "no_switching_penalty", "qlpv_predictor")
@@ -148,8 +150,10 @@ def run_scenarios(weather_5min: pd.DataFrame, ccll_daily: pd.DataFrame | None,
         for n, c in cfgs.items():
             done(*run_one(n, w, ccll_daily, sarg_ref, c, warm))
     else:
+        # longest first (LPT): the QLPV ablation costs most per decision, the thermostat least
+        order = sorted(cfgs, key=lambda n: -_RELATIVE_COST.get(n, 1.0))
         with cf.ProcessPoolExecutor(max_workers=max_workers) as ex:
-            futs = [ex.submit(run_one, n, w, ccll_daily, sarg_ref, c, warm) for n, c in cfgs.items()]
+            futs = [ex.submit(run_one, n, w, ccll_daily, sarg_ref, cfgs[n], warm) for n in order]
             for f in cf.as_completed(futs):
                 done(*f.result())
     return {n: out[n] for n in cfgs}
