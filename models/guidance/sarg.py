@@ -181,13 +181,19 @@ class SargRules:
     clip(UCT - high_margin_k, t_high_min_c, t_high_max_c) - heat_shift_k on a heat-load day;
     then T_high - T_low >= min_width_k (T_low moves down). With LCT -5 degC (400-700 kg) this
     gives 5 degC and with LCT 5 degC (< 250 kg) 10 degC, the two anchors of physics sheet 2.5;
-    UCT 25 degC gives the sheet's 20 degC upper edge.
+    UCT 25 degC gives the sheet's 20 degC upper edge. The growth model's LCT for calves lies far
+    below 5 degC (a well-fed calf in still air), which would put T_low at 5 degC for 45-250 kg
+    animals; sheet 2.5 asks for about 10 degC below 250 kg, so T_low never falls below
+    light_t_low_c up to light_bw_kg, easing linearly to t_low_min_c at heavy_bw_kg.
     """
 
     low_margin_k: float = 5.0
     high_margin_k: float = 5.0
     t_low_min_c: float = 5.0
     t_low_max_c: float = 12.0
+    light_t_low_c: float = 10.0    # sheet 2.5: animals < 250 kg need a lower limit of ~10 degC
+    light_bw_kg: float = 250.0
+    heavy_bw_kg: float = 400.0     # from here the 5 degC of the 300-700 kg working band [C]
     t_high_min_c: float = 16.0
     t_high_max_c: float = 22.0
     heat_shift_k: float = 1.0
@@ -205,6 +211,15 @@ class SargRules:
     lambda_energy_bounds: tuple[float, float] = (0.5, 2.0)
     beta_bio_bounds: tuple[float, float] = (0.0, 3.0)
     phase_table: dict = field(default_factory=lambda: dict(PHASE_TABLE))
+
+
+def t_low_floor_c(bw_kg: float, rules: SargRules) -> float:
+    """Lowest T_low for the herd's mean weight, degC: light_t_low_c up to light_bw_kg, then
+    linear to t_low_min_c at heavy_bw_kg (physics sheet 2.5); t_low_min_c if bw is unknown."""
+    if not math.isfinite(bw_kg):
+        return rules.t_low_min_c
+    f = min(1.0, max(0.0, (bw_kg - rules.light_bw_kg) / (rules.heavy_bw_kg - rules.light_bw_kg)))
+    return rules.light_t_low_c + f * (rules.t_low_min_c - rules.light_t_low_c)
 
 
 def fallback_tnz(bw_kg: float) -> tuple[float, float]:
@@ -270,7 +285,8 @@ def guidance_for_day(rec: dict, feat: dict | None, phase: str | None, climate: d
     heat_stress = max(heat_frac, 1.0 if heat_limited else 0.0)
     pf = rules.phase_table.get(phase, NEUTRAL_PHASE) if phase else NEUTRAL_PHASE
 
-    t_low = _clip(lct + rules.low_margin_k, rules.t_low_min_c, rules.t_low_max_c)
+    t_low = _clip(lct + rules.low_margin_k, t_low_floor_c(float(rec.get("bw_kg", math.nan)), rules),
+                  rules.t_low_max_c)
     t_high = _clip(uct - rules.high_margin_k, rules.t_high_min_c, rules.t_high_max_c)
     if heat_stress > 0.1 or hp_excess > 0.1:
         t_high = max(rules.t_high_min_c, t_high - rules.heat_shift_k)
