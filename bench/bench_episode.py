@@ -70,6 +70,8 @@ if cfg.use_sarg:
     ref = sarg_reference(default_growth(cfg), cfg.n_days)
     t_ref = time.perf_counter() - t
 import models.control.tuner, models.control.rl_bias, models.control.factory  # noqa: E401 (imports not timed)
+# one untimed day first: loads the compiled kernels (numba cache) and warms the imports
+run_episode(w5, ccll, ref, cfg.model_copy(update={{"n_days": 1}}))
 n_rows = [0]
 def on_day(day, steps, row, ck):
     n_rows[0] += len(steps)
@@ -123,15 +125,15 @@ def main() -> None:
     small = {"n_vent_levels": 3, "n_heat_levels": 2, "n_cool_levels": 1, "horizon_steps": 6}
     cases = [
         ("B0 thermostat (floor: plant + loop + growth)", {"scenario": "B0"}, days),
-        ("B3 default MPC (46 cand x H12, mechanistic)", {"scenario": "B3"}, min(days, 3)),
+        ("B3 default MPC (46 cand x H12, mechanistic)", {"scenario": "B3"}, days),
         ("B3 small MPC (7 cand x H6, mechanistic)", {"scenario": "B3", **small}, days),
         ("B3 small MPC, long (RL table, tuner GP grow)", {"scenario": "B3", **small},
          a.long_days if not a.quick else days),
-        ("B3 default MPC, QLPV predictor", {"scenario": "B3", "qlpv_predictor": True}, min(days, 3)),
-        ("B3 default MPC, decides every 3rd step", {"scenario": "B3", "decide_every_steps": 3}, min(days, 3)),
+        ("B3 default MPC, QLPV predictor", {"scenario": "B3", "qlpv_predictor": True}, days),
+        ("B3 default MPC, decides every 3rd step", {"scenario": "B3", "decide_every_steps": 3}, days),
         ("B3 small MPC + QLPV + every 6th step", {"scenario": "B3", **small, "qlpv_predictor": True,
                                                   "decide_every_steps": 6}, days),
-        ("B2 default MPC", {"scenario": "B2"}, min(days, 3)),
+        ("B2 default MPC", {"scenario": "B2"}, days),
     ]
     if a.full:
         cases.append(("B3 default MPC every 3rd step, FULL 1000 d", {"scenario": "B3",
