@@ -3,9 +3,9 @@
 This is the one implementation of the integration step (frozen-input exact exponential step,
 docs/barn-model.md section 4); simulator.step and simulator.rollout are its array front ends.
 Actuator, supply-air and psychrometric formulas are those of simulator._actuators/_prepare and
-psychrometrics.py (ASHRAE 2017 ch. 1), which stay the numpy path for the state-independent
-quantities (steady_state, energy_flows); tests/models/climate/test_kernel.py pins the two
-to round-off. One state costs about a microsecond instead of the ~60 numpy calls of a 0-d numpy
+psychrometrics.py (ASHRAE 2017 ch. 1), which stay the numpy path for the steady state (a
+bisection on the air balance over any batch shape); tests/models/climate/test_kernel.py pins the
+two to round-off, and energy_flows (the QLPV's energy) runs here too. One state costs about a microsecond instead of the ~60 numpy calls of a 0-d numpy
 step, and an MPC rollout of N candidates x H steps is one call.
 
 Why numba: the hot loop is scalar physics with branches (condensation, pad on/off); numpy pays
@@ -358,7 +358,7 @@ def step_element(x, u, w, k, pref, cigr, dt, env, xo, fo):
     m_cond = 0.0
     p_v = p * w1 / (EPSILON_W + w1)
     if p_v > 0.9 * 610.94 * math.exp(17.625 * ta1 / (ta1 + 243.04)) and w1 > _w_sat(ta1, p):
-        # isenthalpic condensation (simulator._condense, 6 Newton steps)
+        # isenthalpic condensation of the supersaturation (6 Newton steps on W_sat(T) = W1 - c_a (T - T1) / (h_fg M_da))
         t_new = ta1
         for _ in range(6):
             hfg = h_fg(t_new)
