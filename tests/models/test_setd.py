@@ -115,12 +115,22 @@ def test_replayed_day_from_the_loaded_package_repeats_the_training_commands(ep, 
     assert ok and det["share"] == 1.0 and det["max_abs_diff"] == 0.0, det
 
 
-def test_replay_check_fails_when_the_package_policy_differs(ep, parts):
-    steps = ep[0]
-    tables, docs = parts
+@pytest.fixture(scope="module")
+def warm_ep():
+    """A warm mini episode (synthetic 26 degC mean): the MPC moves fans and pad all day, so a
+    different policy shows in the commands (on the cold fixture the barn idles at minimum
+    ventilation inside its band, where every policy holds the same command)."""
+    return mini_episode(t_mean_c=26.0)
+
+
+def test_replay_check_fails_when_the_package_policy_differs(warm_ep):
+    s, d, m, r, ck, cfg, spec, _ = warm_ep
+    tables, docs = build_setd_parts(s, d, m, r, ck, cfg, spec, {"run_id": "test", "code_version": "x"})
+    ok, det = replay_agrees((tables, docs), s, N_DAYS, pressure_hpa=868.0)
+    assert ok, det   # the package's own policy repeats the day
     rt = dict(docs["runtime"])
     rt["episode_config"] = {**rt["episode_config"], "no_switching_penalty": True}
-    ok, det = replay_agrees((tables, {**docs, "runtime": rt}), steps, N_DAYS, pressure_hpa=868.0)
+    ok, det = replay_agrees((tables, {**docs, "runtime": rt}), s, N_DAYS, pressure_hpa=868.0)
     assert not ok and det["share"] < 0.99
 
 
@@ -147,3 +157,4 @@ def test_replay_follows_a_controller_trained_to_decide_every_third_step():
     parts = build_setd_parts(s, d, m, r, ck, cfg, spec)
     ok, det = replay_agrees(parts, s, 2, pressure_hpa=868.0)
     assert ok and det["share"] == 1.0, det
+
