@@ -142,7 +142,10 @@ def herd_heat(t_in_c, pref, cigr, wet):
 
 @njit(cache=True, fastmath=_FM)
 def wet_bulb_fast(t, w, p):
-    """psychrometrics.wet_bulb_fast for one point: 3 Magnus + 1 Hyland-Wexler Newton steps."""
+    """Wet bulb for the hot loops, degC: 3 Newton steps on ASHRAE 2017 ch. 1 eq. 33 with the
+    Magnus saturation pressure (Alduchov & Eskridge 1996), then one with Hyland-Wexler (eq. 6);
+    the residual is convex in t*, so the result is on or above the true wet bulb
+    (psychrometrics.wet_bulb_fast documents and tests the bound)."""
     ts = t
     den0 = 2501.0 + 1.86 * t
     for it in range(4):
@@ -192,6 +195,22 @@ def outdoor_rows(W, k, env):
     """outdoor() with the wet bulb for every row of W (M, 5): env (M, 5)."""
     for i in range(W.shape[0]):
         outdoor(W[i], k, env[i], True)
+
+
+@njit(cache=True, fastmath=_FM)
+def outdoor_grid(W, k):
+    """outdoor() with the wet bulb for every weather row of W (NW, H, 5): env (NW, H, 5)."""
+    env = np.empty((W.shape[0], W.shape[1], 5))
+    for i in range(W.shape[0]):
+        outdoor_rows(W[i], k, env[i])
+    return env
+
+
+@njit(cache=True, fastmath=_FM)
+def wet_bulb_fast_into(t, w, p, out):
+    """wet_bulb_fast over flat arrays (the compiled body of psychrometrics.wet_bulb_fast)."""
+    for i in range(t.shape[0]):
+        out[i] = wet_bulb_fast(t[i], w[i], p[i])
 
 
 @njit(cache=True, fastmath=_FM, inline="always")
@@ -267,10 +286,7 @@ def energy_into(U, W, k, dt, E):
     surrogate's honest energy)."""
     n_c, horizon = U.shape[0], U.shape[1]
     nw = W.shape[0]
-    env = np.empty((nw, horizon, 5))
-    for i in range(nw):
-        for h in range(horizon):
-            outdoor(W[i, h], k, env[i, h], True)
+    env = outdoor_grid(W, k)
     for c in range(n_c):
         i = c if nw > 1 else 0
         for h in range(horizon):
@@ -435,10 +451,7 @@ def rollout_into(x0, U, W, k, pref, cigr, dt, X, F, RH, THI):
     computed once per weather row."""
     n_c, horizon = U.shape[0], U.shape[1]
     nw = W.shape[0]
-    env = np.empty((nw, horizon, 5))
-    for i in range(nw):
-        for h in range(horizon):
-            outdoor(W[i, h], k, env[i, h], True)
+    env = outdoor_grid(W, k)
     for c in range(n_c):
         X[c, 0, :] = x0[c]
         i = c if nw > 1 else 0

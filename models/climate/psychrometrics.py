@@ -175,30 +175,17 @@ def wet_bulb_fast(t_c, w_kgkg, p_pa) -> np.ndarray:
     Hyland-Wexler (eq. 6). The residual is convex in t*, so the last step lands on or above the
     true wet bulb: evaporative cooling computed with it can never undershoot. Within 0.01 K of
     :func:`wet_bulb` (never below it) over -25..48 degC, 1..100 % RH, 80..101 kPa (tested).
+    Arrays broadcast; the loop is the compiled models.climate.kernel.wet_bulb_fast (the one the
+    simulator's pad uses).
     """
-    t = np.asarray(t_c, dtype=float)
-    w = np.asarray(w_kgkg, dtype=float)
-    p = np.asarray(p_pa, dtype=float)
-    ts = t + 0.0 * w
-    den0 = 2501.0 + 1.86 * t
-    for it in range(4):
-        if it < 3:
-            tb = ts + 243.04
-            pws = 610.94 * np.exp(17.625 * ts / tb)
-            dln = 17.625 * 243.04 / (tb * tb)
-        else:
-            tk = ts + T0_K
-            pws = np.exp(_C8 / tk + _C9 + tk * (_C10 + tk * (_C11 + tk * _C12)) + _C13 * np.log(tk))
-            dln = -_C8 / (tk * tk) + _C10 + tk * (2.0 * _C11 + 3.0 * _C12 * tk) + _C13 / tk
-        q = 1.0 / (p - pws)
-        ws = EPSILON_W * pws * q
-        dws = ws * p * q * dln
-        a = 2501.0 - 2.326 * ts
-        num = a * ws - 1.006 * (t - ts)
-        den = den0 - 4.186 * ts
-        fp = (-2.326 * ws + a * dws + 1.006 + 4.186 * num / den) / den
-        ts = ts - (num / den - w) / fp
-    return np.minimum(ts, t)
+    from models.climate import kernel  # kernel imports this module's constants
+
+    t, w, p = np.broadcast_arrays(np.asarray(t_c, dtype=float), np.asarray(w_kgkg, dtype=float),
+                                  np.asarray(p_pa, dtype=float))
+    out = np.empty(t.shape)
+    kernel.wet_bulb_fast_into(np.ascontiguousarray(t).reshape(-1), np.ascontiguousarray(w).reshape(-1),
+                              np.ascontiguousarray(p).reshape(-1), out.reshape(-1))
+    return out if out.ndim else out[()]
 
 
 def thi_nrc(t_c, rh_pct) -> np.ndarray:

@@ -11,7 +11,6 @@ import pytest
 
 from models.climate import psychrometrics as psy
 from models.climate import simulator as sim
-from models.climate.kernel import wet_bulb_fast
 from models.climate.simulator import FLOW_NAMES, HerdLoad
 
 
@@ -85,16 +84,6 @@ def test_batch_step_and_rollout_equal_single_steps(spec):
                 np.testing.assert_allclose(X[c, h + 1], xc, rtol=1e-13, atol=1e-15)
                 np.testing.assert_allclose(F.e_fan_kwh[c, h], fc.e_fan_kwh, rtol=1e-13)
                 np.testing.assert_allclose(F.q_vent_w[c, h], fc.q_vent_w, rtol=1e-12, atol=1e-9)
-
-
-def test_kernel_wet_bulb_is_the_reference_one():
-    rng = np.random.default_rng(5)
-    t = rng.uniform(-25, 48, 200)
-    p = rng.uniform(80e3, 101e3, 200)
-    w = psy.humidity_ratio(t, rng.uniform(1, 100, 200), p)
-    ref = psy.wet_bulb_fast(t, w, p)
-    got = np.array([wet_bulb_fast(a, b, c) for a, b, c in zip(t, w, p)])
-    np.testing.assert_allclose(got, ref, rtol=0, atol=1e-12)
 
 
 def test_rollout_indices_equal_derived(spec):
