@@ -71,7 +71,7 @@ def _weather_features(W: np.ndarray, spec: BarnSpec):
     dep = t_o - t_wb
     dw_pad = np.maximum(env[..., 4] - w_o, 0.0) * 1000.0
     wt = np.stack([t_o, w_o * 1000.0, W[..., IW["wind_ms"]], W[..., IW["ghi_wm2"]] / 100.0, dep], axis=-1)
-    return t_o, wt, dep, dw_pad, t_wb
+    return t_o, wt, dep, dw_pad
 
 
 def _nu(U: np.ndarray, spec: BarnSpec) -> np.ndarray:
@@ -82,7 +82,7 @@ def _nu(U: np.ndarray, spec: BarnSpec) -> np.ndarray:
 
 def _exogenous(U: np.ndarray, W: np.ndarray, spec: BarnSpec, q_h_kw):
     """State-independent features: nu (...), s (..., N_SCHED) multiplying x, rest (..., N_FEAT - N_SCHED N_X)."""
-    t_o, wt, dep, dw_pad, _ = _weather_features(W, spec)
+    t_o, wt, dep, dw_pad = _weather_features(W, spec)
     nu = _nu(U, spec)
     shape = np.broadcast_shapes(U.shape[:-1], W.shape[:-1])
     nu = np.broadcast_to(nu, shape)
@@ -199,7 +199,7 @@ class QLPVModel:
         Same numbers as the general path (tested)."""
         n, horizon = U.shape[:2]
         q_h = float(herd_prefactor_w(load)) / 1000.0 / 100.0
-        t_o, wt, dep, dw_pad, _ = _weather_features(W, spec)  # (H,), (H, 5)
+        t_o, wt, dep, dw_pad = _weather_features(W, spec)  # (H,), (H, 5)
         th = np.ascontiguousarray(self.theta[_cells(t_o, load.mass_kg)])  # (H, N_FEAT, N_X)
         Xs = np.empty((n, horizon + 1, N_X))
         _shared_core(np.ascontiguousarray(_scale_x(np.broadcast_to(np.asarray(x0, dtype=float), (n, N_X)))),

@@ -53,7 +53,6 @@ class ClimatePredictor:
         self._psy = psy
         self.spec, self.kind, self.dt_s = spec, kind, float(dt_s)
         self.co2_target_ppm, self.rh_target_pct, self.u_vent_min = co2_target_ppm, rh_target_pct, u_vent_min
-        self._derived = simulator.derived
         self._need_cache: tuple = (None, 0.0)
         if kind == "mechanistic":
             # the compiled rollout also returns RH and THI after each step (one loop)

@@ -90,10 +90,10 @@ def test_webserver_lists_assets_and_daemon_runs_job(tmp_path, short_config):
     env = {**os.environ, "DAGSTER_HOME": str(home), "BARNTWIN_CONFIG": str(short_config),
            "BARNTWIN_RETRAIN_CRON": "* * * * *"}  # the weekly retraining ticks every minute here
     exe = Path(sys.executable).with_name("dagster")
+    log = open(tmp_path / "dev.log", "w")  # noqa: SIM115 (closed in finally, after the process)
     proc = subprocess.Popen(
         [str(exe), "dev", "-h", "127.0.0.1", "-p", str(port), "-w", str(REPO / "workspace.yaml")],
-        cwd=REPO, env=env, stdout=open(tmp_path / "dev.log", "w"), stderr=subprocess.STDOUT,
-        start_new_session=True,
+        cwd=REPO, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True,
     )
     try:
         t_start = time.time()
@@ -141,3 +141,4 @@ def test_webserver_lists_assets_and_daemon_runs_job(tmp_path, short_config):
             proc.wait(30)
         except subprocess.TimeoutExpired:
             os.killpg(proc.pid, signal.SIGKILL)
+        log.close()
