@@ -4,6 +4,7 @@
 import dagster as dg
 import pandas as pd
 
+from warehouse.artefacts import artefact_stem, record_check
 from warehouse.kstore import replace_table
 from warehouse.lineage import record_lineage
 
@@ -34,6 +35,18 @@ def log_lineage(context, twin, inputs, row_count: int, details=None) -> None:
         record_lineage(con, asset=context.asset_key.to_user_string(), run_id=context.run.run_id,
                        config_hash=twin.settings().config_hash(), inputs=inputs,
                        row_count=row_count, details=details)
+
+
+def gate(context: dg.AssetCheckExecutionContext, twin, result: dg.AssetCheckResult) -> dg.AssetCheckResult:
+    """Record a blocking check's result in the manifest of the artefact it checked and return it;
+    a failure quarantines the artefact, so no later run reads it (warehouse.artefacts)."""
+    spec = context.check_specs[0] if len(context.check_specs) == 1 else None
+    key = result.asset_key or spec.asset_key
+    name = result.check_name or spec.name
+    plain = {k: getattr(v, "value", v) for k, v in (result.metadata or {}).items()}
+    record_check(artefact_stem(twin.settings().artefact_root(), key.path), name, result.passed,
+                 context.run.run_id, metadata=plain)
+    return result
 
 
 def md_table(df: pd.DataFrame, max_rows: int = 20) -> dg.MetadataValue:

@@ -7,7 +7,7 @@ import time
 import dagster as dg
 import pandas as pd
 
-from assets._common import KSTORE_POOL, log_lineage, md_table
+from assets._common import KSTORE_POOL, gate, log_lineage, md_table
 from models.episode import default_growth, run_episode
 from models.episode.checks import ALL_CHECKS as COUPLING_CHECKS
 from models.guidance.sarg import sarg_reference as build_sarg_reference
@@ -119,13 +119,14 @@ def _check_spec(name: str) -> dg.AssetCheckSpec:
 
 
 @dg.multi_asset_check(specs=[_check_spec(n) for n in COUPLING_CHECKS], ins={"single_episode": dg.AssetIn("single_episode")})
-def coupling_checks(twin: TwinResource, single_episode: dict):
+def coupling_checks(context: dg.AssetCheckExecutionContext, twin: TwinResource, single_episode: dict):
     """The episode's coupling checks (models.episode.checks) on one read of its records."""
     steps, days = episode_frames(twin.kstore(), single_episode["episode_run_id"])
     for name, fn in COUPLING_CHECKS.items():
         passed, details = fn(steps, days)
-        yield dg.AssetCheckResult(asset_key="single_episode", check_name=f"coupling_{name}", passed=bool(passed),
-                                  metadata={"details": dg.MetadataValue.json(details)})
+        yield gate(context, twin, dg.AssetCheckResult(
+            asset_key=dg.AssetKey("single_episode"), check_name=f"coupling_{name}", passed=bool(passed),
+            metadata={"details": dg.MetadataValue.json(details)}))
 
 
 EPISODE_CHECKS = [coupling_checks]

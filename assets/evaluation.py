@@ -55,7 +55,7 @@ def evaluation(context: dg.AssetExecutionContext, twin: TwinResource, weather_da
     focus = s.evaluation.focus
     results = segments.read_results(studies_root(twin) / "runs", "default", [(r.scenario, r.key) for r in runs],
                                     {focus, "B0"})
-    out_dir = s.resolve(s.storage.artefact_dir) / "evaluation"
+    out_dir = s.artefact_root() / "evaluation"
     figures = make_figures(results, table, sarg_reference, out_dir / "figures", weather_daily=weather_daily,
                            ccll_daily=ccll_daily, focus=focus, n_head=base.n_head)
     report = write_report(table, figures, out_dir, focus=focus,

@@ -6,7 +6,7 @@ from datetime import UTC, datetime
 import dagster as dg
 import pandas as pd
 
-from assets._common import KSTORE_POOL
+from assets._common import KSTORE_POOL, gate
 from assets.episode import GROUP_EPISODE
 from models.climate.spec import default_barn
 from models.edge.package_content import build_setd_parts, coverage_of
@@ -35,7 +35,7 @@ def setd_package(context: dg.AssetExecutionContext, twin: TwinResource, single_e
                "weather_inputs": weather_inputs(ks)}
     tables, docs = build_setd_parts(steps, days, ccll_contexts, sarg_reference, checkpoint,
                                     cfg.model_dump(mode="json"), default_barn().model_dump(mode="json"), lineage)
-    path = s.resolve(s.storage.artefact_dir) / "setd" / f"{rid}.setd"
+    path = s.artefact_root() / "setd" / f"{rid}.setd"
     manifest = write_package(path, tables, docs, lineage,
                              signing_key=signing_key(s.resolve(s.storage.signing_key), create=True))
     read_package(path)  # verify what was written before anyone is told about it
@@ -63,7 +63,8 @@ def setd_package(context: dg.AssetExecutionContext, twin: TwinResource, single_e
 @dg.asset_check(asset=setd_package, blocking=True, additional_ins={"ccll_daily": dg.AssetIn("ccll_daily"),
                                                                     "single_episode": dg.AssetIn("single_episode")},
                 description="the package's visited cells cover the contexts met in the episode's weather")
-def setd_package_coverage(setd_package: dict, ccll_daily: pd.DataFrame, single_episode: dict) -> dg.AssetCheckResult:
+def setd_package_coverage(context: dg.AssetCheckExecutionContext, twin: TwinResource, setd_package: dict,
+                          ccll_daily: pd.DataFrame, single_episode: dict) -> dg.AssetCheckResult:
     pkg = read_package(setd_package["path"])
     cfg = pkg.docs["runtime"]["episode_config"]
     # the contexts the episode could meet: the days of its own horizon in the weather record
@@ -72,12 +73,14 @@ def setd_package_coverage(setd_package: dict, ccll_daily: pd.DataFrame, single_e
     n = int(cfg.get("n_days", len(d)))
     window = ccll_daily[(d >= start) & (d < start + pd.Timedelta(days=n))]
     ok, details = coverage_of(pkg, window)
-    return dg.AssetCheckResult(passed=bool(ok), metadata={"details": dg.MetadataValue.json(details)})
+    return gate(context, twin,
+                dg.AssetCheckResult(passed=bool(ok), metadata={"details": dg.MetadataValue.json(details)}))
 
 
 @dg.asset_check(asset=setd_package, blocking=True, additional_ins={"weather_5min": dg.AssetIn("weather_5min")},
                 description="package -> load -> the same decisions on a replayed day as the training controller")
-def setd_package_round_trip(twin: TwinResource, setd_package: dict, weather_5min: pd.DataFrame) -> dg.AssetCheckResult:
+def setd_package_round_trip(context: dg.AssetCheckExecutionContext, twin: TwinResource, setd_package: dict,
+                            weather_5min: pd.DataFrame) -> dg.AssetCheckResult:
     pkg = read_package(setd_package["path"])
     steps, _ = episode_frames(twin.kstore(), setd_package["episode_run_id"])
     last = int(steps["day"].max())
@@ -85,7 +88,8 @@ def setd_package_round_trip(twin: TwinResource, setd_package: dict, weather_5min
     p = weather_5min[["time_utc", "pressure_hpa"]]
     p = steps[["time_utc"]].merge(p.assign(time_utc=pd.to_datetime(p["time_utc"], utc=True)), on="time_utc", how="left")
     ok, details = replay_agrees(pkg, steps, day, pressure_hpa=p["pressure_hpa"].to_numpy(float))
-    return dg.AssetCheckResult(passed=bool(ok), metadata={"day": day, "details": dg.MetadataValue.json(details)})
+    return gate(context, twin, dg.AssetCheckResult(passed=bool(ok),
+                                                   metadata={"day": day, "details": dg.MetadataValue.json(details)}))
 
 
 PACKAGE_CHECKS = [setd_package_coverage, setd_package_round_trip]

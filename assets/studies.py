@@ -41,9 +41,9 @@ with warnings.catch_warnings():   # a stable part of Dagster's API, still labell
 
 
 def studies_root(twin: TwinResource) -> Path:
-    """Where the study segments live: <artefact_dir>/studies."""
+    """Where the study segments live: <artefact root of the KStore>/studies."""
     s = twin.settings()
-    return s.resolve(s.storage.artefact_dir) / "studies"
+    return s.artefact_root() / "studies"
 
 
 def site_dir(twin: TwinResource, site: str) -> Path:

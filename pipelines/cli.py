@@ -120,7 +120,7 @@ def run(
 
         from pipelines.commands.evaluate import print_evaluation
 
-        ev_dir = settings.resolve(settings.storage.artefact_dir) / "evaluation"
+        ev_dir = settings.artefact_root() / "evaluation"
         print_evaluation(pd.read_csv(ev_dir / "evaluation.csv"), settings.evaluation.focus)
         console.print(f"report: {ev_dir / 'report.md'}")
     if not DEBUG["on"]:

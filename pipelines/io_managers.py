@@ -3,6 +3,11 @@
 Dagster's default IO manager pickles; the product loads no pickle, so this one refuses any value
 that is neither a DataFrame nor JSON-able data. An asset whose output metadata names
 ``partition_by`` is stored as a Hive-partitioned Parquet dataset (e.g. ``weather_5min`` by year).
+
+Artefacts live under the settings' KStore namespace (``Settings.artefact_root``). Each one gets a
+manifest (run, sha256, blocking checks); a step reads an upstream artefact only when its blocking
+checks passed and its bytes match the manifest, and the read is recorded in the KStore table
+``lineage_read`` (warehouse.lineage.record_read).
 """
 
 from __future__ import annotations
@@ -14,34 +19,39 @@ import dagster as dg
 import pandas as pd
 from pydantic import PrivateAttr
 
-from pipelines.settings import load_settings
+from assets import BLOCKING_CHECKS, CHECK_OPS
+from pipelines.settings import Settings, load_settings
 from warehouse.artefacts import (
+    admit,
+    artefact_stem,
     read_json,
     read_parquet,
     write_json,
+    write_manifest,
     write_parquet,
     write_partitioned,
 )
+from warehouse.kstore import KStore
+from warehouse.lineage import record_read
 
 
 class ArtefactIOManager(dg.ConfigurableIOManager):
-    """Stores each asset under ``<artefact_dir>/<asset_key>.parquet|.json|/``."""
+    """Stores each asset under ``<artefact root>/<asset_key>.parquet|.json|/`` with a manifest."""
 
     config_path: str = ""
     overrides_json: str = "{}"
-    _base_dir: Path | None = PrivateAttr(default=None)
+    _settings: Settings | None = PrivateAttr(default=None)
 
-    def _base(self) -> Path:
-        if self._base_dir is None:
-            s = load_settings(self.config_path or None, json.loads(self.overrides_json))
-            self._base_dir = s.resolve(s.storage.artefact_dir)
-        return self._base_dir
+    def _s(self) -> Settings:
+        if self._settings is None:
+            self._settings = load_settings(self.config_path or None, json.loads(self.overrides_json))
+        return self._settings
 
-    def _stem(self, context) -> Path:
-        return self._base() / "__".join(context.asset_key.path)
+    def _stem(self, key: dg.AssetKey) -> Path:
+        return artefact_stem(self._s().artefact_root(), key.path)
 
     def handle_output(self, context: dg.OutputContext, obj) -> None:
-        stem = self._stem(context)
+        stem = self._stem(context.asset_key)
         meta = context.definition_metadata or {}
         if isinstance(obj, pd.DataFrame):
             by = meta.get("partition_by")
@@ -60,16 +70,22 @@ class ArtefactIOManager(dg.ConfigurableIOManager):
                     f"JSON-able plain data ({e}); refusing to pickle"
                 ) from None
             path = write_json(obj, stem.with_suffix(".json"))
+        key = context.asset_key.to_user_string()
+        write_manifest(stem, path, key, context.run_id, BLOCKING_CHECKS.get(key, []))
         context.add_output_metadata({"path": dg.MetadataValue.path(str(path))})
 
     def load_input(self, context: dg.InputContext):
-        stem = self._stem(context.upstream_output)
-        for cand in (stem.with_suffix(".parquet"), stem):
-            if cand.exists():
-                return read_parquet(cand)
-        if stem.with_suffix(".json").exists():
-            return read_json(stem.with_suffix(".json"))
-        raise FileNotFoundError(
-            f"no stored value for asset {context.upstream_output.asset_key.to_user_string()} "
-            f"under {stem}; materialise it first"
-        )
+        up = context.upstream_output.asset_key
+        stem = self._stem(up)
+        run_id = context.step_context.run_id
+        own_check = up.to_user_string() in CHECK_OPS.get(context.op_def.name, set())
+        try:
+            path, man = admit(stem, run_id, may_read_unchecked=own_check)
+        except FileNotFoundError:
+            raise FileNotFoundError(f"no stored value for asset {up.to_user_string()} under {stem}; "
+                                    "materialise it first") from None
+        value = read_json(path) if path.suffix == ".json" else read_parquet(path)
+        s = self._s()
+        with KStore(s.resolve(s.storage.kstore_path)).writer() as con:
+            record_read(con, reader=context.op_def.name, run_id=run_id, manifest=man, path=path)
+        return value

@@ -106,6 +106,17 @@ class Settings(_Strict):
         p = Path(p).expanduser()
         return p if p.is_absolute() else (PROJECT_ROOT / p)
 
+    def artefact_root(self) -> Path:
+        """The artefact folder of this settings' KStore: ``<artefact_dir>/<kstore stem>-<hash>``.
+
+        Artefacts are namespaced by KStore, so two runs on different KStores never read each
+        other's intermediate values; the hash (sha256 of the absolute KStore path, 10 hex) keeps
+        two KStores of the same file name apart.
+        """
+        kstore = self.resolve(self.storage.kstore_path).resolve()
+        key = hashlib.sha256(str(kstore).encode()).hexdigest()[:10]
+        return self.resolve(self.storage.artefact_dir) / f"{kstore.stem}-{key}"
+
     def config_hash(self) -> str:
         """sha256 (first 16 hex) of the canonical JSON form of the settings."""
         blob = json.dumps(self.model_dump(mode="json"), sort_keys=True).encode()

@@ -212,7 +212,7 @@ class Study:
         self.run_config = {**resource_config(config_path, overrides_json),
                            "loggers": {"console": {"config": {"log_level": "WARNING"}}}}
         self.executor, self.workers, self.tags, self.celery = executor, int(workers), dict(tags or {}), celery
-        self.root = settings.resolve(settings.storage.artefact_dir) / "studies"
+        self.root = settings.artefact_root() / "studies"
 
     def prepare_sites(self, sources: list[SiteSource], progress=None) -> list[PartitionRun]:
         """Register the sites and materialise their weather (site_weather partitions)."""

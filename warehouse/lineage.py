@@ -83,3 +83,12 @@ def record_lineage(
         ]
     )
     append_rows(con, "lineage", row)
+
+
+def record_read(con: duckdb.DuckDBPyConnection, reader: str, run_id: str, manifest: dict, path: Path) -> None:
+    """Append one ``lineage_read`` row: step ``reader`` of run ``run_id`` read the artefact that
+    ``manifest`` describes (its asset, writing run and sha256) from ``path``."""
+    row = pd.DataFrame([{"reader": reader, "run_id": run_id, "read_at": datetime.now(UTC),
+                         "asset": manifest["asset"], "written_by_run_id": manifest["run_id"],
+                         "path": str(path), "sha256": manifest["sha256"]}])
+    append_rows(con, "lineage_read", row)

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import duckdb
 
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3
 
 TABLES: dict[str, str] = {
     "kstore_meta": """
@@ -57,6 +57,16 @@ TABLES: dict[str, str] = {
         inputs_json VARCHAR,
         row_count BIGINT,
         details_json VARCHAR
+    """,
+    # every artefact a step read: which asset's value, written by which run, with which sha256
+    "lineage_read": """
+        reader VARCHAR,
+        run_id VARCHAR,
+        read_at TIMESTAMPTZ,
+        asset VARCHAR,
+        written_by_run_id VARCHAR,
+        path VARCHAR,
+        sha256 VARCHAR
     """,
 }
 

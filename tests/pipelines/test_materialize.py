@@ -135,7 +135,7 @@ def test_evaluation_table_report_and_figures(materialised):
     ev = ks.read_df("SELECT * FROM evaluation ORDER BY scenario")
     assert ev["scenario"].tolist() == ["B0", "B3"] and (ev["n_days"] == 2).all()
     assert ((ev["comfort_pct"] >= 0) & (ev["comfort_pct"] <= 100)).all()
-    out = settings.resolve(settings.storage.artefact_dir) / "evaluation"
+    out = settings.artefact_root() / "evaluation"
     assert (out / "report.md").stat().st_size > 0 and (out / "evaluation.csv").exists()
     pngs = sorted((out / "figures").glob("*.png"))
     assert len(pngs) >= 6
