@@ -97,9 +97,13 @@ def single_episode(
     if resume.days_done:
         context.log.info(f"resuming episode {run_id} after day {resume.days_done}")
     if resume.days_done < cfg.n_days:
-        out = run_episode(weather_5min, ccll_daily, sarg_reference, cfg, on_day=stream.add_day,
-                          resume=resume.state if resume.days_done else None,
-                          progress=_Progress(context.log))
+        try:
+            out = run_episode(weather_5min, ccll_daily, sarg_reference, cfg, on_day=stream.add_day,
+                              resume=resume.state if resume.days_done else None,
+                              progress=_Progress(context.log))
+        except Exception:
+            stream.mark_failed()
+            raise
         wall_s, sps = out.wall_s, out.steps_per_s
     else:
         wall_s, sps = 0.0, float("nan")

@@ -12,7 +12,7 @@ import json
 import multiprocessing
 import os
 from collections.abc import Callable, Iterable
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
@@ -22,6 +22,7 @@ import pandas as pd
 
 from models.evaluation.runs import RunKey
 from models.weather.site import Site
+from models.workers import worker_pool
 from pipelines.settings import Settings, weather_files
 from warehouse.kstore import KStore
 from warehouse.lineage import fingerprint_file
@@ -149,7 +150,8 @@ def run_partitions(instance: dg.DagsterInstance, job_name: str, partitions: list
         name = job_name.replace("_job", "_celery_job")
         cfg["execution"] = {"config": {k: v for k, v in (celery or {}).items() if k in ("broker", "backend")}}
     ref = instance.get_ref()
-    with ProcessPoolExecutor(max_workers=max(1, workers), mp_context=multiprocessing.get_context("spawn")) as pool:
+    # workers end with this process: a killed CLI leaves no partition run behind
+    with worker_pool(max(1, workers), mp_context=multiprocessing.get_context("spawn")) as pool:
         futs = [pool.submit(_execute, ref, name, p, cfg, tags) for p in partitions]
         for f in as_completed(futs):
             done(f.result())

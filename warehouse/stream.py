@@ -78,7 +78,9 @@ class EpisodeStream:
                 days_done = 0
             else:
                 days_done = int(row[0])
-                con.execute("UPDATE episode_run SET status = 'running' WHERE run_id = ?", [self.run_id])
+                # a finished run repeated stays finished; an unfinished one runs again
+                con.execute("UPDATE episode_run SET status = ? WHERE run_id = ?",
+                            ["finished" if days_done >= self.n_days else "running", self.run_id])
             ck = con.execute(
                 "SELECT state_json FROM episode_checkpoint WHERE run_id = ? AND day = ?",
                 [self.run_id, days_done],
@@ -127,6 +129,12 @@ class EpisodeStream:
         self._days_done = last
         self._buf = {t: [] for t in STREAM_TABLES}
         self._first_buffered = None
+
+    def mark_failed(self) -> None:
+        """Record that the run stopped on an error (its committed days stay; a rerun resumes)."""
+        with self.kstore.writer() as con:
+            con.execute("UPDATE episode_run SET status = 'failed' WHERE run_id = ? AND status = 'running'",
+                        [self.run_id])
 
     @property
     def days_done(self) -> int:

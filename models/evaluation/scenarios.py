@@ -17,6 +17,7 @@ from collections.abc import Callable
 import pandas as pd
 
 from models.episode import EpisodeConfig, run_episode
+from models.workers import worker_pool
 
 #: scenario name -> EpisodeConfig fields replaced in the base config
 SCENARIOS: dict[str, dict] = {
@@ -155,7 +156,7 @@ def run_scenarios(weather_5min: pd.DataFrame, ccll_daily: pd.DataFrame | None,
     else:
         # longest first (LPT): the QLPV ablation costs most per decision, the thermostat least
         order = sorted(cfgs, key=lambda n: -_RELATIVE_COST.get(n, 1.0))
-        with cf.ProcessPoolExecutor(max_workers=max_workers) as ex:
+        with worker_pool(max_workers) as ex:
             futs = [ex.submit(run_one, n, w, ccll_daily, sarg_ref, cfgs[n], warm) for n in order]
             for f in cf.as_completed(futs):
                 done(*f.result())

@@ -87,3 +87,39 @@ def test_other_config_cannot_resume_same_run(tmp_path):
         EpisodeStream(k, "r", "toy", "bbb", 0, n_days=5).open()
     con = duckdb.connect(str(k.snapshot_path), read_only=True)
     assert con.execute("SELECT count(*) FROM episode_run").fetchone()[0] == 1
+
+
+def _status(k: KStore) -> list:
+    con = duckdb.connect(str(k.snapshot_path), read_only=True)
+    try:
+        return list(con.execute("SELECT status, days_done FROM episode_run").fetchone())
+    finally:
+        con.close()
+
+
+def _stream_days(k: KStore, n_days: int, upto: int) -> "object":
+    from warehouse.stream import EpisodeStream
+
+    s = EpisodeStream(k, "r", "toy", "h", 0, n_days=n_days, flush_days=1)
+    r = s.open()
+    for day in range(r.days_done + 1, upto + 1):
+        s.add_day(day, pd.DataFrame({"step": [0]}), {"x": float(day)}, checkpoint=dict)
+    return s
+
+
+def test_status_finished_stays_finished_when_repeated(tmp_path):
+    k = KStore(tmp_path / "k.duckdb")
+    _stream_days(k, n_days=3, upto=3)
+    assert _status(k) == ["finished", 3]
+    _stream_days(k, n_days=3, upto=3)  # the same run again: nothing to do, still finished
+    assert _status(k) == ["finished", 3]
+
+
+def test_status_running_then_failed_then_resumed(tmp_path):
+    k = KStore(tmp_path / "k.duckdb")
+    s = _stream_days(k, n_days=4, upto=2)
+    assert _status(k) == ["running", 2]
+    s.mark_failed()
+    assert _status(k) == ["failed", 2]
+    _stream_days(k, n_days=4, upto=4)  # a rerun resumes after day 2 and finishes
+    assert _status(k) == ["finished", 4]
