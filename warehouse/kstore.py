@@ -12,6 +12,7 @@ from __future__ import annotations
 import fcntl
 import os
 import shutil
+import signal
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -24,6 +25,28 @@ from warehouse.schema import TABLES, ensure_schema, table_columns
 
 class KStoreError(RuntimeError):
     """A KStore operation failed; the message names the file and table."""
+
+
+#: fault-injection points of a write window, in order (see :func:`_fault`)
+FAULT_POINTS = ("in_transaction", "checkpoint", "snapshot_copy")
+_FAULT_ENV = "BARNTWIN_KSTORE_FAULT"
+_fault_hits: dict[str, int] = {}
+
+
+def _fault(point: str) -> None:
+    """Crash-test hook: ``BARNTWIN_KSTORE_FAULT=<point>[:<n>]`` kills this process with SIGKILL
+    at the n-th (default first) time it reaches ``point``: ``in_transaction`` (the caller's
+    statements ran, COMMIT not yet), ``checkpoint`` (committed, CHECKPOINT not yet run) or
+    ``snapshot_copy`` (part of the snapshot copied). Unset, it does nothing."""
+    spec = os.environ.get(_FAULT_ENV)
+    if not spec:
+        return
+    name, _, nth = spec.partition(":")
+    if name != point:
+        return
+    _fault_hits[point] = _fault_hits.get(point, 0) + 1
+    if _fault_hits[point] == int(nth or 1):
+        os.kill(os.getpid(), signal.SIGKILL)
 
 
 class KStore:
@@ -46,18 +69,28 @@ class KStore:
                 con.execute("BEGIN TRANSACTION")
                 try:
                     yield con
+                    _fault("in_transaction")
                     con.execute("COMMIT")
                 except BaseException:
                     con.execute("ROLLBACK")
                     raise
+                _fault("checkpoint")
                 con.execute("CHECKPOINT")
             finally:
                 con.close()
             self._publish()
 
     def _publish(self) -> None:
-        tmp = self.snapshot_path.with_name(self.snapshot_path.name + f".tmp{os.getpid()}")
-        shutil.copyfile(self.path, tmp)
+        """Copy the checkpointed file to a temporary name, then rename it over the snapshot: a
+        reader sees the old snapshot or the new one, never a partial copy."""
+        prefix = self.snapshot_path.name + ".tmp"
+        for stale in self.snapshot_path.parent.glob(prefix + "*"):  # left by a killed writer
+            stale.unlink(missing_ok=True)
+        tmp = self.snapshot_path.with_name(prefix + str(os.getpid()))
+        with open(self.path, "rb") as src, open(tmp, "wb") as dst:
+            dst.write(src.read(1 << 16))
+            _fault("snapshot_copy")  # once per publish, after the first 64 KiB
+            shutil.copyfileobj(src, dst, 1 << 20)
         os.replace(tmp, self.snapshot_path)
 
     def reader(self, config: dict | None = None) -> duckdb.DuckDBPyConnection:

@@ -43,7 +43,11 @@ def read_files(paths: Sequence[Path], p: ChainParams) -> pd.DataFrame:
     s = p.site
     frames = [read_weather(Path(f), format=p.format, lat=s.lat_deg, lon=s.lon_deg, altitude_m=s.altitude_m)
               for f in paths]
-    return pd.concat(frames, ignore_index=True).sort_values("time_utc", kind="stable").reset_index(drop=True)
+    df = frames[0] if len(frames) == 1 else pd.concat(frames, ignore_index=True)
+    del frames
+    if not df["time_utc"].is_monotonic_increasing:  # sorting copies every column: only when needed
+        df = df.sort_values("time_utc", kind="stable").reset_index(drop=True)
+    return df
 
 
 def restrict_period(df: pd.DataFrame, tz: str, start: str | None, end: str | None) -> pd.DataFrame:

@@ -1,7 +1,9 @@
 """KStore: transactional writes, published snapshot, read-only query path, schema versioning."""
 
+import fcntl
 import multiprocessing as mp
 import time
+from pathlib import Path
 
 import duckdb
 import pandas as pd
@@ -85,31 +87,62 @@ def test_newer_schema_refused(tmp_path):
         pass
 
 
-def _hold_writer(path, seconds, started):
+def _hold_writer(path, started, release):
+    """Open a write window, change the table, and hold the window until the test releases it."""
     ks = KStore(path)
     with ks.writer() as con:
         replace_table(con, "weather_daily", _daily(7, "2022-01-01"))
         started.set()
-        time.sleep(seconds)
+        if not release.wait(120):
+            raise TimeoutError("never released")
+
+
+def _second_writer(path, entered):
+    with KStore(path).writer() as con:
+        entered.set()
+        append_rows(con, "weather_daily", _daily(1, "2030-01-01"))
+
+
+def _waits_on_a_lock(pid: int) -> bool:
+    """True when ``pid`` is queued on a file lock (a '->' waiter line of /proc/locks)."""
+    lines = Path("/proc/locks").read_text().splitlines()
+    return any("->" in ln and f" {pid} " in f" {ln} " for ln in lines)
 
 
 def test_reader_never_blocked_by_running_writer(tmp_path):
-    """A query during another process's open write window sees the last published state."""
+    """A query during another process's open write window sees the last published state, and a
+    second writer waits for the window to close (handshakes, no fixed time window)."""
     p = tmp_path / "k.duckdb"
     ks = KStore(p)
     with ks.writer() as con:
         replace_table(con, "weather_daily", _daily(3))
     ctx = mp.get_context("spawn")
-    started = ctx.Event()
-    proc = ctx.Process(target=_hold_writer, args=(p, 3.0, started))
-    proc.start()
+    started, release, entered = ctx.Event(), ctx.Event(), ctx.Event()
+    holder = ctx.Process(target=_hold_writer, args=(p, started, release))
+    second = ctx.Process(target=_second_writer, args=(p, entered))
+    holder.start()
     try:
-        assert started.wait(60)
+        assert started.wait(120)
         # the live file is locked by the writer process; the snapshot is not
         with pytest.raises(duckdb.IOException):
             duckdb.connect(str(p), read_only=True)
         assert run_readonly_sql(ks, "SELECT count(*) AS n FROM weather_daily")["n"].item() == 3
+        with open(ks.path.with_name(ks.path.name + ".lock"), "w") as fh, pytest.raises(BlockingIOError):
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)  # the window holds the exclusive lock
+        second.start()
+        # the second writer ends up queued on the lock (a waiter in /proc/locks), never inside
+        while not _waits_on_a_lock(second.pid) and second.is_alive():
+            time.sleep(0.02)
+        assert second.is_alive() and not entered.is_set()
+        release.set()
+        assert entered.wait(120)
     finally:
-        proc.join(60)
-    assert proc.exitcode == 0
-    assert run_readonly_sql(ks, "SELECT count(*) AS n FROM weather_daily")["n"].item() == 7
+        release.set()
+        holder.join(120)
+        if second.pid is not None:
+            second.join(120)
+        for proc in (holder, second):
+            if proc.is_alive():
+                proc.kill()
+    assert holder.exitcode == 0 and second.exitcode == 0
+    assert run_readonly_sql(ks, "SELECT count(*) AS n FROM weather_daily")["n"].item() == 8

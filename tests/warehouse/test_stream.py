@@ -20,9 +20,44 @@ REPO = HERE.parents[1]
 N_DAYS = 20
 
 
-def _run(kstore: Path, sleep_s: float = 0.0) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, str(HERE / "toy_episode.py"), str(kstore), str(N_DAYS), str(sleep_s)],
-                            cwd=REPO, env={**os.environ, "PYTHONPATH": str(REPO)})
+_STARTED: list[subprocess.Popen] = []
+
+
+def _run(kstore: Path, sleep_s: float = 0.0, fault: str | None = None) -> subprocess.Popen:
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    if fault:
+        env["BARNTWIN_KSTORE_FAULT"] = fault
+    p = subprocess.Popen([sys.executable, str(HERE / "toy_episode.py"), str(kstore), str(N_DAYS), str(sleep_s)],
+                         cwd=REPO, env=env, start_new_session=True)
+    _STARTED.append(p)
+    return p
+
+
+@pytest.fixture(autouse=True)
+def _reap_children():
+    """Every toy episode this module started is killed with its process group, pass or fail."""
+    yield
+    while _STARTED:
+        p = _STARTED.pop()
+        try:
+            os.killpg(p.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        p.wait()
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    ref = tmp_path_factory.mktemp("ref") / "ref.duckdb"
+    p = subprocess.Popen([sys.executable, str(HERE / "toy_episode.py"), str(ref), str(N_DAYS), "0"],
+                         cwd=REPO, env={**os.environ, "PYTHONPATH": str(REPO)}, start_new_session=True)
+    try:
+        assert p.wait(120) == 0
+    finally:
+        if p.poll() is None:
+            os.killpg(p.pid, signal.SIGKILL)
+            p.wait()
+    return _final(ref)
 
 
 def _days_done(kstore: Path) -> int:
@@ -40,10 +75,8 @@ def _final(kstore: Path) -> tuple[pd.DataFrame, pd.DataFrame]:
 
 
 @pytest.mark.slow
-def test_sigkill_then_resume_equals_uninterrupted_run(tmp_path):
-    ref = tmp_path / "ref.duckdb"
-    assert _run(ref).wait(120) == 0
-    ref_steps, ref_days = _final(ref)
+def test_sigkill_then_resume_equals_uninterrupted_run(tmp_path, reference):
+    ref_steps, ref_days = reference
     assert len(ref_steps) == 288 * N_DAYS and len(ref_days) == N_DAYS
 
     ks = tmp_path / "killed.duckdb"
@@ -67,6 +100,24 @@ def test_sigkill_then_resume_equals_uninterrupted_run(tmp_path):
     pd.testing.assert_frame_equal(days, ref_days)
     status = run_readonly_sql(KStore(ks), "SELECT status, days_done FROM episode_run")
     assert status.iloc[0].tolist() == ["finished", N_DAYS]
+
+
+# the toy episode's write windows: 1 = open, 2.. = one flush per 3 days; window 3 is the flush of
+# days 4-6, so each kill lands inside a flush that has written its segments but not committed
+@pytest.mark.parametrize("fault", ["in_transaction:3", "checkpoint:3", "snapshot_copy:3"])
+def test_kill_inside_a_flush_then_resume_equals_uninterrupted_run(tmp_path, reference, fault):
+    ref_steps, ref_days = reference
+    ks = tmp_path / "killed.duckdb"
+    assert _run(ks, fault=fault).wait(120) == -signal.SIGKILL  # died at the fault point
+    live = duckdb.connect(str(ks), read_only=True)  # committed = in the live file (WAL replayed)
+    committed = live.execute("SELECT days_done FROM episode_run").fetchone()[0]
+    live.close()
+    assert committed == (3 if fault.startswith("in_transaction") else 6)
+    assert _days_done(ks) == 3  # the snapshot is the last one published before the kill
+    assert _run(ks).wait(120) == 0
+    steps, days = _final(ks)
+    pd.testing.assert_frame_equal(steps, ref_steps)
+    pd.testing.assert_frame_equal(days, ref_days)
 
 
 def test_out_of_order_day_refused(tmp_path):

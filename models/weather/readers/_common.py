@@ -9,6 +9,7 @@ from __future__ import annotations
 import csv
 import gzip
 import io
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -67,11 +68,55 @@ def decode_text(path, raw: bytes, csv_header: bool = True) -> str:
             "re-save the file as UTF-8", row=row, field=field) from None
 
 
+def _is_gzip(path) -> bool:
+    try:
+        with open(path, "rb") as fh:
+            return fh.read(2) == b"\x1f\x8b"
+    except OSError as e:
+        raise WeatherFormatError(str(path), f"cannot open: {e}") from None
+
+
+def read_head(path, n: int = 65536) -> bytes:
+    """The first ``n`` bytes of the file's content (gunzipped when gzip), cut after the last
+    complete line when the file is longer: enough to detect a format without reading it all."""
+    if _is_gzip(path):
+        try:
+            with gzip.open(path, "rb") as fh:
+                raw = fh.read(n + 1)
+        except (OSError, EOFError):
+            return read_bytes(path)  # raises the "corrupt gzip" error naming the file
+    else:
+        with open(path, "rb") as fh:
+            raw = fh.read(n + 1)
+    return raw if len(raw) <= n else raw[: raw.rfind(b"\n", 0, n) + 1]
+
+
+def text_lines(path) -> Iterator[str]:
+    """The file's lines as strict UTF-8 text, streamed (gunzipped when gzip; BOM dropped).
+
+    The first 64 KiB are checked as :func:`read_text` checks a whole file (UTF-16, binary, not
+    UTF-8). A decoding or gzip error further in re-reads the file with :func:`read_text`, whose
+    error names the row and field.
+    """
+    decode_text(path, read_head(path))
+    opener = gzip.open if _is_gzip(path) else open
+    try:
+        with opener(path, "rt", encoding="utf-8-sig", newline="") as fh:
+            yield from fh
+    except (UnicodeDecodeError, OSError, EOFError):
+        read_text(path)
+        raise
+
+
 def read_text(path, csv_header: bool = True) -> str:
     text = decode_text(path, read_bytes(path), csv_header)
     if not text.strip():
         raise WeatherFormatError(str(path), "file is empty")
     return text
+
+
+#: data rows parsed at a time: bounds the Python string objects alive during a read
+CHUNK_ROWS = 50_000
 
 
 def split_csv(path, text: str, required: list[str]) -> pd.DataFrame:
@@ -80,33 +125,49 @@ def split_csv(path, text: str, required: list[str]) -> pd.DataFrame:
     Checks the header has every ``required`` column and every data line has as many fields as the
     header. The frame gets ``_row`` = 1-based data row number.
     """
-    rows = list(csv.reader(io.StringIO(text)))
-    while rows and not any(c.strip() for c in rows[-1]):
-        rows.pop()
-    if not rows:
+    return pd.concat(list(iter_csv(path, text, required)), ignore_index=True)
+
+
+def iter_csv(path, text, required: list[str], chunk_rows: int = CHUNK_ROWS) -> Iterator[pd.DataFrame]:
+    """:func:`split_csv` in chunks of at most ``chunk_rows`` data rows (same checks, same
+    ``_row`` numbers), so a reader can parse a large file chunk by chunk in bounded memory.
+    ``text``: the whole text, or an iterable of its lines (:func:`text_lines` streams a file)."""
+    reader = csv.reader(io.StringIO(text) if isinstance(text, str) else text)
+    header = next((r for r in reader), None)
+    if header is None:
         raise WeatherFormatError(str(path), "file is empty")
-    header = [h.strip() for h in rows[0]]
+    header = [h.strip() for h in header]
     missing = [c for c in required if c not in header]
     if missing:
         raise WeatherFormatError(str(path), f"missing column(s) {missing}; header is {header}",
                                  row=0, field=missing[0])
-    data = rows[1:]
-    if not data:
-        raise WeatherFormatError(str(path), "no data rows after the header")
-    n = len(header)
-    for i, r in enumerate(data, start=1):
+    n, row, sent = len(header), 0, 0
+    keep: list[list[str]] = []
+    rownum: list[int] = []
+    for r in reader:
+        row += 1
         if len(r) != n:
             if not any(c.strip() for c in r):
                 continue
             fld = header[min(len(r), n) - 1] if len(r) < n else header[-1]
             raise WeatherFormatError(
                 str(path), f"garbled line: {len(r)} fields, header has {n}: {','.join(r)[:80]!r}",
-                row=i, field=fld)
-    rownum = [i for i, r in enumerate(data, start=1) if len(r) == n]
-    keep = data if len(rownum) == len(data) else [data[i - 1] for i in rownum]
-    columns = list(zip(*keep))
-    cols = {h: [x.strip() for x in columns[j]] for j, h in enumerate(header)}
-    df = pd.DataFrame(cols, dtype=object)
+                row=row, field=fld)
+        keep.append(r)
+        rownum.append(row)
+        if len(keep) >= chunk_rows:
+            yield _str_frame(header, keep, rownum)
+            sent += len(keep)
+            keep, rownum = [], []
+    if keep:
+        yield _str_frame(header, keep, rownum)
+    elif not sent:
+        raise WeatherFormatError(str(path), "no data rows after the header")
+
+
+def _str_frame(header: list[str], rows: list[list[str]], rownum: list[int]) -> pd.DataFrame:
+    columns = list(zip(*rows))
+    df = pd.DataFrame({h: [x.strip() for x in columns[j]] for j, h in enumerate(header)}, dtype=object)
     df["_row"] = np.array(rownum, dtype=np.int64)
     return df
 

@@ -39,8 +39,7 @@ def known_formats_text() -> str:
 
 def detect_format(path) -> str:
     """Format name from the content: EPW LOCATION line, JSON keys, or the CSV header."""
-    raw = c.read_bytes(path)
-    cut = raw if len(raw) <= 65536 else raw[: raw.rfind(b"\n", 0, 65536) + 1]
+    cut = c.read_head(path)
     text = c.decode_text(path, cut)
     head = text.lstrip()
     if not head:
@@ -50,7 +49,7 @@ def detect_format(path) -> str:
         return "epw"
     if head.startswith("{"):
         try:
-            doc = json.loads(c.decode_text(path, raw, csv_header=False))
+            doc = json.loads(c.decode_text(path, c.read_bytes(path), csv_header=False))
         except json.JSONDecodeError:
             doc = {}
         if isinstance(doc, dict) and ("list" in doc or "hourly" in doc or "data" in doc

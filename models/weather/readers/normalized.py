@@ -27,8 +27,19 @@ NORMALIZED_EXTRA = ["rain_period_h"]
 
 def read_normalized_csv(path, lat: float, lon: float, altitude_m: float,
                         utc_offset_s: int = 0) -> pd.DataFrame:
-    """Read a CSV with normalized column names (module docstring); site needed for GHI/pressure."""
-    flat = c.split_csv(path, c.read_text(path), REQUIRED)
+    """Read a CSV with normalized column names (module docstring); site needed for GHI/pressure.
+
+    Parsed in chunks of ``_common.CHUNK_ROWS`` rows, so a multi-million-row one-minute file needs
+    memory for its typed columns, not for one Python string per field.
+    """
+    parts = [c.finish(path, _typed_chunk(path, flat, lat, lon, altitude_m, utc_offset_s), NORMALIZED_EXTRA)
+             for flat in c.iter_csv(path, c.text_lines(path), REQUIRED)]
+    return parts[0] if len(parts) == 1 else pd.concat(parts, ignore_index=True)
+
+
+def _typed_chunk(path, flat: pd.DataFrame, lat: float, lon: float, altitude_m: float,
+                 utc_offset_s: int) -> pd.DataFrame:
+    """One chunk of str columns as the typed normalized columns (pressure and GHI completed)."""
     n = len(flat)
     v = {k: (c.to_float(path, flat, k) if k in flat.columns else np.full(n, np.nan))
          for k in REQUIRED[1:] + OPTIONAL}
@@ -46,7 +57,7 @@ def read_normalized_csv(path, lat: float, lon: float, altitude_m: float,
     has_ghi = np.isfinite(v["ghi_wm2"])
     est = solar.estimate_ghi_wm2(t, lat, lon, altitude_m, v["cloud_frac"], p)
     off = np.where(np.isfinite(v["utc_offset_s"]), v["utc_offset_s"], utc_offset_s).astype(np.int64)
-    df = pd.DataFrame({
+    return pd.DataFrame({
         "time_utc": t, "temp_c": v["temp_c"], "rh_pct": v["rh_pct"], "wind_ms": v["wind_ms"],
         "wind_dir_deg": v["wind_dir_deg"], "pressure_hpa": p, "rain_mm": v["rain_mm"],
         "cloud_frac": v["cloud_frac"], "ghi_wm2": np.where(has_ghi, v["ghi_wm2"], est),
@@ -54,4 +65,3 @@ def read_normalized_csv(path, lat: float, lon: float, altitude_m: float,
         "source": f"csv:{Path(path).name}", "source_row": flat["_row"].to_numpy(),
         "utc_offset_s": off, "rain_period_h": v["rain_period_h"],
     })
-    return c.finish(path, df, NORMALIZED_EXTRA)
