@@ -78,6 +78,9 @@ def test_unparseable_sql_is_a_query_error():
 
 
 @pytest.mark.parametrize("query", [
+    "EXPLAIN ANALYZE DELETE FROM weather_daily",
+    "EXPLAIN ANALYZE UPDATE weather_daily SET tmean_c = 0",
+    "EXPLAIN ANALYZE COPY (SELECT 'x' AS x) TO 'x.csv' (FORMAT csv)",
     "WITH x AS (DELETE FROM weather_daily RETURNING *) SELECT * FROM x",
     "COPY weather_daily TO 'x.csv'",
     "SELECT * FROM read_csv('/etc/passwd')",
