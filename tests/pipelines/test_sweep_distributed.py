@@ -1,6 +1,10 @@
 """A sweep on a real distributed engine: Redis as the Celery broker, PostgreSQL as Dagster's run
 and event storage, two Celery workers; its results equal the in-process sweep's bit for bit, and
-every process the test started is gone at the end."""
+every process the test started is gone at the end.
+
+Kept small (two runs of one day, on a three-month weather period): what is tested is that the
+distributed engine gives the in-process numbers, which one MPC day already exercises step by step.
+"""
 
 import os
 import subprocess
@@ -18,11 +22,11 @@ pytestmark = pytest.mark.slow
 REPO = Path(__file__).resolve().parents[2]
 BARNTWIN = Path(sys.executable).with_name("barntwin")
 TIMING = {"wall_s", "steps_per_s", "decide_s", "created_at"}
-SWEEP = ["--scenarios", "B0,B3", "--seeds", "0,1", "--days", "3", "--start", "2019-07-10"]
+SWEEP = ["--scenarios", "B0,B3", "--seeds", "0", "--days", "1", "--start", "2019-07-10"]
 
 
 def _config(d: Path) -> Path:
-    cfg = {"weather": {"start": "2019-01-01", "end": "2019-12-31", "inbox_dir": None},
+    cfg = {"weather": {"start": "2019-06-01", "end": "2019-08-31", "inbox_dir": None},
            "storage": {"kstore_path": str(d / "kstore.duckdb"), "artefact_dir": str(d / "artefacts")}}
     (d / "config.yaml").write_text(yaml.safe_dump(cfg))
     return d / "config.yaml"
@@ -82,7 +86,7 @@ def test_celery_workers_with_postgres_storage_give_the_in_process_results(tmp_pa
         with pytest.raises(ProcessLookupError):
             os.killpg(w.pid, 0)
     a, b = _results(local / "kstore.duckdb"), _results(dist / "kstore.duckdb")
-    assert len(a) == 4 and list(a["run"]) == list(b["run"])
+    assert len(a) == 2 and list(a["run"]) == list(b["run"])
     for c in a.columns:
         x, y = _numeric(a[c]), _numeric(b[c])
         if x is not None and y is not None:
