@@ -301,9 +301,10 @@ def main() -> None:
             rc = 130
         else:
             rc = _report_error(e)
+    rc = rc if isinstance(rc, int) else 0   # a command's return value (evaluate: its table) is no code
     if rc == 0 and _stdout_closed():
         _quiet_stdout()
-    sys.exit(rc if isinstance(rc, int) else 0)
+    sys.exit(rc)
 
 
 def _stdout_closed() -> bool:
