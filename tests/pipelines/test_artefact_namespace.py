@@ -84,8 +84,15 @@ def _df(kstore: Path, sql: str) -> pd.DataFrame:
         con.close()
 
 
-def test_two_runs_at_once_keep_their_own_weather_and_lineage(tmp_path):
+def test_two_runs_at_once_keep_their_own_weather_and_lineage(tmp_path, monkeypatch):
+    import dagster as dg
+
     home = _home(tmp_path)
+    # the instance's SQLite storages exist before the two runs start (two processes creating a
+    # fresh DAGSTER_HOME's tables at the same moment race: "table runs already exists")
+    monkeypatch.setenv("DAGSTER_HOME", str(home))
+    with dg.DagsterInstance.get() as inst:
+        inst.get_runs(limit=1)
     cfg = _config(tmp_path)
     warmer = _warmer_copy(tmp_path)
     a, b = tmp_path / "a.duckdb", tmp_path / "b.duckdb"
