@@ -6,6 +6,7 @@ import math
 import dagster as dg
 import pandas as pd
 
+from warehouse.artefacts import artefact_stem, record_check
 from warehouse.kstore import replace_table
 from warehouse.lineage import record_lineage, source_version
 
@@ -104,3 +105,16 @@ def table_preview(df: pd.DataFrame, max_rows: int = 20) -> dg.MetadataValue:
     records = [dg.TableRecord({str(k): _cell(v) for k, v in row.items()})
                for row in head.to_dict("records")]
     return dg.MetadataValue.table(records, schema=table_schema(head))
+
+
+def gate(context: dg.AssetCheckExecutionContext, twin, result: dg.AssetCheckResult) -> dg.AssetCheckResult:
+    """Record a blocking check's result in the manifest of the artefact it checked and return it;
+    a failure quarantines the artefact, so no later run reads it (warehouse.artefacts)."""
+    spec = context.check_specs[0] if len(context.check_specs) == 1 else None
+    key = result.asset_key or spec.asset_key
+    name = result.check_name or spec.name
+    plain = {k: getattr(v, "value", v) for k, v in (result.metadata or {}).items()}
+    record_check(artefact_stem(twin.settings().artefact_root(), key.path), name, result.passed,
+                 context.run.run_id, metadata=plain)
+    return result
+

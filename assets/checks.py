@@ -5,6 +5,7 @@ import dagster as dg
 import numpy as np
 import pandas as pd
 
+from assets._common import gate
 from assets.ccll import ccll_contexts, ccll_daily
 from assets.weather import raw_weather, weather_5min, weather_clean, weather_daily, weather_synced
 from models.weather.schema import WeatherFormatError, validate_frame
@@ -57,7 +58,8 @@ def daily_complete_ok(daily: pd.DataFrame) -> tuple[bool, dict]:
 @dg.asset_check(asset=raw_weather, blocking=True,
                 description="Every normalized column is there with its dtype, time_utc is UTC with no "
                             "missing time, and every stated UTC offset is a real time zone's (within 14 h).")
-def raw_weather_normalized(raw_weather: pd.DataFrame) -> dg.AssetCheckResult:
+def raw_weather_normalized(context: dg.AssetCheckExecutionContext, twin: TwinResource,
+                           raw_weather: pd.DataFrame) -> dg.AssetCheckResult:
     try:
         validate_frame(raw_weather, "raw_weather")
         schema_error = ""
@@ -66,15 +68,17 @@ def raw_weather_normalized(raw_weather: pd.DataFrame) -> dg.AssetCheckResult:
     nat = int(raw_weather["time_utc"].isna().sum()) if "time_utc" in raw_weather else len(raw_weather)
     off = raw_weather.get("utc_offset_s", pd.Series(dtype="int64")).abs()
     bad_offsets = int((off > _MAX_UTC_OFFSET_S).sum())
-    return dg.AssetCheckResult(passed=not schema_error and nat == 0 and bad_offsets == 0 and len(raw_weather) > 0,
-                               metadata={"schema_error": schema_error or "none", "missing_times": nat,
-                                         "bad_utc_offsets": bad_offsets, "rows": len(raw_weather)})
+    ok = not schema_error and nat == 0 and bad_offsets == 0 and len(raw_weather) > 0
+    return gate(context, twin, dg.AssetCheckResult(passed=ok, metadata={
+        "schema_error": schema_error or "none", "missing_times": nat, "bad_utc_offsets": bad_offsets,
+        "rows": len(raw_weather)}))
 
 
 @dg.asset_check(asset=weather_synced, blocking=True,
                 description="One unique, increasing UTC axis; local time in the site's time zone; apparent "
                             "solar time ahead of UTC by longitude / 15 h within the equation of time's 16.5 min.")
-def weather_synced_time_axes(twin: TwinResource, weather_synced: pd.DataFrame) -> dg.AssetCheckResult:
+def weather_synced_time_axes(context: dg.AssetCheckExecutionContext, twin: TwinResource,
+                             weather_synced: pd.DataFrame) -> dg.AssetCheckResult:
     site = twin.settings().site
     ok, md = _time_axis_ok(weather_synced["time_utc"])
     tz_ok = str(weather_synced["time_local"].dt.tz) == site.timezone
@@ -83,20 +87,22 @@ def weather_synced_time_axes(twin: TwinResource, weather_synced: pd.DataFrame) -
     worst = float(dev.max()) if len(dev) else 0.0
     md.update({"local_tz": str(weather_synced["time_local"].dt.tz), "site_tz": site.timezone,
                "max_solar_offset_minus_longitude_min": round(worst, 2)})
-    return dg.AssetCheckResult(passed=ok and tz_ok and worst <= _MAX_EOT_MIN, metadata=md)
+    return gate(context, twin, dg.AssetCheckResult(passed=ok and tz_ok and worst <= _MAX_EOT_MIN, metadata=md))
 
 
 @dg.asset_check(asset=weather_clean, blocking=True,
                 description="The time axis has no missing time, no duplicate and is increasing.")
-def weather_clean_time_axis(weather_clean: pd.DataFrame) -> dg.AssetCheckResult:
+def weather_clean_time_axis(context: dg.AssetCheckExecutionContext, twin: TwinResource,
+                            weather_clean: pd.DataFrame) -> dg.AssetCheckResult:
     ok, md = _time_axis_ok(weather_clean["time_utc"])
-    return dg.AssetCheckResult(passed=ok, metadata=md)
+    return gate(context, twin, dg.AssetCheckResult(passed=ok, metadata=md))
 
 
 @dg.asset_check(asset=weather_clean, blocking=True,
                 description="Every value lies within its physical range (the cleaning envelope: e.g. "
                             "temperature -35..48 degC, RH 0..100 %, GHI 0..1400 W/m2).")
-def weather_clean_physical_ranges(weather_clean: pd.DataFrame) -> dg.AssetCheckResult:
+def weather_clean_physical_ranges(context: dg.AssetCheckExecutionContext, twin: TwinResource,
+                                  weather_clean: pd.DataFrame) -> dg.AssetCheckResult:
     bad = {}
     for col, (lo, hi) in _RANGES.items():
         if col in weather_clean:
@@ -104,49 +110,58 @@ def weather_clean_physical_ranges(weather_clean: pd.DataFrame) -> dg.AssetCheckR
             n = int(((v < lo) | (v > hi)).sum())
             if n:
                 bad[col] = n
-    return dg.AssetCheckResult(passed=not bad, metadata={"out_of_range": dg.MetadataValue.json(bad)})
+    return gate(context, twin,
+                dg.AssetCheckResult(passed=not bad, metadata={"out_of_range": dg.MetadataValue.json(bad)}))
 
 
 @dg.asset_check(asset=weather_5min, blocking=True,
                 description="A regular 5-minute UTC grid: unique, increasing, every step 300 s.")
-def weather_5min_grid(weather_5min: pd.DataFrame) -> dg.AssetCheckResult:
+def weather_5min_grid(context: dg.AssetCheckExecutionContext, twin: TwinResource,
+                      weather_5min: pd.DataFrame) -> dg.AssetCheckResult:
     ok, md = grid_5min_ok(weather_5min)
-    return dg.AssetCheckResult(passed=ok, metadata=md)
+    return gate(context, twin, dg.AssetCheckResult(passed=ok, metadata=md))
 
 
 @dg.asset_check(asset=weather_5min, blocking=True,
                 description="The share of 5-minute slots backed by observations (not climatology) is at "
                             "least weather.min_obs_backed_frac (default 0.8).")
-def weather_5min_obs_backed(twin: TwinResource, weather_5min: pd.DataFrame) -> dg.AssetCheckResult:
+def weather_5min_obs_backed(context: dg.AssetCheckExecutionContext, twin: TwinResource,
+                            weather_5min: pd.DataFrame) -> dg.AssetCheckResult:
     floor = twin.settings().weather.min_obs_backed_frac
     frac = float(weather_5min["obs_backed"].mean())
-    return dg.AssetCheckResult(passed=frac >= floor, metadata={"obs_backed_frac": round(frac, 4), "floor": floor})
+    return gate(context, twin, dg.AssetCheckResult(passed=frac >= floor,
+                                                   metadata={"obs_backed_frac": round(frac, 4), "floor": floor}))
 
 
 @dg.asset_check(asset=weather_daily, blocking=True,
                 description="One row per local day from the first to the last, no day missing or repeated.")
-def weather_daily_complete(weather_daily: pd.DataFrame) -> dg.AssetCheckResult:
+def weather_daily_complete(context: dg.AssetCheckExecutionContext, twin: TwinResource,
+                           weather_daily: pd.DataFrame) -> dg.AssetCheckResult:
     ok, md = daily_complete_ok(weather_daily)
-    return dg.AssetCheckResult(passed=ok, metadata=md)
+    return gate(context, twin, dg.AssetCheckResult(passed=ok, metadata=md))
 
 
 @dg.asset_check(asset=ccll_contexts, blocking=True,
                 description="The configured number of climate contexts (ccll.n_contexts), none without days.")
-def ccll_contexts_non_empty(twin: TwinResource, ccll_contexts: dict) -> dg.AssetCheckResult:
+def ccll_contexts_non_empty(context: dg.AssetCheckExecutionContext, twin: TwinResource,
+                            ccll_contexts: dict) -> dg.AssetCheckResult:
     n_expected = twin.settings().ccll.n_contexts
     n_days = list(ccll_contexts["n_days"])
     ok = len(n_days) == n_expected and min(n_days) > 0
-    return dg.AssetCheckResult(passed=ok, metadata={"n_contexts": len(n_days), "min_days": int(min(n_days))})
+    return gate(context, twin,
+                dg.AssetCheckResult(passed=ok, metadata={"n_contexts": len(n_days), "min_days": int(min(n_days))}))
 
 
 @dg.asset_check(asset=ccll_daily, blocking=True, additional_ins={"weather_daily": dg.AssetIn("weather_daily")},
                 description="Every day of weather_daily is mapped to exactly one climate context.")
-def ccll_daily_every_day_mapped(ccll_daily: pd.DataFrame, weather_daily: pd.DataFrame) -> dg.AssetCheckResult:
+def ccll_daily_every_day_mapped(context: dg.AssetCheckExecutionContext, twin: TwinResource,
+                                ccll_daily: pd.DataFrame, weather_daily: pd.DataFrame) -> dg.AssetCheckResult:
     days = set(pd.to_datetime(weather_daily["date"]).dt.date)
     mapped = pd.to_datetime(ccll_daily["date"]).dt.date
     unmapped = len(days - set(mapped[ccll_daily["context_id"].notna()]))
     dup = int(mapped.duplicated().sum())
-    return dg.AssetCheckResult(passed=unmapped == 0 and dup == 0, metadata={"unmapped_days": unmapped, "duplicates": dup})
+    return gate(context, twin, dg.AssetCheckResult(passed=unmapped == 0 and dup == 0,
+                                                   metadata={"unmapped_days": unmapped, "duplicates": dup}))
 
 
 ALL_CHECKS = [

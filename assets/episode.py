@@ -11,6 +11,7 @@ from assets._common import (
     KSTORE_POOL,
     asset_options,
     frame_metadata,
+    gate,
     log_lineage,
     plain_text,
     rounded,
@@ -112,9 +113,13 @@ def single_episode(
     if resume.days_done:
         context.log.info(f"resuming episode {run_id} after day {resume.days_done}")
     if resume.days_done < cfg.n_days:
-        out = run_episode(weather_5min, ccll_daily, sarg_reference, cfg, on_day=stream.add_day,
-                          resume=resume.state if resume.days_done else None,
-                          progress=_Progress(context.log))
+        try:
+            out = run_episode(weather_5min, ccll_daily, sarg_reference, cfg, on_day=stream.add_day,
+                              resume=resume.state if resume.days_done else None,
+                              progress=_Progress(context.log))
+        except Exception:
+            stream.mark_failed()
+            raise
         wall_s, sps = out.wall_s, out.steps_per_s
     else:
         wall_s, sps = 0.0, float("nan")
@@ -133,7 +138,8 @@ def single_episode(
 @dg.asset_check(asset=sarg_reference, blocking=True,
                 description="One row per day 1..n_days; each day's weight is the day before's plus that "
                             "day's gain; gains positive and at most 2.5 kg/d; phases P1..P5 in order.")
-def sarg_reference_consistent(twin: TwinResource, sarg_reference: pd.DataFrame) -> dg.AssetCheckResult:
+def sarg_reference_consistent(context: dg.AssetCheckExecutionContext, twin: TwinResource,
+                              sarg_reference: pd.DataFrame) -> dg.AssetCheckResult:
     ref = sarg_reference.sort_values("day")
     n_days = episode_config(twin.settings()).n_days
     days_ok = ref["day"].tolist() == list(range(1, n_days + 1))
@@ -142,10 +148,10 @@ def sarg_reference_consistent(twin: TwinResource, sarg_reference: pd.DataFrame) 
     gains_ok = bool((adg > 0).all() and (adg <= ADG_CEILING_KG_D).all())
     phases = ref["phase"].astype(str)
     order_ok = phases.is_monotonic_increasing and set(phases) <= {"P1", "P2", "P3", "P4", "P5"}
-    return dg.AssetCheckResult(passed=days_ok and mass < 1e-6 and gains_ok and order_ok, metadata={
+    return gate(context, twin, dg.AssetCheckResult(passed=days_ok and mass < 1e-6 and gains_ok and order_ok, metadata={
         "days": len(ref), "n_days": n_days, "max_mass_balance_error_kg": float(f"{mass:.3g}"),
         "adg_min_kg_d": rounded(adg.min()), "adg_max_kg_d": rounded(adg.max()),
-        "phases": ", ".join(dict.fromkeys(phases))})
+        "phases": ", ".join(dict.fromkeys(phases))}))
 
 
 def _check_spec(name: str) -> dg.AssetCheckSpec:
@@ -154,13 +160,14 @@ def _check_spec(name: str) -> dg.AssetCheckSpec:
 
 
 @dg.multi_asset_check(specs=[_check_spec(n) for n in COUPLING_CHECKS], ins={"single_episode": dg.AssetIn("single_episode")})
-def coupling_checks(twin: TwinResource, single_episode: dict):
+def coupling_checks(context: dg.AssetCheckExecutionContext, twin: TwinResource, single_episode: dict):
     """The episode's coupling checks (models/episode/checks.py) on one read of its records."""
     steps, days = episode_frames(twin.kstore(), single_episode["episode_run_id"])
     for name, fn in COUPLING_CHECKS.items():
         passed, details = fn(steps, days)
-        yield dg.AssetCheckResult(asset_key="single_episode", check_name=f"coupling_{name}", passed=bool(passed),
-                                  metadata={"details": dg.MetadataValue.json(details)})
+        yield gate(context, twin, dg.AssetCheckResult(
+            asset_key=dg.AssetKey("single_episode"), check_name=f"coupling_{name}", passed=bool(passed),
+            metadata={"details": dg.MetadataValue.json(details)}))
 
 
 EPISODE_CHECKS = [sarg_reference_consistent, coupling_checks]

@@ -6,7 +6,7 @@ from datetime import UTC, datetime
 import dagster as dg
 import pandas as pd
 
-from assets._common import KSTORE_POOL, asset_options, frame_metadata, table_preview
+from assets._common import KSTORE_POOL, asset_options, frame_metadata, gate, table_preview
 from assets.studies import scenario_run, studies_root
 from models.control.prices import parse_prices
 from models.evaluation.figures import make_figures
@@ -61,7 +61,7 @@ def evaluation(context: dg.AssetExecutionContext, twin: TwinResource, weather_da
     focus = s.evaluation.focus
     results = segments.read_results(studies_root(twin) / "runs", "default",
                                     [(r.scenario, r.key) for r in runs if r.prices == base.prices], {focus, "B0"})
-    out_dir = s.resolve(s.storage.artefact_dir) / "evaluation"
+    out_dir = s.artefact_root() / "evaluation"
     figures = make_figures(results, table, sarg_reference, out_dir / "figures", weather_daily=weather_daily,
                            ccll_daily=ccll_daily, focus=focus, n_head=base.n_head, money=money)
     report = write_report(table, figures, out_dir, focus=focus,
@@ -86,7 +86,8 @@ def evaluation(context: dg.AssetExecutionContext, twin: TwinResource, weather_da
                 description="Every configured scenario exactly once; shares (comfort, safety, growth "
                             "accuracy) within 0..100 %, energy and violations not negative; every "
                             "figure of the report a non-empty PNG file.")
-def evaluation_complete(twin: TwinResource, evaluation: pd.DataFrame) -> dg.AssetCheckResult:
+def evaluation_complete(context: dg.AssetCheckExecutionContext, twin: TwinResource,
+                        evaluation: pd.DataFrame) -> dg.AssetCheckResult:
     s = twin.settings()
     want = parse_scenarios(s.evaluation.scenarios)
     got = evaluation["scenario"].tolist()
@@ -94,15 +95,15 @@ def evaluation_complete(twin: TwinResource, evaluation: pd.DataFrame) -> dg.Asse
                     for c in PERCENT_KPIS if c in evaluation}
     out_of_range |= {c: int((evaluation[c] < 0).sum()) for c in ("energy_kwh_head_day", "violation_kh")
                      if c in evaluation}
-    fig_dir = s.resolve(s.storage.artefact_dir) / "evaluation" / "figures"
+    fig_dir = s.artefact_root() / "evaluation" / "figures"
     pngs = sorted(fig_dir.glob("*.png"))
     bad_figs = [f.name for f in pngs if f.read_bytes()[:8] != PNG_MAGIC]
     ok = sorted(got) == sorted(want) and len(got) == len(set(got)) and not any(out_of_range.values()) \
         and bool(pngs) and not bad_figs
-    return dg.AssetCheckResult(passed=ok, metadata={
+    return gate(context, twin, dg.AssetCheckResult(passed=ok, metadata={
         "scenarios": ", ".join(got), "expected": ", ".join(want),
         "out_of_range": ", ".join(f"{k}: {v}" for k, v in out_of_range.items() if v) or "none",
-        "figures": len(pngs), "bad_figures": ", ".join(bad_figs) or "none"})
+        "figures": len(pngs), "bad_figures": ", ".join(bad_figs) or "none"}))
 
 
 EVALUATION_CHECKS = [evaluation_complete]

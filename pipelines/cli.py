@@ -123,7 +123,7 @@ def run(
 
         from pipelines.commands.evaluate import print_evaluation
 
-        ev_dir = settings.resolve(settings.storage.artefact_dir) / "evaluation"
+        ev_dir = settings.artefact_root() / "evaluation"
         print_evaluation(pd.read_csv(ev_dir / "evaluation.csv"), settings.evaluation.focus)
         console.print(f"report: {ev_dir / 'report.md'}")
     if not DEBUG["on"]:
@@ -319,9 +319,10 @@ def main() -> None:
             rc = 130
         else:
             rc = _report_error(e)
+    rc = rc if isinstance(rc, int) else 0   # a command's return value (evaluate: its table) is no code
     if rc == 0 and _stdout_closed():
         _quiet_stdout()
-    sys.exit(rc if isinstance(rc, int) else 0)
+    sys.exit(rc)
 
 
 def _stdout_closed() -> bool:

@@ -3,6 +3,11 @@
 Dagster's default IO manager pickles; the product loads no pickle, so this one refuses any value
 that is neither a DataFrame nor JSON-able data. An asset whose output metadata names
 ``partition_by`` is stored as a Hive-partitioned Parquet dataset (e.g. ``weather_5min`` by year).
+
+Artefacts live under the settings' KStore namespace (``Settings.artefact_root``). Each one gets a
+manifest (run, sha256, blocking checks); a step reads an upstream artefact only when its blocking
+checks passed and its bytes match the manifest, and the read is recorded in the KStore table
+``lineage_read`` (warehouse.lineage.record_read).
 """
 
 from __future__ import annotations
@@ -13,26 +18,33 @@ from pathlib import Path
 import dagster as dg
 import pandas as pd
 
+from assets import BLOCKING_CHECKS, CHECK_OPS
+from pipelines.settings import Settings
 from warehouse.artefacts import (
+    admit,
+    artefact_stem,
     read_json,
     read_parquet,
     write_json,
+    write_manifest,
     write_parquet,
     write_partitioned,
 )
+from warehouse.kstore import KStore
+from warehouse.lineage import record_read
 
 
 class ArtefactIOManager(dg.IOManager):
-    """Stores each asset value under ``base_dir``: DataFrames as Parquet, plain data as JSON."""
+    """Stores each asset under ``<artefact root>/<asset_key>.parquet|.json|/`` with a manifest."""
 
-    def __init__(self, base_dir: Path) -> None:
-        self.base_dir = Path(base_dir)
+    def __init__(self, settings: Settings) -> None:
+        self.settings = settings
 
-    def _stem(self, context) -> Path:
-        return self.base_dir / "__".join(context.asset_key.path)
+    def _stem(self, key: dg.AssetKey) -> Path:
+        return artefact_stem(self.settings.artefact_root(), key.path)
 
     def handle_output(self, context: dg.OutputContext, obj) -> None:
-        stem = self._stem(context)
+        stem = self._stem(context.asset_key)
         meta = context.definition_metadata or {}
         if isinstance(obj, pd.DataFrame):
             by = meta.get("partition_by")
@@ -51,25 +63,31 @@ class ArtefactIOManager(dg.IOManager):
                     f"JSON-able plain data ({e}); refusing to pickle"
                 ) from None
             path = write_json(obj, stem.with_suffix(".json"))
+        key = context.asset_key.to_user_string()
+        write_manifest(stem, path, key, context.run_id, BLOCKING_CHECKS.get(key, []))
         context.add_output_metadata({"path": dg.MetadataValue.path(str(path))})
 
     def load_input(self, context: dg.InputContext):
-        stem = self._stem(context.upstream_output)
-        for cand in (stem.with_suffix(".parquet"), stem):
-            if cand.exists():
-                return read_parquet(cand)
-        if stem.with_suffix(".json").exists():
-            return read_json(stem.with_suffix(".json"))
-        raise FileNotFoundError(
-            f"no stored value for asset {context.upstream_output.asset_key.to_user_string()} "
-            f"under {stem}; materialise it first"
-        )
+        up = context.upstream_output.asset_key
+        stem = self._stem(up)
+        run_id = context.step_context.run_id
+        own_check = up.to_user_string() in CHECK_OPS.get(context.op_def.name, set())
+        try:
+            path, man = admit(stem, run_id, may_read_unchecked=own_check)
+        except FileNotFoundError:
+            raise FileNotFoundError(f"no stored value for asset {up.to_user_string()} under {stem}; "
+                                    "materialise it first") from None
+        value = read_json(path) if path.suffix == ".json" else read_parquet(path)
+        s = self.settings
+        with KStore(s.resolve(s.storage.kstore_path)).writer() as con:
+            record_read(con, reader=context.op_def.name, run_id=run_id, manifest=man, path=path)
+        return value
 
 
 @dg.io_manager(required_resource_keys={"twin"}, description=(
-    "Asset values in the run's artefact folder (storage.artefact_dir of the twin resource's "
-    "settings): DataFrames as Parquet, plain data as JSON, never a pickle."))
+    "Asset values in the run's artefact namespace (the KStore's, from the twin resource's "
+    "settings): DataFrames as Parquet, plain data as JSON, never a pickle; a value is read only "
+    "when its blocking checks passed."))
 def artefact_io_manager(init_context: dg.InitResourceContext) -> ArtefactIOManager:
     """The IO manager of the run's own settings (the twin resource as configured for the run)."""
-    s = init_context.resources.twin.settings()
-    return ArtefactIOManager(s.resolve(s.storage.artefact_dir))
+    return ArtefactIOManager(init_context.resources.twin.settings())

@@ -61,6 +61,16 @@ TABLES: dict[str, str] = {
         row_count BIGINT,
         details_json VARCHAR
     """,
+    # every artefact a step read: which asset's value, written by which run, with which sha256
+    "lineage_read": """
+        reader VARCHAR,
+        run_id VARCHAR,
+        read_at TIMESTAMPTZ,
+        asset VARCHAR,
+        written_by_run_id VARCHAR,
+        path VARCHAR,
+        sha256 VARCHAR
+    """,
 }
 
 
