@@ -149,6 +149,9 @@ class Observation:
     w: outdoor now (5,) in DISTURBANCES order; W: forecast over the horizon (H, 5), row 0 = now.
     u_prev: the command applied during the last step.
     load: the herd load object the climate model takes (models.climate HerdLoad).
+    u_max: (H, 5) the largest fraction of capacity each actuator may run at during each forecast
+       row (ACTUATORS order; grid events are scheduled, so this is known exactly even when the
+       weather forecast is not); None: full power over the whole horizon.
     """
 
     time_s: float
@@ -163,6 +166,7 @@ class Observation:
     thi_in: float = float("nan")
     hour_local: float = 12.0
     extra: dict = field(default_factory=dict)
+    u_max: np.ndarray | None = None
 
 
 @runtime_checkable

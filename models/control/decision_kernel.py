@@ -48,7 +48,7 @@ OBJECTIVE_TERMS = {code: tuple((name, TERM_NAMES.index(name)) for name in names)
  P_T_COLD_SOFT, P_T_MIN, P_T_MAX, P_NEED, P_VH_SCALE, P_CONFLICT_SCALE, P_SW_CHANGE, P_SW_SUDDEN, P_SW_REV,
  P_SW_TV, P_SW_EPS, P_SW_DELTA, P_W_C, P_W_E, P_W_S, P_W_F, P_W_SW, P_W_BIO, P_TILT, P_VENT_BIAS, P_HEAT_BIAS,
  P_HARD_PENALTY, P_C_GAIN, P_C_FEED, P_C_WELFARE, P_THI_WELFARE, P_WATER_PRICE, P_BAND_SCALE, P_WEAR,
- P_AIR_MIN, P_CROSS, P_THI_BIO, P_CONFLICT_DELTA, P_USE_BIO, N_P) = range(54)
+ P_AIR_MIN, P_CROSS, P_THI_BIO, P_CONFLICT_DELTA, P_USE_BIO, P_H_FINE, N_P) = range(55)
 
 
 @njit(cache=True)
@@ -141,13 +141,14 @@ def _same(a, b):
 
 @njit(cache=True)
 def decide_kernel(objective, x0, U, u_prev, W, k, pref, cigr, prm, last_dir, acts, air_nodes, grid_adg, grid_dmi,
-                  grid_ax):
+                  grid_ax, umax):
     """Roll the candidates U (N, 5), each held over the horizon, from x0 (4,) under W (1, H, 5) and
     score them against the previous command u_prev (5,): J (N,) (inf where a hard limit breaks
     while another candidate keeps them all) and the term matrix T (N, len(TERM_NAMES)). Returns
     (chosen index, X, F, RH, THI, E, AIR, J, T): the rollout (kernel.rollout_into), E (N, H, 4)
     the energy by kind (predictor.flows_energy_kwh), AIR (N, H) the air speed at the animals.
-    prm: decision_params(); grid_ax: (t0, dt, rh0, drh) of the growth-response grids.
+    prm: decision_params(); grid_ax: (t0, dt, rh0, drh) of the growth-response grids; umax (H, 5)
+    caps each held candidate per step (mpc_candidate.planned_limits), or (0, 5): no cap.
 
     Candidates that the ramp limits, the dwell and the pad rules made equal are rolled and scored
     once (every term is a function of the row alone) and copied to their places."""
@@ -167,7 +168,7 @@ def decide_kernel(objective, x0, U, u_prev, W, k, pref, cigr, prm, last_dir, act
     for r in range(m):
         Uu[r] = U[first[r]]
     Xu, Fu, RHu, THIu, Eu, AIRu, Ju, Tu = _decide_rows(objective, x0, Uu, u_prev, W, k, pref, cigr, prm, last_dir,
-                                                       acts, air_nodes, grid_adg, grid_dmi, grid_ax)
+                                                       acts, air_nodes, grid_adg, grid_dmi, grid_ax, umax)
     X, F = np.empty((n,) + Xu.shape[1:]), np.empty((n,) + Fu.shape[1:])
     RH, THI, E, AIR = np.empty((n,) + RHu.shape[1:]), np.empty((n,) + THIu.shape[1:]), np.empty((n,) + Eu.shape[1:]), \
         np.empty((n,) + AIRu.shape[1:])
@@ -181,16 +182,21 @@ def decide_kernel(objective, x0, U, u_prev, W, k, pref, cigr, prm, last_dir, act
 
 @njit(cache=True)
 def _decide_rows(objective, x0, U, u_prev, W, k, pref, cigr, prm, last_dir, acts, air_nodes, grid_adg, grid_dmi,
-                 grid_ax):
+                 grid_ax, umax):
     """decide_kernel's rollout and scoring of the rows U: (X, F, RH, THI, E, AIR, J, T)."""
     n, horizon = U.shape[0], W.shape[1]
     X, F = np.empty((n, horizon + 1, 4)), np.empty((n, horizon, N_FLOWS))
     RH, THI, E, AIR = np.empty((n, horizon)), np.empty((n, horizon)), np.empty((n, horizon, 4)), np.empty((n, horizon))
     UH, PREF = np.empty((n, horizon, U.shape[1])), np.empty((n, horizon))
     J, T = np.empty(n), np.empty((n, len(TERM_NAMES)))
+    capped = umax.shape[0] > 0
     for c in range(n):
         for h in range(horizon):
-            UH[c, h, :] = U[c]
+            if capped:
+                for j in range(U.shape[1]):
+                    UH[c, h, j] = min(U[c, j], umax[h, j])
+            else:
+                UH[c, h, :] = U[c]
             PREF[c, h] = pref
     X0 = np.empty((n, 4))
     for c in range(n):
@@ -205,16 +211,17 @@ def _decide_rows(objective, x0, U, u_prev, W, k, pref, cigr, prm, last_dir, acts
             AIR[c, h] = prm[P_AIR_MIN] + F[c, h, 20] / 3600.0 / prm[P_CROSS]
     t_in = X[:, 1:, 0]
     co2 = X[:, 1:, 3]
+    hf = min(horizon, int(prm[P_H_FINE]))
     hours = np.empty(horizon)
     for h in range(horizon):
         hours[h] = (prm[P_HOUR] + prm[P_DT] / 3600.0 * h) % 24.0
     dt_h = prm[P_DT] / 3600.0
     T[:] = np.nan
     if objective == 0:
-        _paper(U, u_prev, t_in, co2, RH, THI, E, hours, prm, last_dir, acts, dt_h, horizon, J, T)
+        _paper(U, u_prev, t_in, co2, RH, THI, E, hours, prm, last_dir, acts, dt_h, horizon, hf, J, T)
     else:
         _money(objective, U, u_prev, t_in, co2, RH, THI, E, AIR, F[:, :, 6], hours, prm, last_dir, acts, air_nodes,
-               grid_adg, grid_dmi, grid_ax, dt_h, J, T)
+               grid_adg, grid_dmi, grid_ax, dt_h, hf, J, T)
     tilt = prm[P_TILT]
     vb, hb = prm[P_VENT_BIAS], prm[P_HEAT_BIAS]
     if vb != 0.0 or hb != 0.0:
@@ -235,7 +242,16 @@ def _decide_rows(objective, x0, U, u_prev, W, k, pref, cigr, prm, last_dir, acts
 
 
 @njit(cache=True)
-def _paper(U, u_prev, t_in, co2, rh, thi, E, hours, prm, last_dir, acts, dt_h, horizon, J, T):
+def _hard(t_in, co2, rh, thi, prm, hf):
+    """The hard-limit violations over the first hf steps (the fine horizon), (N,)."""
+    _, hard = _safety_core(t_in[:, :hf], co2[:, :hf], rh[:, :hf], thi[:, :hf], prm[P_CO2_SOFT], prm[P_CO2_HARD],
+                           prm[P_RH_HARD], prm[P_THI_ALERT], prm[P_THI_DANGER], prm[P_T_COLD_SOFT], prm[P_T_MIN],
+                           prm[P_T_MAX])
+    return hard
+
+
+@njit(cache=True)
+def _paper(U, u_prev, t_in, co2, rh, thi, E, hours, prm, last_dir, acts, dt_h, horizon, hf, J, T):
     """The source paper's terms and J (mpc_candidate._paper_terms, cost.total_cost)."""
     n = U.shape[0]
     if prm[P_VH_SCALE] != 1.0:   # a scaled copy: the prediction keeps the energy as predicted
@@ -246,6 +262,8 @@ def _paper(U, u_prev, t_in, co2, rh, thi, E, hours, prm, last_dir, acts, dt_h, h
     cost, kwh = _energy_core(E, hours, prm[P_EL], prm[P_FUEL], prm[P_NIGHT_F], prm[P_NIGHT_S], prm[P_NIGHT_E])
     soft, hard = _safety_core(t_in, co2, rh, thi, prm[P_CO2_SOFT], prm[P_CO2_HARD], prm[P_RH_HARD],
                               prm[P_THI_ALERT], prm[P_THI_DANGER], prm[P_T_COLD_SOFT], prm[P_T_MIN], prm[P_T_MAX])
+    if hf < horizon:   # the tail is priced, not constrained
+        hard = _hard(t_in, co2, rh, thi, prm, hf)
     comfort = _comfort_core(t_in, thi, rh, prm[P_T_LOW], prm[P_T_HIGH], prm[P_THI_MAX], prm[P_RH_MIN],
                             prm[P_RH_MAX], dt_h)
     req = np.full((n, 1), prm[P_NEED])
@@ -254,7 +272,7 @@ def _paper(U, u_prev, t_in, co2, rh, thi, E, hours, prm, last_dir, acts, dt_h, h
                                 prm[P_SW_TV], prm[P_SW_EPS], prm[P_SW_DELTA])
     bio = _bio_core(t_in, thi, prm[P_TNZ_LOW], prm[P_TNZ_HIGH], prm[P_THI_BIO], dt_h)
     for c in range(n):
-        conf = horizon * conflict[c] * prm[P_CONFLICT_SCALE]
+        conf = prm[P_H_FINE] * conflict[c] * prm[P_CONFLICT_SCALE]
         T[c, T_COMFORT], T[c, T_ENERGY], T[c, T_SAFETY] = comfort[c], cost[c], soft[c]
         T[c, T_CONFLICT], T[c, T_SWITCHING], T[c, T_BIO] = conf, switching[c], bio[c]
         T[c, T_KWH], T[c, T_HARD] = kwh[c], hard[c]
@@ -264,12 +282,15 @@ def _paper(U, u_prev, t_in, co2, rh, thi, E, hours, prm, last_dir, acts, dt_h, h
 
 @njit(cache=True)
 def _money(objective, U, u_prev, t_in, co2, rh, thi, E, air, water, hours, prm, last_dir, acts, air_nodes, grid_adg,
-           grid_dmi, grid_ax, dt_h, J, T):
+           grid_dmi, grid_ax, dt_h, hf, J, T):
     """The EUR terms and J (mpc_candidate._money_terms, money_total)."""
     n = U.shape[0]
     cost, kwh = _energy_core(E, hours, prm[P_EL], prm[P_FUEL], prm[P_NIGHT_F], prm[P_NIGHT_S], prm[P_NIGHT_E])
-    _, hard = _safety_core(t_in, co2, rh, thi, prm[P_CO2_SOFT], prm[P_CO2_HARD], prm[P_RH_HARD],
-                           prm[P_THI_ALERT], prm[P_THI_DANGER], prm[P_T_COLD_SOFT], prm[P_T_MIN], prm[P_T_MAX])
+    if hf < t_in.shape[1]:
+        hard = _hard(t_in, co2, rh, thi, prm, hf)
+    else:
+        _, hard = _safety_core(t_in, co2, rh, thi, prm[P_CO2_SOFT], prm[P_CO2_HARD], prm[P_RH_HARD],
+                               prm[P_THI_ALERT], prm[P_THI_DANGER], prm[P_T_COLD_SOFT], prm[P_T_MIN], prm[P_T_MAX])
     if prm[P_USE_BIO] > 0.0:
         growth, welfare = _growth_welfare_core(t_in, rh, air, thi, grid_ax[0], grid_ax[1], grid_ax[2], grid_ax[3],
                                                air_nodes, grid_adg, grid_dmi, prm[P_C_GAIN], prm[P_C_FEED],
@@ -338,4 +359,5 @@ def decision_params(p, g, w, R, n_head: float, spec) -> np.ndarray:
     v[P_SW_EPS], v[P_SW_DELTA] = sw.eps, sw.sudden_delta
     v[P_VENT_BIAS], v[P_HEAT_BIAS], v[P_HARD_PENALTY] = g.vent_bias, g.heat_bias, p.hard_penalty
     v[P_AIR_MIN], v[P_CROSS] = _AIR_SPEED_MIN_MS, spec.geometry.cross_section_m2
+    v[P_H_FINE] = p.horizon_steps
     return v

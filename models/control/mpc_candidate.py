@@ -53,6 +53,7 @@ from models.control.safety import SafetyFilter, SafetyParams
 #: the actuators the switching term scores (vent, heat, cool; the damper follows ventilation)
 _SWITCH_ACTS = np.array([I_VENT, I_HEAT, I_COOL], dtype=np.int64)
 _NO_GRIDS = (np.zeros(2), np.zeros((2, 2, 2)), np.zeros((2, 2, 2)), np.zeros(4))
+_NO_LIMITS = np.zeros((0, N_U))
 
 
 @dataclass(frozen=True)
@@ -90,6 +91,9 @@ class MPCParams:
     prices: the price scenario of the EUR objectives; co2_margin_ppm: the hard CO2 limit of the
     EUR objectives lies this far below SafetyLimits.co2_hard_ppm (the plant-model gap);
     prior_eur: EUR per unit move toward the context prior (the EUR objectives' prior tilt).
+    tail_hours: hours of look-ahead beyond the fine horizon, rolled only while the observation's
+    power schedule (Observation.u_max: grid events) limits an actuator within them (see
+    CandidateMPC); 0 or no event ahead: the fine horizon alone.
     """
 
     horizon_steps: int = 12
@@ -111,14 +115,22 @@ class MPCParams:
     prices: Prices = field(default_factory=Prices)
     co2_margin_ppm: float = 200.0
     prior_eur: float = 0.5
+    tail_hours: int = 0
 
     def __post_init__(self) -> None:
         if self.horizon_steps < 1:
             raise ValueError("MPCParams.horizon_steps must be >= 1")
+        if self.tail_hours < 0:
+            raise ValueError("MPCParams.tail_hours must be >= 0")
         if self.dt_s <= 0:
             raise ValueError("MPCParams.dt_s must be > 0")
         if self.objective not in OBJECTIVES:
             raise ValueError(f"MPCParams.objective must be one of {OBJECTIVES}, got {self.objective!r}")
+
+    @property
+    def tail_steps(self) -> int:
+        """Steps of the look-ahead tail (tail_hours at dt_s)."""
+        return int(self.tail_hours) * max(1, round(3600.0 / self.dt_s))
 
 
 def effective_weights(w: CostWeights, g: Guidance, use_bio: bool) -> CostWeights:
@@ -136,6 +148,25 @@ def money_total(terms: dict[str, np.ndarray], w: CostWeights) -> np.ndarray:
             + w.a_c / r.a_c * (terms["welfare"] + terms["comfort"]) + w.a_sw / r.a_sw * terms["switching"])
 
 
+def planned_limits(obs: Observation, p: MPCParams) -> np.ndarray | None:
+    """(horizon_steps + tail_steps, 5) the power limits the plan keeps (the observation's
+    schedule, its last row held), or None when the plan has no tail: tail_hours 0, no schedule,
+    or full power throughout."""
+    if p.tail_steps == 0 or obs.u_max is None:
+        return None
+    n = p.horizon_steps + p.tail_steps
+    lim = np.asarray(obs.u_max, float)
+    if lim.shape[0] < n:
+        lim = np.vstack([lim, np.repeat(lim[-1:], n - lim.shape[0], axis=0)])
+    lim = np.ascontiguousarray(lim[:n])
+    return None if bool(np.all(lim >= 1.0)) else lim
+
+
+def _fine(pred: Prediction, n: int) -> tuple[np.ndarray, ...]:
+    """(T, CO2, RH, THI) over the first n steps (the fine horizon the hard limits hold on)."""
+    return tuple(a[:, :n] if a.shape[1] > n else a for a in (pred.t_in_c, pred.co2_ppm, pred.rh_pct, pred.thi))
+
+
 def _horizon_weather(obs: Observation, H: int) -> np.ndarray:
     """The forecast rows of the observation, the last one held to fill an H-step horizon."""
     W = np.asarray(obs.W, float)
@@ -147,6 +178,21 @@ def _horizon_weather(obs: Observation, H: int) -> np.ndarray:
 class CandidateMPC(ControllerBase):
     """decide(observation, guidance) -> Command, with a predictor that answers
     ``rollout(x0, U (N,H,5), W (H,5), load) -> Prediction`` (models/control/predictor.py).
+
+    Grid events (pre-cooling on the barn's thermal mass): while the observation's power schedule
+    limits an actuator within ``tail_hours`` of the fine horizon, every candidate is rolled over
+    the fine horizon and the tail at the same 5-minute step, held as it is (the move blocking of
+    the fine horizon, extended) but capped at each step by the schedule (fans, pads and lights
+    at the generator's share of their power, or off, during the event). So a candidate is scored
+    on what it leaves in the air and the structure when the power goes, through the event and
+    after it. Holding the candidate (rather than a fixed ventilation rule) adds no rule of its
+    own to tune and keeps one block structure; its bias (a morning command judged as if kept
+    until the event) errs towards cooling early, the side a pre-cooling plan should err on. The
+    conflict term and the hard limits stay on the fine horizon: the tail is priced (energy,
+    growth, welfare), not constrained, since during a cut without a generator no command keeps
+    the limits and a constraint violated by every candidate would rank them by the penalty's
+    scaling rather than by their cost. When the plan predicts a hard limit crossed on a limited
+    step, the safety filter raises its alarm instead (SafetyFilter.event_alarm).
 
     Run state: ``memory_`` (steps since each actuator changed, direction of its last change),
     ``multipliers_`` (the tuner's weight multipliers in force), ``last_`` (the chosen
@@ -199,6 +245,11 @@ class CandidateMPC(ControllerBase):
         self.memory_.steps_since_change = np.asarray(m["steps_since_change"], dtype=np.int64)
         self.memory_.last_dir = np.asarray(m["last_dir"], dtype=float)
 
+    @property
+    def forecast_steps(self) -> int:
+        """Forecast rows a decision reads (the fine horizon and the tail)."""
+        return self.params.horizon_steps + self.params.tail_steps
+
     def observe_applied(self, u_prev: np.ndarray, u_applied: np.ndarray) -> None:
         """Count a command applied without a decision (a fallback) in the actuator memory."""
         self.memory_.update(u_prev, u_applied)
@@ -225,9 +276,11 @@ class CandidateMPC(ControllerBase):
     def score(self, obs: Observation, g: Guidance, U: np.ndarray) -> tuple[np.ndarray, dict]:
         """J (N,) and the term arrays for candidate commands U (N, 5) held over the horizon."""
         p = self._p
-        H = p.horizon_steps
+        lim = planned_limits(obs, p)
+        H = p.horizon_steps if lim is None else lim.shape[0]
         W = _horizon_weather(obs, H)
-        Ufull = np.broadcast_to(U[:, None, :], (U.shape[0], H, N_U))
+        Ufull = (np.broadcast_to(U[:, None, :], (U.shape[0], H, N_U)) if lim is None
+                 else np.minimum(U[:, None, :], lim[None]))
         pred = self.predictor.rollout(np.asarray(obs.x, float), Ufull, W[:H], obs.load)
         hours = (obs.hour_local + p.dt_s / 3600.0 * np.arange(H)) % 24.0
         need = self.safety.required_vent(obs)
@@ -265,6 +318,8 @@ class CandidateMPC(ControllerBase):
         c_energy, kwh = energy_cost(e, p.tariff, hours)
         soft, hard = safety_cost(pred.t_in_c, pred.co2_ppm, pred.rh_pct, pred.thi, p.limits)
         H = p.horizon_steps
+        if pred.t_in_c.shape[1] > H:   # the tail is priced, not constrained
+            _, hard = safety_cost(*_fine(pred, H), p.limits)
         terms = {
             "comfort": comfort_cost(pred.t_in_c, pred.thi, pred.rh_pct, g, p.dt_s),
             "energy": c_energy,
@@ -284,7 +339,7 @@ class CandidateMPC(ControllerBase):
         n_head = float(getattr(load, "n_head", 1.0) or 1.0)
         tariff = Tariff(pr.electricity_eur_kwh, pr.fuel_eur_kwh, pr.night_factor, pr.night_start_h, pr.night_end_h)
         energy, kwh = energy_cost(pred.energy_kwh, tariff, hours)
-        _, hard = safety_cost(pred.t_in_c, pred.co2_ppm, pred.rh_pct, pred.thi, p.limits,
+        _, hard = safety_cost(*_fine(pred, p.horizon_steps), p.limits,
                               t_min_c=max(p.limits.t_min_safe_c, g.tnz_low_c),
                               co2_hard_ppm=p.limits.co2_hard_ppm - p.co2_margin_ppm)
         if p.use_bio:
@@ -312,7 +367,8 @@ class CandidateMPC(ControllerBase):
     def score_compiled(self, obs: Observation, g: Guidance, U: np.ndarray) -> tuple[np.ndarray, dict]:
         """score() in one compiled call (decision_kernel.decide_kernel): the same J and terms."""
         p = self._p
-        H = p.horizon_steps
+        lim = planned_limits(obs, p)
+        H = p.horizon_steps if lim is None else lim.shape[0]
         W = _horizon_weather(obs, H)
         W3 = np.ascontiguousarray(W[None, :H])
         need = self.safety.required_vent(obs)
@@ -337,7 +393,7 @@ class CandidateMPC(ControllerBase):
         _, X, F, RH, THI, E, AIR, J, T = dk.decide_kernel(
             code, np.asarray(obs.x, float), np.ascontiguousarray(U), u_prev, W3, spec_constants(spec),
             float(herd_prefactor_w(load)), load.hp_total_w_per_head is None, prm,
-            np.asarray(self.memory_.last_dir, float), _SWITCH_ACTS, *grids)
+            np.asarray(self.memory_.last_dir, float), _SWITCH_ACTS, *grids, _NO_LIMITS if lim is None else lim)
         terms = {name: T[:, i] for name, i in dk.OBJECTIVE_TERMS[code]}
         pred = Prediction(X[:, 1:, 0], RH, THI, X[:, 1:, 3], E, X, F[:, :, 6], AIR)
         terms.update(hard=T[:, dk.T_HARD], J=J, need=need, prediction=pred)
@@ -360,10 +416,23 @@ class CandidateMPC(ControllerBase):
         reason = f"{self.name}: J={J[j]:.4g} cand {j}/{U.shape[0]}"
         cmd = Command.from_array(U[j], reason=reason)
         cmd = self.safety.apply(cmd, observation, g)
+        alarm = self._event_alarm(observation, terms["prediction"], j)
+        if alarm:
+            cmd = cmd.with_(interventions=cmd.interventions + (alarm,))
         self.memory_.update(u_prev, cmd.as_array())
         self.last_ = {k: (v[j] if isinstance(v, np.ndarray) and v.ndim == 1 else v) for k, v in terms.items()}
-        self.last_.update(n_candidates=U.shape[0], n_feasible=int(np.isfinite(J).sum()), index=j)
+        self.last_.update(n_candidates=U.shape[0], n_feasible=int(np.isfinite(J).sum()), index=j, alarm=alarm)
         return cmd
+
+    def _event_alarm(self, obs: Observation, pred: Prediction, j: int) -> str | None:
+        """The safety filter's alarm on the chosen candidate's prediction over the limited steps of
+        a plan with a tail (None without a tail)."""
+        lim = planned_limits(obs, self._p)
+        if lim is None:
+            self.safety.alarm_ = None
+            return None
+        limited = np.any(lim < 1.0, axis=1)
+        return self.safety.event_alarm(pred.thi[j], pred.co2_ppm[j], limited, self._p.dt_s)
 
 
 assert I_LIGHT == 4

@@ -15,6 +15,12 @@ definitions of docs/metrics.md #7-#8), in this order:
 5. CO2 above the hard limit -> ventilation at least the emergency level, no heating cap;
 6. minimum ventilation always.
 Every change is logged as a short text in Command.interventions.
+
+Grid events: a power cut with no generator leaves no command that keeps the limits (no fans,
+no pads), so the filter cannot enforce them; it raises the alarm instead, as early as the
+controller's plan sees the event (``event_alarm``: the plan's THI or CO2 on a step with reduced
+power crosses thi_alarm or co2_hard_ppm), so that the farmer can act before it (open doors,
+bring a generator, sprinkle the animals).
 """
 
 from __future__ import annotations
@@ -53,7 +59,9 @@ class SafetyParams:
     pad_min_outdoor_c: evaporative pad locked out below this outdoor temperature (frost on the
     wet pad). pad_band_k: optionally also lock the pad out while the barn is cooler than
     t_high - pad_band_k (off by default: with 10 degC / 2 K the winter week on real weather lost
-    comfort and smoothness - forced switch-offs - so only the frost rule is on)."""
+    comfort and smoothness - forced switch-offs - so only the frost rule is on). thi_alarm: the
+    THI of the grid-event alarm (79: the LWSI 'danger' threshold, Hubbard et al. 1999, as
+    SafetyLimits.thi_danger)."""
 
     u_vent_min: float = 0.1
     failsafe_vent: float = 0.4
@@ -66,6 +74,7 @@ class SafetyParams:
     pad_min_depression_k: float = 0.0
     pad_min_run_steps: int = 0
     pad_drying_steps: int = 0
+    thi_alarm: float = 79.0
 
 
 #: the pad rules a barn's climate computer applies (every controller of the EUR objectives): on
@@ -130,6 +139,25 @@ class SafetyFilter:
         (``pad_off_steps_``)."""
         self.pad_on_steps_, self.pad_off_steps_ = 0, 10**6
         self._lockout_cache: tuple | None = None
+        self.alarm_: str | None = None
+
+    def event_alarm(self, thi: np.ndarray, co2_ppm: np.ndarray, limited: np.ndarray, dt_s: float) -> str | None:
+        """The alarm text when a predicted trajectory (THI and CO2 after each step, (H,)) crosses
+        thi_alarm or co2_hard_ppm on a step whose power is limited (``limited`` (H,) bool: a grid
+        event), naming the lead time to the first crossing, min, and the worst values; None
+        otherwise. Kept in ``alarm_``."""
+        p = self.params
+        thi, co2 = np.asarray(thi, float), np.asarray(co2_ppm, float)
+        bad = np.asarray(limited, bool) & ((thi >= p.thi_alarm) | (co2 >= p.co2_hard_ppm))
+        if not bad.any():
+            self.alarm_ = None
+            return None
+        k = int(np.argmax(bad))
+        lead_min = (k + 1) * dt_s / 60.0
+        self.alarm_ = (f"alarm: grid event ahead, THI {float(thi[bad].max()):.0f} (limit {p.thi_alarm:g}) / CO2 "
+                       f"{float(co2[bad].max()):.0f} ppm (limit {p.co2_hard_ppm:g}) predicted, first crossing in "
+                       f"{lead_min:.0f} min")
+        return self.alarm_
 
     def get_state(self) -> dict:
         return {"pad_on_steps": self.pad_on_steps_, "pad_off_steps": self.pad_off_steps_}

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
+from dataclasses import replace
 
 import numpy as np
 
@@ -34,7 +35,8 @@ class ClosedLoop:
     forecast : callable
         ``forecast(W, k, horizon) -> (horizon, 5)`` outdoor rows the controller is given.
     horizon_steps : int
-        Forecast rows per observation.
+        Forecast rows per observation (more if the controller's ``forecast_steps`` asks for
+        more); with a plant power limit the observation also carries its schedule over them.
     decide_every : int
         Decide every k-th step and hold the command in between (move blocking); 1: every step.
     sensor : callable, optional
@@ -65,15 +67,20 @@ class ClosedLoop:
         loads[i] and hours_local[i] belong to step k0 + i; the recorder (if given) gets row i.
         Returns the state after the last step and the last command.
         """
-        plant, H, dt = self.plant, self.horizon_steps, self.plant.dt_s
+        plant, dt = self.plant, self.plant.dt_s
+        H = max(self.horizon_steps, int(getattr(self.controller, "forecast_steps", 0)))
         diag_of = (lambda: getattr(self.controller, "last_", None))
         held = u_prev
         for i, load in enumerate(loads):
             k = k0 + i
             w, hour = W[k], float(hours_local[i])
             Wf = self.forecast(W, k, H)
-            obs = (observe(k * dt, x, w, Wf, u_prev, load, hour) if self.sensor is None
-                   else self.sensor(k, x, w, Wf, u_prev, load, hour))
+            u_max = plant.limits_ahead(k, hour, H)
+            if self.sensor is None:
+                obs = observe(k * dt, x, w, Wf, u_prev, load, hour, u_max=u_max)
+            else:
+                obs = self.sensor(k, x, w, Wf, u_prev, load, hour)
+                obs = obs if u_max is None else replace(obs, u_max=u_max)
             t0 = time.perf_counter()
             cmd, held, was_held = self.decide(obs, guidance, k, held)
             dec = time.perf_counter() - t0

@@ -46,6 +46,14 @@ class Plant:
             return u
         return np.minimum(u, self.power_limit(k, hour_local))
 
+    def limits_ahead(self, k: int, hour_local: float, n: int) -> np.ndarray | None:
+        """(n, 5) the power limit of steps k .. k+n-1 (the schedule of grid events, known in
+        advance); None without a power limit."""
+        if self.power_limit is None:
+            return None
+        dh = self.dt_s / 3600.0
+        return np.array([self.power_limit(k + j, (hour_local + j * dh) % 24.0) for j in range(n)], float)
+
     def step(self, x: np.ndarray, u: np.ndarray, w: np.ndarray, load: HerdLoad):
         """x_next (4,) and the StepFlows of one step (simulator.step)."""
         return sim.step(x, u, w, load, self.spec, self.dt_s)

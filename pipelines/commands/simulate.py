@@ -77,6 +77,7 @@ def simulate_command(
     prices: Annotated[str, typer.Option(help="price scenario of config/prices.yaml the MPCs' EUR objective uses: eu, cost or subsidised")] = "eu",
     objective: Annotated[str, typer.Option(help="the controllers' objective: bioeconomic (EUR, the barn's pad rules) or paper (the source paper's)")] = "bioeconomic",
     grid: Annotated[str | None, typer.Option(help="grid events: shed=12-16 (local hours without grid power for fans, pads and lights, June-September; months=5-9 to change), outage=2018-07-12T13:00/3h (local), generator_kw=30 (a back-up generator); comma list")] = None,
+    tail_hours: Annotated[int | None, typer.Option(help="the MPCs' look-ahead beyond their 1-h horizon while a grid event is ahead, hours (0: none; default MPCParams')")] = None,
 ) -> pd.DataFrame:
     """Run the barn climate model on real weather under a controller; write the 5-minute trace."""
     from models.climate.herd_load import HerdLoad
@@ -111,18 +112,29 @@ def simulate_command(
     W = wp.disturbance_array(w5)
     local = w5["time_utc"].dt.tz_convert(site.timezone)
     hours = (local.dt.hour + local.dt.minute / 60.0).to_numpy(float)
+    mpc_params = None
+    if tail_hours is not None:
+        from models.control.mpc_candidate import MPCParams
+        from models.control.prices import price_scenario
+
+        if tail_hours < 0:
+            raise typer.BadParameter("--tail-hours must be >= 0")
+        mpc_params = MPCParams(objective=objective, prices=price_scenario(prices), tail_hours=tail_hours)
     ctrl = make_controller(controller, spec, filtered=not controller.startswith("constant"), objective=objective,
-                           prices=prices)
+                           prices=prices, mpc_params=mpc_params)
     guidance = herd_guidance(load.mass_kg, load.gain_kg_d)
     off = np.zeros(len(W), bool)
     plant = Plant(spec, 300.0)
     if events is not None:
         naive_local = pd.DatetimeIndex(local.dt.tz_localize(None))
         off, lim = events.off_grid(naive_local), events.limits(naive_local, spec)
-        plant = Plant(spec, 300.0, power_limit=lambda k, _h: lim[k])
+        plant = Plant(spec, 300.0, power_limit=lambda k, _h: lim[min(k, len(lim) - 1)])
     res = run_closed_loop(ctrl, W, load, spec, guidance, hours_local=hours, flows=FLOW_NAMES, plant=plant)
     df = trace_frame(w5, W, res, spec)
     df["off_grid"] = off
+    if events is not None:
+        notes = res["recorder"].interventions
+        df["grid_alarm"] = [isinstance(t, str) and "alarm:" in t for t in notes]
     df["generator_kwh"] = np.where(off, df["e_fan_kwh"] + df["e_cool_kwh"] + df["e_light_kwh"], 0.0)
     df["diesel_l"] = df["generator_kwh"] * DIESEL_L_PER_KWH
     path = Path(out) if out else REPO / "var" / f"simulate_{t0:%Y-%m-%d}_{days}d.csv"
