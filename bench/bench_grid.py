@@ -27,7 +27,7 @@ import pandas as pd
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
-from bench.bench_bioeconomic import WEEKS, _figures  # noqa: E402
+from bench.bench_bioeconomic import WEEKS, _figures
 
 SHED = "shed=12-16"
 
