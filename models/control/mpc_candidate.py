@@ -93,7 +93,9 @@ class MPCParams:
     prior_eur: EUR per unit move toward the context prior (the EUR objectives' prior tilt).
     tail_hours: hours of look-ahead beyond the fine horizon, rolled only while the observation's
     power schedule (Observation.u_max: grid events) limits an actuator within them (see
-    CandidateMPC); 0 or no event ahead: the fine horizon alone.
+    CandidateMPC); 0 or no event ahead: the fine horizon alone. 8 h: on the Qazvin hot week
+    with a 12-16 h shed (bench/bench_grid.py) the hours at THI >= 79 fell with the tail up to
+    8 h and little after it (it then reaches the event from 03:00, the night's coolest hours).
     """
 
     horizon_steps: int = 12
@@ -115,7 +117,7 @@ class MPCParams:
     prices: Prices = field(default_factory=Prices)
     co2_margin_ppm: float = 200.0
     prior_eur: float = 0.5
-    tail_hours: int = 0
+    tail_hours: int = 8
 
     def __post_init__(self) -> None:
         if self.horizon_steps < 1:

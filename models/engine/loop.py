@@ -35,8 +35,9 @@ class ClosedLoop:
     forecast : callable
         ``forecast(W, k, horizon) -> (horizon, 5)`` outdoor rows the controller is given.
     horizon_steps : int
-        Forecast rows per observation (more if the controller's ``forecast_steps`` asks for
-        more); with a plant power limit the observation also carries its schedule over them.
+        Forecast rows per observation; with a plant power limit (grid events) as many as the
+        controller's ``forecast_steps`` asks for, and the observation carries the schedule
+        over them.
     decide_every : int
         Decide every k-th step and hold the command in between (move blocking); 1: every step.
     sensor : callable, optional
@@ -68,14 +69,16 @@ class ClosedLoop:
         Returns the state after the last step and the last command.
         """
         plant, dt = self.plant, self.plant.dt_s
-        H = max(self.horizon_steps, int(getattr(self.controller, "forecast_steps", 0)))
+        H = self.horizon_steps   # a controller's look-ahead tail only serves scheduled power limits
+        if plant.power_limit is not None:
+            H = max(H, int(getattr(self.controller, "forecast_steps", 0)))
         diag_of = (lambda: getattr(self.controller, "last_", None))
         held = u_prev
         for i, load in enumerate(loads):
             k = k0 + i
             w, hour = W[k], float(hours_local[i])
             Wf = self.forecast(W, k, H)
-            u_max = plant.limits_ahead(k, hour, H)
+            u_max = plant.limits_ahead(k, hour, H, len(W) - 1)
             if self.sensor is None:
                 obs = observe(k * dt, x, w, Wf, u_prev, load, hour, u_max=u_max)
             else:

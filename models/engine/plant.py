@@ -46,13 +46,16 @@ class Plant:
             return u
         return np.minimum(u, self.power_limit(k, hour_local))
 
-    def limits_ahead(self, k: int, hour_local: float, n: int) -> np.ndarray | None:
+    def limits_ahead(self, k: int, hour_local: float, n: int, k_last: int | None = None) -> np.ndarray | None:
         """(n, 5) the power limit of steps k .. k+n-1 (the schedule of grid events, known in
-        advance); None without a power limit."""
+        advance), steps past ``k_last`` (the last weather row) held at it as the forecast holds
+        its last row; None without a power limit."""
         if self.power_limit is None:
             return None
         dh = self.dt_s / 3600.0
-        return np.array([self.power_limit(k + j, (hour_local + j * dh) % 24.0) for j in range(n)], float)
+        last = k + n - 1 if k_last is None else k_last
+        return np.array([self.power_limit(min(k + j, last), (hour_local + min(j, max(last - k, 0)) * dh) % 24.0)
+                         for j in range(n)], float)
 
     def step(self, x: np.ndarray, u: np.ndarray, w: np.ndarray, load: HerdLoad):
         """x_next (4,) and the StepFlows of one step (simulator.step)."""

@@ -128,7 +128,7 @@ def simulate_command(
     if events is not None:
         naive_local = pd.DatetimeIndex(local.dt.tz_localize(None))
         off, lim = events.off_grid(naive_local), events.limits(naive_local, spec)
-        plant = Plant(spec, 300.0, power_limit=lambda k, _h: lim[min(k, len(lim) - 1)])
+        plant = Plant(spec, 300.0, power_limit=lambda k, _h: lim[k])
     res = run_closed_loop(ctrl, W, load, spec, guidance, hours_local=hours, flows=FLOW_NAMES, plant=plant)
     df = trace_frame(w5, W, res, spec)
     df["off_grid"] = off
