@@ -11,7 +11,7 @@ per head-day (EUR; docs/metrics.md #9, with the herd's gain and intake the growt
 table gives for each 5-minute climate, models/control/bioeconomic.GrowthPricer, the same
 response the MPC prices), the first alarm's lead before a window (min) and the wall time.
 
-    .venv/bin/python bench/bench_grid.py [--prices eu] [--days 7] [--tails 0,2,4,6] [--generator-kw 0]
+    .venv/bin/python bench/bench_grid.py [--prices eu] [--days 7] [--tails 0,4,8,12] [--generator-kw 0]
 """
 
 from __future__ import annotations
@@ -81,7 +81,7 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--prices", default="eu")
     ap.add_argument("--days", type=int, default=7)
-    ap.add_argument("--tails", default="0,2,4,6", help="the MPC's tail hours to run, comma list")
+    ap.add_argument("--tails", default="0,4,8,12", help="the MPC's tail hours to run, comma list")
     ap.add_argument("--generator-kw", type=float, default=0.0)
     a = ap.parse_args()
     from models.control.prices import price_scenario
