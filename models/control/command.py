@@ -16,6 +16,7 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 
 from models.climate.axes import N_U, U_NAMES
+from models.control.prices import Prices
 
 #: actuator names in command-axis order (the simulator's axis, models/climate/axes.py)
 ACTUATORS = U_NAMES
@@ -87,6 +88,8 @@ class Guidance:
     gain and dry-matter intake (kg/d per head) on the day, which the bio-economic objective
     prices through the growth response; defaults: a 450 kg Holstein bull of the growth model
     (ADG 1.17 kg/d over 250-650 kg, feed:gain about 6.95).
+    prices: the price scenario the bio-economic objective prices the day with (the trainer's,
+    carried to the edge in the package); None: the controller's own (MPCParams.prices).
     """
 
     t_low_c: float = 10.0
@@ -108,6 +111,7 @@ class Guidance:
     dmi_tn_kg_d: float = 8.1
     context: str = ""
     phase: str = ""
+    prices: Prices | None = None
 
     def __post_init__(self) -> None:
         for name in GUIDANCE_FIELDS:
@@ -131,6 +135,19 @@ class Guidance:
     def with_(self, **changes: Any) -> Guidance:
         """A copy with some fields replaced (validated again)."""
         return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict:
+        """Plain JSON-able data (the prices as their fields)."""
+        d = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        d["prices"] = None if self.prices is None else self.prices.model_dump()
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict) -> Guidance:
+        """The inverse of :meth:`to_dict` (a dict without ``prices`` has none)."""
+        d = dict(d)
+        pr = d.pop("prices", None)
+        return cls(**d, prices=None if pr is None else Prices(**pr))
 
 
 #: the numeric fields of Guidance, in declaration order

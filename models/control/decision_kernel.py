@@ -333,7 +333,7 @@ def decision_params(p, g, w, R, n_head: float, spec) -> np.ndarray:
         v[P_W_C], v[P_W_E], v[P_W_S], v[P_W_F], v[P_W_SW], v[P_W_BIO] = w.a_c, w.a_e, w.a_s, w.a_f, w.a_sw, w.b_bio
         v[P_TILT] = p.prior_weight
     else:
-        pr = p.prices
+        pr = g.prices or p.prices
         v[P_EL], v[P_FUEL], v[P_NIGHT_F] = pr.electricity_eur_kwh, pr.fuel_eur_kwh, pr.night_factor
         v[P_NIGHT_S], v[P_NIGHT_E] = pr.night_start_h, pr.night_end_h
         v[P_T_MIN], v[P_CO2_HARD] = max(lim.t_min_safe_c, g.tnz_low_c), lim.co2_hard_ppm - p.co2_margin_ppm

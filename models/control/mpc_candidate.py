@@ -88,8 +88,9 @@ class MPCParams:
     objective: 'bioeconomic' (EUR: energy, water, lost growth, welfare, wear; B2/B3),
     'climate' (EUR: energy, water, wear and the fixed band at its value; B1) or 'paper' (the
     source paper's weighted sum of comfort, energy, safety, conflict, switching and B_bio).
-    prices: the price scenario of the EUR objectives; co2_margin_ppm: the hard CO2 limit of the
-    EUR objectives lies this far below SafetyLimits.co2_hard_ppm (the plant-model gap);
+    prices: the price scenario of the EUR objectives (Guidance.prices, when given, takes over);
+    co2_margin_ppm: the hard CO2 limit of the EUR objectives lies this far below
+    SafetyLimits.co2_hard_ppm (the plant-model gap);
     prior_eur: EUR per unit move toward the context prior (the EUR objectives' prior tilt).
     tail_hours: hours of look-ahead beyond the fine horizon, rolled only while the observation's
     power schedule (Observation.u_max: grid events) limits an actuator within them (see
@@ -337,7 +338,8 @@ class CandidateMPC(ControllerBase):
     def _money_terms(self, pred, U, u_prev, g, hours, load) -> tuple[dict, np.ndarray]:
         """The EUR terms of the bio-economic and climate objectives and the hard-limit
         violations (T above the herd's LCT, CO2 below the limit less the margin)."""
-        p, pr = self._p, self._p.prices
+        p = self._p
+        pr = g.prices or p.prices   # the day's prices (guidance) over the controller's
         n_head = float(getattr(load, "n_head", 1.0) or 1.0)
         tariff = Tariff(pr.electricity_eur_kwh, pr.fuel_eur_kwh, pr.night_factor, pr.night_start_h, pr.night_end_h)
         energy, kwh = energy_cost(pred.energy_kwh, tariff, hours)

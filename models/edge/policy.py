@@ -16,6 +16,7 @@ import pandas as pd
 
 from models.climate.spec import BarnSpec, default_barn
 from models.control.command import Command, Guidance, Observation
+from models.control.prices import Prices, price_scenario
 from models.control.rl_bias import RLBias
 from models.control.tuner import BayesTuner
 from models.edge.adapt import EdgeAdapter
@@ -90,9 +91,12 @@ class EdgePolicy:
     def __init__(self, cfg: EpisodeConfig, spec: BarnSpec, ccll: CcllModel | None = None,
                  sarg_ref: pd.DataFrame | None = None, rl: dict | None = None, tuner: dict | None = None,
                  tuner_best: dict | None = None, package_sha256: str = "", cold: bool = False,
-                 summary: dict | None = None) -> None:
+                 summary: dict | None = None, prices: Prices | None = None) -> None:
         self.cfg, self.spec, self.ccll, self.cold = cfg, spec, ccll, cold
         self.package_sha256 = package_sha256
+        #: the price scenario the day's guidance carries: the package's (as trained), else the
+        #: configuration's named scenario
+        self.prices = prices if prices is not None else price_scenario(cfg.prices)
         self.summary = summary or {}
         self.mpc = build_controller(cfg, spec)
         if not hasattr(self.mpc, "effective_weights"):
@@ -139,11 +143,12 @@ class EdgePolicy:
             cfg = EpisodeConfig(**rt["episode_config"])
             spec = BarnSpec.model_validate(rt["barn_spec"])
             ccll = CcllModel.from_dict(docs["ccll_model"])
+            prices = Prices(**rt["prices"]) if rt.get("prices") else None
         except (ValueError, TypeError, KeyError) as e:
             raise PackageMismatch(f"package runtime doc unusable: {e}") from None
         pol = docs["policy"]
         return cls(cfg, spec, ccll, tables["sarg_reference"], pol["rl"], pol["tuner"], pol.get("tuner_best"),
-                   package_sha256, cold=False, summary=docs.get("training_summary"))
+                   package_sha256, cold=False, summary=docs.get("training_summary"), prices=prices)
 
     @classmethod
     def cold_start(cls, spec: BarnSpec | None = None, n_head: int = 120, **mpc_size) -> EdgePolicy:

@@ -30,7 +30,7 @@ from models.edge.policy import EDGE_DT_S, EdgeHerd, EdgePolicy
 from models.edge.sensors import Reading, SensorValidator, ValidationParams, ValidatorState
 from models.edge.state import DayAccumulator, EdgeState
 from models.engine import observe
-from models.guidance.sarg import guidance_for_day
+from models.guidance.sarg import FEED_GAIN_DEFAULT, guidance_for_day
 from models.vocabulary import EVAL_BAND, SAFETY_LIMITS, in_band, step_reward, unsafe
 
 #: reported actuator position further than this from the command of the last step -> alarm
@@ -72,7 +72,7 @@ class EdgeController:
         policy.mpc.reset()
         if self.st.memory:
             policy.mpc.set_state({"memory": self.st.memory})
-        self.g = Guidance(**self.st.guidance) if self.st.guidance else None
+        self.g = Guidance.from_dict(self.st.guidance) if self.st.guidance else None
         self.day = DayAccumulator(**self.st.day) if self.st.day else None
         self.yesterday = DayAccumulator(**self.st.yesterday) if self.st.yesterday else None
         self.herd_rec: dict | None = None
@@ -92,7 +92,7 @@ class EdgeController:
         st.adapter = self._adapter_dict
         st.day = vars(self.day).copy() if self.day else {}
         st.yesterday = vars(self.yesterday).copy() if self.yesterday else {}
-        st.guidance = vars(self.g).copy() if self.g else None
+        st.guidance = self.g.to_dict() if self.g else None
         return st
 
     # -- day boundaries ----------------------------------------------------------------------
@@ -117,8 +117,10 @@ class EdgeController:
         ctx, conf, prior = pol.context_of(means)
         self.herd_rec = rec = pol.herd_day(self.herd, date, st.first_date)
         g = guidance_for_day({"bw_kg": rec["bw_kg"], "lct_c": rec["lct_c"], "uct_c": rec["uct_c"],
+                              "adg_tn_kg_d": rec["adg_kg"], "dmi_tn_kg_d": FEED_GAIN_DEFAULT * rec["adg_kg"],
                               "limiting_factor": ""}, None, rec["phase"] or None,
-                             {"heat_frac": heat_frac, "cold_frac": cold_frac}, prior)
+                             {"heat_frac": heat_frac, "cold_frac": cold_frac}, prior,
+                             base=Guidance(prices=pol.prices))
         ov, oh = self.adapter.prior_offset(ctx)
         if ov or oh:
             g = g.with_(vent_bias=float(np.clip(g.vent_bias + ov, -1, 1)),

@@ -8,6 +8,7 @@ import numpy as np
 
 from models.climate import psychrometrics as psy
 from models.control.command import Guidance
+from models.control.prices import price_scenario
 from models.episode.config import EpisodeConfig
 from models.episode.records import IDX
 from models.growth.response import growth_response
@@ -59,13 +60,15 @@ def phase_of(ref: dict, day: int) -> str:
 def make_guidance(cfg: EpisodeConfig, rec: dict, feat: dict | None, phase: str, agg: dict,
                    prior: dict | None) -> Guidance:
     """Gamma for the next day by scenario: B0/B1 the fixed default band; B2 the growth-driven
-    rules without reference, phase or priors; B3 the full SARG rules with CCLL priors."""
+    rules without reference, phase or priors; B3 the full SARG rules with CCLL priors. Every
+    day's guidance carries the episode's price scenario."""
+    base = Guidance(prices=price_scenario(cfg.prices))
     if not cfg.guidance_from_growth:
-        return Guidance()
+        return base
     if not cfg.use_sarg:
         feat = None if feat is None else {**feat, "hp_ratio": math.nan, "fe_ratio": math.nan,
                                           "adg_ratio": math.nan}
-    return guidance_for_day(rec, feat, phase or None, agg, prior if cfg.use_ccll else None)
+    return guidance_for_day(rec, feat, phase or None, agg, prior if cfg.use_ccll else None, base=base)
 
 
 #: below this fraction of thermoneutral growth a day says little about the thermoneutral rate

@@ -6,7 +6,7 @@ an uninterrupted run would.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -53,7 +53,7 @@ class EpisodeState:
             "kind": CHECKPOINT_KIND, "version": CHECKPOINT_VERSION, "config_hash": config_hash,
             "day": self.day, "x": [float(v) for v in self.x], "u_prev": [float(v) for v in self.u_prev],
             "growth_state": growth.state_to_json(self.growth_state), "rec_prev": _jsonable(self.rec_prev),
-            "guidance": asdict(self.guidance), "controller": dict(self.controller),
+            "guidance": self.guidance.to_dict(), "controller": dict(self.controller),
             "rl": self.rl.to_dict(), "tuner": self.tuner.to_dict(), "tuner_m": dict(self.tuner_m),
             "tuner_acc": list(self.tuner_acc), "totals": dict(self.totals),
             "growth_updates": self.growth_updates, "rng": self.rng.bit_generator.state}
@@ -67,7 +67,7 @@ class EpisodeState:
         rng.bit_generator.state = d["rng"]
         return cls(day=int(d["day"]), x=np.asarray(d["x"], float), u_prev=np.asarray(d["u_prev"], float),
                    growth_state=growth.state_from_json(d["growth_state"]), rec_prev=dict(d["rec_prev"]),
-                   guidance=Guidance(**d["guidance"]), controller=dict(d["controller"]),
+                   guidance=Guidance.from_dict(d["guidance"]), controller=dict(d["controller"]),
                    rl=RLBias.from_dict(d["rl"]), tuner=BayesTuner.from_dict(d["tuner"]),
                    tuner_m=dict(d["tuner_m"]), tuner_acc=list(d["tuner_acc"]), totals=dict(d["totals"]),
                    growth_updates=int(d["growth_updates"]), rng=rng)

@@ -168,3 +168,36 @@ def test_dearer_growth_buys_more_cooling(spec, load, weather_of):
         res[k] = (r["e_kwh"].sum(), float(np.mean(r["thi_in"] >= 72.0)))
     assert res["dear"][0] > res["eu"][0], res
     assert res["dear"][1] <= res["eu"][1], res
+
+
+@pytest.mark.parametrize("compiled", [True, False])
+def test_the_guidance_prices_take_over_the_controllers(spec, load, weather_of, compiled):
+    """A guidance carrying a price scenario makes the decisions of an MPC built with that scenario
+    (the day's prices travel in the guidance, to the edge too), and they differ from the
+    controller's own prices."""
+    from dataclasses import replace
+
+    from models.control.mpc_candidate import MPCParams
+
+    W, hours = weather_of("summer", days=1.0)
+    W, hours = W[150:186], hours[150:186]   # a hot afternoon, 3 h
+    base = price_scenario("eu")
+    dear = base.model_copy(update={"electricity_eur_kwh": 50 * base.electricity_eur_kwh, "name": "dear"})
+
+    def commands(params_prices, guidance):
+        ctrl = make_controller("mpc", spec, mpc_params=replace(MPCParams(), prices=params_prices))
+        ctrl.compiled = compiled
+        return run_closed_loop(ctrl, W, load, spec, guidance, hours_local=hours)["u"]
+
+    by_guidance = commands(base, G.with_(prices=dear))
+    assert np.array_equal(by_guidance, commands(dear, G))
+    assert not np.array_equal(by_guidance, commands(base, G))
+
+
+def test_guidance_with_prices_round_trips_through_json():
+    import json
+
+    g = G.with_(prices=price_scenario("subsidised"), herd_bw_kg=380.0)
+    back = Guidance.from_dict(json.loads(json.dumps(g.to_dict())))
+    assert back == g and back.prices.electricity_eur_kwh == price_scenario("subsidised").electricity_eur_kwh
+    assert Guidance.from_dict(G.to_dict()).prices is None

@@ -189,6 +189,15 @@ def test_cold_start_versus_package_start_on_the_same_trace(parts):
     for name, (df, _, _) in res.items():
         assert within_welfare_limits(df[df.k >= 24]).mean() >= 0.95, name
     assert res["package"][2].state().context != "" and res["cold"][2].state().context == ""
+    # the day's guidance is the herd on the barn (its weight, about 252 kg on arrival plus two
+    # days of gain), not the reference herd's, and carries the trainer's prices
+    for name, (_, _, ctrl) in res.items():
+        assert abs(ctrl.g.herd_bw_kg - 252.0) < 6.0, (name, ctrl.g.herd_bw_kg)
+        assert 0.3 < ctrl.g.adg_tn_kg_d < 2.0 and ctrl.g.dmi_tn_kg_d > ctrl.g.adg_tn_kg_d
+    from models.control.prices import Prices, price_scenario
+    trained = Prices(**parts[1]["runtime"]["prices"])
+    assert trained == price_scenario(parts[1]["runtime"]["episode_config"]["prices"])
+    assert res["package"][2].g.prices == trained
 
 
 def test_a_cell_the_package_learned_is_exploited_with_at_most_the_capped_exploration():
