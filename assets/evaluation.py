@@ -8,13 +8,12 @@ import pandas as pd
 
 from assets._common import KSTORE_POOL, asset_options, frame_metadata, gate, table_preview
 from assets.studies import scenario_run, studies_root
-from models.control.prices import parse_prices
 from models.evaluation.figures import make_figures
 from models.evaluation.report import write_report
 from models.evaluation.scenarios import parse_scenarios
-from models.evaluation.study import evaluation_runs, study_table
+from models.evaluation.study import seed_summary, study_table
 from pipelines.resources import TwinResource
-from pipelines.settings import episode_config
+from pipelines.settings import episode_config, full_evaluation_runs
 from warehouse import segments
 from warehouse.kstore import append_rows
 from warehouse.lineage import record_lineage
@@ -45,12 +44,14 @@ PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
           pool=KSTORE_POOL, kinds={"matplotlib", "duckdb", "csv"}, deps=[scenario_run])
 def evaluation(context: dg.AssetExecutionContext, twin: TwinResource, weather_daily: pd.DataFrame,
                ccll_daily: pd.DataFrame, sarg_reference: pd.DataFrame) -> dg.Output[pd.DataFrame]:
-    """Every scenario over the episode horizon (the default site's scenario_run partitions):
-    comfort, violations, growth, energy, feed, switching; report and figures."""
+    """Every scenario over the episode horizon at each seed and grid scenario (the default site's
+    scenario_run partitions): comfort, violations, growth, energy, feed, switching, money, the
+    spread over seeds; report and figures."""
     s = twin.settings()
     base = episode_config(s)
     names = parse_scenarios(s.evaluation.scenarios)
-    runs = evaluation_runs(base, names, parse_prices(s.evaluation.prices))
+    ev = s.evaluation
+    runs = full_evaluation_runs(s, base)
     rows = segments.read_rows(studies_root(twin) / "runs", sites=["default"], runs=[r.key for r in runs])
     try:
         money = study_table(rows, runs)
@@ -58,16 +59,23 @@ def evaluation(context: dg.AssetExecutionContext, twin: TwinResource, weather_da
         raise ValueError(f"evaluation: {e}; materialise scenario_run for site 'default' first "
                          f"(barntwin run does)") from None
     table = money[money["price_scenario"] == base.prices].reset_index(drop=True)
+    summary = seed_summary(money.assign(period="full"))
     focus = s.evaluation.focus
+    seed0 = runs[0].seed
+    ref_runs = [r for r in runs if r.prices == base.prices and r.seed == seed0 and r.grid in ("", "none")]
+    shown = table[(table["seed"] == seed0) & (table["grid"].fillna("none") == "none")].reset_index(drop=True)
     results = segments.read_results(studies_root(twin) / "runs", "default",
-                                    [(r.scenario, r.key) for r in runs if r.prices == base.prices], {focus, "B0"})
+                                    [(r.scenario, r.key) for r in ref_runs], {focus, "B0"})
     out_dir = s.artefact_root() / "evaluation"
-    figures = make_figures(results, table, sarg_reference, out_dir / "figures", weather_daily=weather_daily,
-                           ccll_daily=ccll_daily, focus=focus, n_head=base.n_head, money=money)
-    report = write_report(table, figures, out_dir, focus=focus,
-                          main_heading=f"Scenarios ({base.n_days} days from {base.start_date}, prices {base.prices})",
-                          money=money)
+    ref_money = money[(money["seed"] == seed0) & (money["grid"].fillna("none") == "none")]
+    figures = make_figures(results, shown, sarg_reference, out_dir / "figures", weather_daily=weather_daily,
+                           ccll_daily=ccll_daily, focus=focus, n_head=base.n_head, money=ref_money)
+    report = write_report(shown, figures, out_dir, focus=focus,
+                          main_heading=f"Scenarios ({base.n_days} days from {base.start_date}, prices {base.prices}, "
+                                       f"seed {seed0}, uncertainty {ev.uncertainty})",
+                          money=ref_money, summary=summary)
     table.to_csv(out_dir / "evaluation.csv", index=False)
+    summary.to_csv(out_dir / "evaluation_summary.csv", index=False)
     with twin.kstore().writer() as con:
         append_rows(con, "evaluation", kstore_rows(money, context.run.run_id, base.n_days))
         record_lineage(con, "evaluation", context.run.run_id, s.config_hash(),
@@ -77,20 +85,25 @@ def evaluation(context: dg.AssetExecutionContext, twin: TwinResource, weather_da
         **frame_metadata(table),
         "report": dg.MetadataValue.path(str(report)),
         "table_csv": dg.MetadataValue.path(str(out_dir / "evaluation.csv")),
+        "summary_csv": dg.MetadataValue.path(str(out_dir / "evaluation_summary.csv")),
+        "seeds": ev.full_seeds, "uncertainty": ev.uncertainty, "grid": ev.grid,
         "kpis": table_preview(table[[c for c in KPI_COLUMNS if c in table.columns]], max_rows=20),
         **{f"figure/{name}": dg.MetadataValue.path(str(path)) for name, path in sorted(figures.items())},
     })
 
 
 @dg.asset_check(asset=evaluation, blocking=True,
-                description="Every configured scenario exactly once; shares (comfort, safety, growth "
+                description="Every configured scenario exactly once per seed and grid scenario; shares (comfort, safety, growth "
                             "accuracy) within 0..100 %, energy and violations not negative; every "
                             "figure of the report a non-empty PNG file.")
 def evaluation_complete(context: dg.AssetCheckExecutionContext, twin: TwinResource,
                         evaluation: pd.DataFrame) -> dg.AssetCheckResult:
     s = twin.settings()
     want = parse_scenarios(s.evaluation.scenarios)
-    got = evaluation["scenario"].tolist()
+    keys = [c for c in ("seed", "grid") if c in evaluation.columns]
+    per = ([g["scenario"].tolist() for _, g in evaluation.groupby(keys, dropna=False)] if keys
+           else [evaluation["scenario"].tolist()])
+    got = evaluation["scenario"].drop_duplicates().tolist()
     out_of_range = {c: int(((evaluation[c] < 0) | (evaluation[c] > 100)).sum())
                     for c in PERCENT_KPIS if c in evaluation}
     out_of_range |= {c: int((evaluation[c] < 0).sum()) for c in ("energy_kwh_head_day", "violation_kh")
@@ -98,7 +111,7 @@ def evaluation_complete(context: dg.AssetCheckExecutionContext, twin: TwinResour
     fig_dir = s.artefact_root() / "evaluation" / "figures"
     pngs = sorted(fig_dir.glob("*.png"))
     bad_figs = [f.name for f in pngs if f.read_bytes()[:8] != PNG_MAGIC]
-    ok = sorted(got) == sorted(want) and len(got) == len(set(got)) and not any(out_of_range.values()) \
+    ok = all(sorted(p) == sorted(want) for p in per) and not any(out_of_range.values()) \
         and bool(pngs) and not bad_figs
     return gate(context, twin, dg.AssetCheckResult(passed=ok, metadata={
         "scenarios": ", ".join(got), "expected": ", ".join(want),

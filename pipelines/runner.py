@@ -161,15 +161,12 @@ def materialize_graph(
 def _evaluation_study(instance, config_path: str, overrides: dict, tags, preset: str) -> dict:
     """The evaluation's scenario runs as partitions: the default site's weather, then every
     scenario without a fresh segment (settings.evaluation.workers side by side)."""
-    from models.control.prices import parse_prices
-    from models.evaluation.scenarios import parse_scenarios
-    from models.evaluation.study import evaluation_runs
-    from pipelines.settings import episode_config, load_settings
+    from pipelines.settings import episode_config, full_evaluation_runs, load_settings
     from pipelines.studies import Study, default_site
 
     s = load_settings(config_path or None, overrides, preset)
     base = episode_config(s)
-    runs = evaluation_runs(base, parse_scenarios(s.evaluation.scenarios), parse_prices(s.evaluation.prices))
+    runs = full_evaluation_runs(s, base)
     executor = "multiprocess" if s.evaluation.workers > 1 else "in_process"
     study = Study(s, instance, config_path, json.dumps(overrides), executor, s.evaluation.workers, cli_tags(tags),
                   preset=preset)

@@ -21,7 +21,7 @@ from typing import Any, Literal
 
 import pydantic
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from models.episode.config import EpisodeConfig
 from models.weather.pipeline import ChainParams
@@ -95,6 +95,35 @@ class EvaluationSettings(_Strict):
     focus: str = Field("B3", description="the scenario compared with the source paper's figures")
     prices: str = Field("eu,cost,subsidised", description="price scenarios (config/prices.yaml) the baselines "
                         "B0-B3 are evaluated at, comma list; the other scenarios run at the episode's")
+    uncertainty: str = Field("uncertain", description="the runs' uncertainty: uncertain (forecast, plant "
+                             "mismatch and sensor noise), none, or a comma list of forecast, mismatch, sensor")
+    seeds: str = Field("0,1,2", description="seeds of the window and summer runs (each seed draws the plant, "
+                       "sensors and forecast noise), comma list")
+    full_seeds: str = Field("0", description="seeds of the full-horizon runs, comma list")
+    grid: str = Field("none,shed=12-16", description="grid scenarios (models/engine/grid.py text form): 'none' "
+                      "and one set of events, or several separated by ';'; a scenario runs only in periods "
+                      "where it takes grid power away")
+
+    @field_validator("uncertainty")
+    @classmethod
+    def _uncertainty(cls, v: str) -> str:
+        from models.episode.config import parse_uncertainty
+
+        return parse_uncertainty(v)
+
+    @field_validator("seeds", "full_seeds")
+    @classmethod
+    def _seeds(cls, v: str) -> str:
+        from models.evaluation.study import parse_seeds
+
+        return ",".join(map(str, parse_seeds(v)))
+
+    @field_validator("grid")
+    @classmethod
+    def _grid(cls, v: str) -> str:
+        from models.evaluation.study import parse_grids
+
+        return ";".join(parse_grids(v))
 
 
 class StorageSettings(_Strict):
@@ -220,6 +249,19 @@ def episode_config(settings: Settings) -> EpisodeConfig:
         return EpisodeConfig(**fields)
     except pydantic.ValidationError as e:  # pydantic names the field
         raise ConfigError(f"episode.run: {e}") from None
+
+
+def full_evaluation_runs(settings: Settings, base: EpisodeConfig | None = None) -> list:
+    """The evaluation's full-horizon runs of the settings (the evaluation asset's and `barntwin
+    run`'s): every scenario at the price scenarios, full_seeds, uncertainty and grid scenarios
+    of the evaluation section (models.evaluation.study.evaluation_runs)."""
+    from models.control.prices import parse_prices
+    from models.evaluation.scenarios import parse_scenarios
+    from models.evaluation.study import evaluation_runs, parse_grids, parse_seeds
+
+    ev = settings.evaluation
+    return evaluation_runs(base or episode_config(settings), parse_scenarios(ev.scenarios), parse_prices(ev.prices),
+                           parse_seeds(ev.full_seeds), ev.uncertainty, parse_grids(ev.grid))
 
 
 def episode_run_id(cfg: EpisodeConfig) -> str:

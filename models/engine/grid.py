@@ -9,6 +9,8 @@ request made to farms running pumps; applying it to barns is a scenario).
 Text form (``barntwin simulate --grid``, ``EpisodeConfig.grid``): comma-separated items
 ``shed=12-16`` (local hours, every day of ``months``), ``months=6-9`` (default June-September),
 ``outage=2018-07-12T13:00/3h`` (local start and hours; repeatable), ``generator_kw=30``.
+Key form (a run's partition key, :func:`grid_key`): the same items without ``=``, ``:`` and
+``/``, joined by ``_``: ``shed12-16_months6-9_outage2018-07-12T1300-3h_generatorkw30``.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ import numpy as np
 import pandas as pd
 
 from models.climate.axes import U_NAMES
+from models.engine.plant import Plant
 
 #: diesel burnt per kWh of electricity by a small back-up set near full load, l/kWh (the
 #: 0.25-0.35 l/kWh of manufacturers' fuel tables for 20-100 kVA diesel generating sets)
@@ -27,6 +30,8 @@ DIESEL_L_PER_KWH = 0.30
 #: the actuators that need electricity (the heater burns gas)
 ELECTRIC = ("u_vent", "u_cool", "u_light")
 _OUTAGE = re.compile(r"^(?P<start>\d{4}-\d{2}-\d{2}T\d{2}:\d{2})/(?P<hours>\d+(\.\d+)?)h$")
+_OUTAGE_KEY = re.compile(r"^(?P<d>\d{4}-\d{2}-\d{2})T(?P<hh>\d{2})(?P<mm>\d{2})-(?P<hours>\d+(\.\d+)?)h$")
+_DEFAULT_MONTHS = (6, 9)
 
 
 @dataclass(frozen=True)
@@ -35,7 +40,7 @@ class GridEvents:
     start, hours), and the back-up generator's capacity, kW (0: none)."""
 
     shed_h: tuple[float, float] | None = None
-    months: tuple[int, int] = (6, 9)
+    months: tuple[int, int] = _DEFAULT_MONTHS
     outages: tuple[tuple[pd.Timestamp, float], ...] = field(default_factory=tuple)
     generator_kw: float = 0.0
 
@@ -69,6 +74,55 @@ class GridEvents:
         for name in ELECTRIC:
             lim[off, U_NAMES.index(name)] = frac
         return lim
+
+
+    def text(self) -> str:
+        """The canonical text form (parse_grid(e.text()) == e; default months left out)."""
+        items = []
+        if self.shed_h is not None:
+            items.append(f"shed={self.shed_h[0]:g}-{self.shed_h[1]:g}")
+            if self.months != _DEFAULT_MONTHS:
+                items.append(f"months={self.months[0]}-{self.months[1]}")
+        items += [f"outage={t:%Y-%m-%dT%H:%M}/{h:g}h" for t, h in self.outages]
+        if self.generator_kw > 0:
+            items.append(f"generator_kw={self.generator_kw:g}")
+        return ",".join(items)
+
+
+def grid_plant(spec, dt_s: float, events: GridEvents | None,
+               local_times: pd.DatetimeIndex) -> tuple[Plant, np.ndarray]:
+    """The plant of ``spec`` under the events' power limits, step k at ``local_times[k]`` (local,
+    tz-naive), and the off-grid flag of each step; events None: no limit, no step off grid."""
+    if events is None:
+        return Plant(spec, dt_s), np.zeros(len(local_times), bool)
+    lim = events.limits(local_times, spec)
+    return Plant(spec, dt_s, power_limit=lambda k, _h: lim[k]), events.off_grid(local_times)
+
+
+def grid_key(text: str | None) -> str:
+    """The key form (module docstring) of a grid text; '' for none."""
+    ev = parse_grid(text)
+    if ev is None:
+        return ""
+    return "_".join(i.replace("=", "").replace("generator_kw", "generatorkw").replace(":", "").replace("/", "-")
+                    for i in ev.text().split(","))
+
+
+def grid_from_key(key: str) -> str:
+    """The canonical grid text of a key form (grid_key); ValueError naming a bad item."""
+    items = []
+    for it in (p for p in key.split("_") if p):
+        m = re.match(r"^(shed|months|outage|generatorkw)(.+)$", it)
+        if m is None:
+            raise ValueError(f"grid key item {it!r}: use shedA-B, monthsA-B, outageYYYY-MM-DDTHHMM-Nh, generatorkwN")
+        name, val = m.groups()
+        if name == "outage":
+            o = _OUTAGE_KEY.match(val)
+            if o is None:
+                raise ValueError(f"grid key item {it!r}: use outageYYYY-MM-DDTHHMM-Nh")
+            val = f"{o['d']}T{o['hh']}:{o['mm']}/{o['hours']}h"
+        items.append(f"{'generator_kw' if name == 'generatorkw' else name}={val}")
+    return parse_grid(",".join(items)).text()
 
 
 def electric_kw(spec) -> float:

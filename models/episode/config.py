@@ -24,8 +24,40 @@ UNCERTAINTY_PRESETS: dict[str, dict] = {
     "none": {"forecast": "perfect", "plant_mismatch": 0.0, "sensor_noise": False},
     "uncertain": {"forecast": "persistence_climatology", "plant_mismatch": 0.2, "sensor_noise": True},
 }
+#: the sources of uncertainty that can be switched one by one, and the fields each sets (the
+#: "uncertain" preset is all of them; "none" none)
+UNCERTAINTY_SOURCES: dict[str, dict] = {
+    "forecast": {"forecast": "persistence_climatology"},
+    "mismatch": {"plant_mismatch": 0.2},
+    "sensor": {"sensor_noise": True},
+}
 #: fields added after runs were stored, left out of the hash at these values
-_HASHED_WHEN_SET: dict = {"plant_mismatch": 0.0, "sensor_noise": False}
+_HASHED_WHEN_SET: dict = {"plant_mismatch": 0.0, "sensor_noise": False, "grid": None}
+
+
+def parse_uncertainty(text: str) -> str:
+    """'uncertain', 'none' or a list of UNCERTAINTY_SOURCES ('forecast,sensor' or
+    'forecast+sensor', 'forecast_sensor') -> its canonical name: 'uncertain' (every source), 'none', or the sources
+    joined by '+' in UNCERTAINTY_SOURCES order. ValueError naming the bad item."""
+    items = [p.strip() for p in str(text).replace("+", ",").replace("_", ",").split(",") if p.strip()]
+    if items in (["uncertain"], ["none"]):
+        return items[0]
+    bad = [p for p in items if p not in UNCERTAINTY_SOURCES]
+    if bad or not items:
+        raise ValueError(f"uncertainty {text!r}: use uncertain, none or a list of "
+                         f"{', '.join(UNCERTAINTY_SOURCES)}")
+    on = [n for n in UNCERTAINTY_SOURCES if n in items]
+    return "uncertain" if len(on) == len(UNCERTAINTY_SOURCES) else "+".join(on)
+
+
+def uncertainty_fields(text: str) -> dict:
+    """The EpisodeConfig fields of an uncertainty name (parse_uncertainty): the 'none' preset with
+    the fields of each source switched on."""
+    name = parse_uncertainty(text)
+    out = dict(UNCERTAINTY_PRESETS["none"])
+    for src in (UNCERTAINTY_SOURCES if name == "uncertain" else [] if name == "none" else name.split("+")):
+        out.update(UNCERTAINTY_SOURCES[src])
+    return out
 
 
 class EpisodeConfig(BaseModel):
@@ -63,6 +95,9 @@ class EpisodeConfig(BaseModel):
     #: indoor T, RH and CO2 readings with a per-seed bias and white noise (models.engine.uncertainty)
     #: are what the controller sees; off: the exact state
     sensor_noise: bool = False
+    #: grid events applied to the plant (models.engine.grid text form, e.g. 'shed=12-16'); None:
+    #: grid power all the time
+    grid: str | None = None
     # MPC size (the speed/quality trade-off; docs/episode.md "Benchmark")
     horizon_steps: int = Field(12, ge=1, le=288)
     n_vent_levels: int | None = Field(None, ge=1, le=11)
@@ -99,6 +134,16 @@ class EpisodeConfig(BaseModel):
                 raise ValueError(f"uncertainty must be one of {', '.join(UNCERTAINTY_PRESETS)}, got {name!r}")
             data = {**UNCERTAINTY_PRESETS[name], **data}
         return data
+
+    @field_validator("grid")
+    @classmethod
+    def _grid(cls, v: str | None) -> str | None:
+        from models.engine.grid import parse_grid
+
+        if v is None or not v.strip() or v.strip() == "none":
+            return None
+        parse_grid(v)
+        return v.strip()
 
     @field_validator("start_date")
     @classmethod

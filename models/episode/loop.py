@@ -34,6 +34,7 @@ from models.control.forecast import make_forecast
 from models.control.rl_bias import RLBias
 from models.control.tuner import BayesTuner
 from models.engine import ClosedLoop, Plant, Recorder
+from models.engine.grid import grid_plant, parse_grid
 from models.engine.sensor import SensorStage
 from models.engine.uncertainty import SENSOR_SIGMA, mismatched_spec, uncertainty_record
 from models.episode.config import EpisodeConfig
@@ -149,15 +150,25 @@ def episode_uncertainty(cfg: EpisodeConfig) -> dict:
     return uncertainty_record(cfg.seed, cfg.forecast, cfg.plant_mismatch, cfg.sensor_noise)
 
 
+def local_step_times(cfg: EpisodeConfig) -> pd.DatetimeIndex:
+    """The local (tz-naive) start time of each step of the episode, from local midnight of
+    ``start_date``."""
+    return pd.date_range(cfg.start_date, periods=cfg.n_days * cfg.steps_per_day, freq=pd.Timedelta(seconds=cfg.dt_s))
+
+
 def uncertain_loop_parts(cfg: EpisodeConfig, spec, uncertainty: dict):
     """(plant, sensor stage or None, forecast) of the episode's closed loop: the plant's barn is
-    ``spec`` scaled by the drawn factors, the sensors add the drawn bias and noise."""
+    ``spec`` scaled by the drawn factors under the grid events' power limits (cfg.grid), the
+    sensors add the drawn bias and noise."""
     plant_spec = mismatched_spec(spec, uncertainty["plant_factors"]) if cfg.plant_mismatch > 0 else spec
+    events = parse_grid(cfg.grid)
+    plant = (Plant(plant_spec, cfg.dt_s) if events is None
+             else grid_plant(plant_spec, cfg.dt_s, events, local_step_times(cfg))[0])
     sensor = (SensorStage(noise=SENSOR_SIGMA, bias=uncertainty["sensor_bias"], seed=cfg.seed,
                           state_from_reading=True, dt_s=cfg.dt_s, block=cfg.steps_per_day)
               if cfg.sensor_noise else None)
     forecast = make_forecast(cfg.forecast, cfg.seed, steps_per_day=cfg.steps_per_day)
-    return Plant(plant_spec, cfg.dt_s), sensor, forecast
+    return plant, sensor, forecast
 
 
 class Episode:

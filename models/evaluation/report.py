@@ -22,6 +22,14 @@ MONEY_COLUMNS = ("scenario", "price_scenario", "margin_per_head_day", "energy_eu
                  "welfare_thi72_h", "welfare_thi79_h", "cold_h", "heat_stress_days", "safety_pct")
 
 
+#: the KPIs of the spread section, shown as mean +- sd over seeds
+SPREAD_KPIS = ("margin_per_head_day", "comfort_pct", "energy_kwh_head_day", "welfare_thi72_h", "welfare_thi79_h",
+               "cold_h")
+#: the grid section's KPIs (docs/metrics.md #10)
+EVENT_KPIS = ("event_h", "event_welfare_thi72_h", "event_welfare_thi79_h", "event_unsafe_h", "event_t_in_max_c",
+              "margin_per_head_day", "margin_vs_no_grid")
+
+
 def _fmt(v) -> str:
     if isinstance(v, str):
         return v
@@ -45,12 +53,53 @@ def md_table(df: pd.DataFrame) -> str:
     return "\n".join(lines)
 
 
+def mean_sd(summary: pd.DataFrame, kpis, keys) -> pd.DataFrame:
+    """The summary's ``keys`` and 'n' with each KPI as 'mean +- sd' (sd '-' for one seed)."""
+    out = summary[[c for c in keys if c in summary.columns] + ["n"]].copy()
+    for k in kpis:
+        if f"{k}_mean" in summary.columns:
+            out[k] = [f"{_fmt(a)} +- {_fmt(b)}" for a, b in zip(summary[f"{k}_mean"], summary[f"{k}_sd"], strict=True)]
+    return out
+
+
+def spread_sections(summary: pd.DataFrame) -> list[str]:
+    """The report's sections on the seed spread, the ablation verdicts and the grid events."""
+    keys = ("period", "scenario", "price_scenario", "grid", "uncertainty")
+    lines = ["## Spread over seeds", "",
+             ("Mean +- standard deviation over the seeds of each scenario (each seed draws the plant's "
+              "mismatch, the sensors' bias and noise and the forecast's noise; docs/metrics.md #11). "
+              "All rows: evaluation_summary.csv."), "",
+             md_table(mean_sd(summary, SPREAD_KPIS, keys)), ""]
+    abl = summary[summary["verdict"].astype(str) != ""] if "verdict" in summary.columns else summary.iloc[0:0]
+    if len(abl):
+        cols = [c for c in keys if c in abl.columns] + ["n", "margin_per_head_day_mean", "margin_diff_vs_B3",
+                                                        "margin_diff_se", "verdict"]
+        lines += ["## Ablations against the seed spread", "",
+                  ("margin_diff_vs_B3 = mean margin of B3 minus that of the ablation (EUR/head-d); its standard "
+                   "error sqrt(sd_B3^2/n_B3 + sd_abl^2/n_abl). 'costs margin': the difference exceeds two "
+                   "standard errors (the layer earns margin); 'adds margin': the ablation is better by as much; "
+                   "'within spread': neither (the layer buys nothing measurable)."), "",
+                  md_table(abl[cols]), ""]
+    ev = summary[summary["grid"].fillna("none") != "none"] if "grid" in summary.columns else summary.iloc[0:0]
+    if len(ev):
+        lines += ["## Grid events", "",
+                  ("Welfare through the events: hours without grid power for fans, pads and lights, and inside "
+                   "them the hours with THI >= 72 and >= 79, outside the safety limits, the highest indoor "
+                   "temperature; the run's margin and its difference to the same scenario and seed without "
+                   "events (margin_vs_no_grid, EUR/head-d). The 12:00-16:00 request was made to farms running "
+                   "pumps; applying it to a barn is a scenario (docs/metrics.md #10)."), "",
+                  md_table(mean_sd(ev, EVENT_KPIS, keys)), ""]
+    return lines
+
+
 def write_report(table: pd.DataFrame, figures: dict, out_dir, title: str = "barn-twin evaluation",
                  notes: list[str] | None = None, windows: pd.DataFrame | None = None,
                  window_tables: dict | None = None, focus: str = "B3",
-                 main_heading: str = "Scenarios (full run)", money: pd.DataFrame | None = None) -> Path:
+                 main_heading: str = "Scenarios (full run)", money: pd.DataFrame | None = None,
+                 summary: pd.DataFrame | None = None) -> Path:
     """Write ``out_dir/report.md``; figure paths are made relative to ``out_dir``. Returns the path.
-    money: the rows of every price scenario (MONEY_COLUMNS), shown in their own section."""
+    money: the rows of every price scenario (MONEY_COLUMNS), shown in their own section; summary:
+    the seed summary (models.evaluation.study.seed_summary) with its verdicts and grid events."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     b = m.EVAL_BAND
@@ -78,6 +127,8 @@ def write_report(table: pd.DataFrame, figures: dict, out_dir, title: str = "barn
                    "cost - fixed cost (docs/metrics.md #9; prices: config/prices.yaml). Welfare and cold hours "
                    "are barn hours, the same for every head."), "",
                   md_table(money[[c for c in MONEY_COLUMNS if c in money.columns]]), ""]
+    if summary is not None and len(summary):
+        lines += spread_sections(summary)
     if windows is not None and len(windows):
         lines += ["## Named 14-day windows (BOPTEST manner, 7-day warm-up)", "", md_table(windows), ""]
         for name, t in (window_tables or {}).items():

@@ -1,9 +1,9 @@
 """One scenario run of a study: its key, its episode config, its SARG reference and its records.
 
 A study (the evaluation, a sweep over sites and seeds) is a set of independent runs; each is
-named by a :class:`RunKey` (scenario, seed, start, days, warm-up, herd entry, price scenario)
-and computes the
-same KPI row as the evaluation table, so the runs can be executed anywhere and aggregated later.
+named by a :class:`RunKey` (scenario, seed, start, days, warm-up, herd entry, price scenario and,
+when set, uncertainty and grid events) and computes the same KPI row as the evaluation table, so
+the runs can be executed anywhere and aggregated later.
 """
 
 from __future__ import annotations
@@ -14,23 +14,36 @@ from dataclasses import dataclass
 import pandas as pd
 
 from models.control.prices import SCENARIO_NAMES
+from models.engine.grid import grid_from_key, grid_key, parse_grid
+from models.engine.uncertainty import SENSOR_BIAS_MAX
 from models.episode import EpisodeConfig, default_growth
+from models.episode.config import (
+    UNCERTAINTY_PRESETS,
+    UNCERTAINTY_SOURCES,
+    parse_uncertainty,
+    uncertainty_fields,
+)
 from models.evaluation.scenarios import SCENARIOS, run_one, scenario_configs
-from models.evaluation.table import scenario_row
+from models.evaluation.table import event_row, scenario_row
 from models.evaluation.windows import window_base_config
 from models.guidance.sarg import sarg_reference
 
 #: herd entries of a run: the configured entry (calves) or mid-fattening (the window runs)
 HERDS = ("entry", "mid")
 _KEY = re.compile(r"^(?P<scenario>[A-Za-z0-9_-]+)\.s(?P<seed>\d+)\.(?P<start>\d{4}-\d{2}-\d{2})\."
-                  r"(?P<days>\d+)d\.w(?P<warmup>\d+)\.(?P<herd>[a-z]+)(?:\.(?P<prices>[a-z]+))?$")
+                  r"(?P<days>\d+)d\.w(?P<warmup>\d+)\.(?P<herd>[a-z]+)(?:\.(?P<prices>[a-z]+))?"
+                  r"(?:\.u-(?P<uncertainty>[a-z_]+))?(?:\.g-(?P<grid>[A-Za-z0-9_.-]+))?$")
 
 
 @dataclass(frozen=True, order=True)
 class RunKey:
     """A scenario run: ``scenario`` (models.evaluation.scenarios.SCENARIOS), ``seed``, the first
     run day ``start`` (local date), ``days`` run (warm-up included), ``warmup`` days run but not
-    scored, ``herd`` entry ('entry' or 'mid'), ``prices`` (a price scenario of config/prices.yaml)."""
+    scored, ``herd`` entry ('entry' or 'mid'), ``prices`` (a price scenario of config/prices.yaml),
+    ``uncertainty`` (models.episode.config.parse_uncertainty: 'uncertain', 'none', 'forecast+sensor';
+    '' = the base config's fields) and ``grid`` (models.engine.grid text form; '' = the base
+    config's). The key carries uncertainty and grid only when they are set, so older keys keep
+    their meaning."""
 
     scenario: str
     seed: int
@@ -39,6 +52,8 @@ class RunKey:
     warmup: int = 0
     herd: str = "entry"
     prices: str = "eu"
+    uncertainty: str = ""
+    grid: str = ""
 
     def __post_init__(self) -> None:
         if self.scenario not in SCENARIOS:
@@ -50,27 +65,45 @@ class RunKey:
         if not 0 <= self.warmup < self.days:
             raise ValueError(f"run: need 0 <= warmup ({self.warmup}) < days ({self.days})")
         pd.Timestamp(self.start)
+        if self.uncertainty:
+            object.__setattr__(self, "uncertainty", parse_uncertainty(self.uncertainty))
+        if self.grid:
+            ev = parse_grid(self.grid)
+            object.__setattr__(self, "grid", "none" if ev is None or self.grid == "none" else ev.text())
 
     @property
     def key(self) -> str:
-        """The partition key, e.g. ``B3.s0.2016-03-01.1000d.w0.entry.eu``."""
-        return f"{self.scenario}.s{self.seed}.{self.start}.{self.days}d.w{self.warmup}.{self.herd}.{self.prices}"
+        """The partition key, e.g. ``B3.s0.2016-03-01.1000d.w0.entry.eu`` or
+        ``B3.s1.2018-07-01.21d.w7.mid.eu.u-uncertain.g-shed12-16`` (uncertainty sources joined by
+        '_': ``u-forecast_sensor``)."""
+        k = f"{self.scenario}.s{self.seed}.{self.start}.{self.days}d.w{self.warmup}.{self.herd}.{self.prices}"
+        if self.uncertainty:
+            k += f".u-{self.uncertainty.replace('+', '_')}"
+        if self.grid:
+            k += f".g-{grid_key(self.grid) or 'none'}"
+        return k
 
     @classmethod
     def parse(cls, key: str) -> RunKey:
         m = _KEY.match(key)
         if m is None:
-            raise ValueError(f"run key {key!r} is not SCENARIO.sSEED.YYYY-MM-DD.NNNd.wNN.HERD[.PRICES]")
+            raise ValueError(f"run key {key!r} is not SCENARIO.sSEED.YYYY-MM-DD.NNNd.wNN.HERD[.PRICES]"
+                             "[.u-UNCERTAINTY][.g-GRID]")
         g = m.groupdict()
+        grid = g["grid"] or ""
         return cls(g["scenario"], int(g["seed"]), g["start"], int(g["days"]), int(g["warmup"]), g["herd"],
-                   g["prices"] or "eu")
+                   g["prices"] or "eu", g["uncertainty"] or "",
+                   grid if grid in ("", "none") else grid_from_key(grid))
 
     def config(self, base: EpisodeConfig) -> EpisodeConfig:
         """The run's EpisodeConfig: the base with the scenario's fields, seed, start and days (and
-        the mid-fattening herd for 'mid')."""
+        the mid-fattening herd for 'mid'; the uncertainty and grid of the key where set)."""
         b = window_base_config(base) if self.herd == "mid" else base
-        b = b.model_copy(update={"seed": self.seed, "start_date": self.start, "n_days": self.days,
-                                 "prices": self.prices})
+        upd = {"seed": self.seed, "start_date": self.start, "n_days": self.days, "prices": self.prices,
+               **(uncertainty_fields(self.uncertainty) if self.uncertainty else {})}
+        if self.grid:
+            upd["grid"] = None if self.grid == "none" else self.grid
+        b = b.model_copy(update=upd)
         return scenario_configs(EpisodeConfig(**b.model_dump()), [self.scenario])[self.scenario]
 
 
@@ -89,6 +122,21 @@ class RunRecords:
     steps: pd.DataFrame
 
 
+def uncertainty_columns(cfg: EpisodeConfig, record: dict) -> dict:
+    """The uncertainty of a run for its row: its name (models.episode.config.parse_uncertainty),
+    forecast, mismatch magnitude, the drawn plant/predictor factors (``plant_f_*``, 1 where off)
+    and sensor biases (``sensor_bias_*``, 0 where off)."""
+    on = [n for n, f in UNCERTAINTY_SOURCES.items() if all(getattr(cfg, k) == v for k, v in f.items())]
+    partial = [n for n, f in UNCERTAINTY_SOURCES.items()
+               if n not in on and any(getattr(cfg, k) != UNCERTAINTY_PRESETS["none"][k] for k in f)]
+    name = parse_uncertainty(",".join(on)) if on and not partial else ("none" if not partial else "custom")
+    out = {"uncertainty": name, "forecast": cfg.forecast, "plant_mismatch": cfg.plant_mismatch}
+    out |= {f"plant_f_{k}": float(v) for k, v in (record.get("plant_factors") or {}).items()}
+    bias = record.get("sensor_bias") or {}
+    out |= {f"sensor_bias_{k}": float(bias.get(k, 0.0)) for k in SENSOR_BIAS_MAX}
+    return out
+
+
 def run_scenario(weather_5min: pd.DataFrame, ccll_daily: pd.DataFrame | None, run: RunKey,
                  base: EpisodeConfig, sarg_ref: pd.DataFrame | None = None) -> RunRecords:
     """Run one scenario on the site's 5-minute weather and contexts; its KPI row and records."""
@@ -97,4 +145,6 @@ def run_scenario(weather_5min: pd.DataFrame, ccll_daily: pd.DataFrame | None, ru
     _, steps, days, meta = run_one(run.scenario, weather_5min, ccll_daily, ref, cfg, run.warmup)
     days.attrs.update(meta)
     row = scenario_row(run.scenario, steps, days, ref, cfg.n_head, prices=cfg.prices)
+    row.update(uncertainty_columns(cfg, meta.get("uncertainty") or {}))
+    row.update(event_row(steps, cfg.grid, cfg.start_date, cfg.dt_s))
     return RunRecords(row, days, steps)

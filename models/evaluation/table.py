@@ -169,6 +169,33 @@ def _money_and_animals(steps: pd.DataFrame, days: pd.DataFrame, n_head: int, pri
     return row
 
 
+def event_row(steps: pd.DataFrame, grid: str | None, start_date: str, dt_s: float = m.DT_S) -> dict:
+    """Welfare through the grid events of a run (docs/metrics.md #10): the grid text ('none'
+    without one), hours off grid, and inside them the hours with THI >= 72 and >= 79, the hours
+    outside the safety limits, the comfort share and the highest indoor temperature. Step k of
+    episode day d starts at local ``start_date + (d - 1) days + k dt``."""
+    from models.engine.grid import parse_grid
+
+    ev = parse_grid(grid)
+    row: dict = {"grid": ev.text() if ev is not None else "none"}
+    names = ("event_h", "event_welfare_thi72_h", "event_welfare_thi79_h", "event_unsafe_h",
+             "event_comfort_pct", "event_t_in_max_c")
+    if ev is None or not len(steps):
+        return {**row, **dict.fromkeys(names, math.nan if ev is None else 0.0)}
+    t0 = pd.Timestamp(start_date)
+    local = pd.DatetimeIndex(t0 + pd.to_timedelta(_col(steps, "day") - 1, "D")
+                             + pd.to_timedelta(_col(steps, "step") * dt_s, "s"))
+    off = ev.off_grid(local)
+    t, thi, rh = _col(steps, "t_in_c")[off], _col(steps, "thi_in")[off], _col(steps, "rh_in_pct")[off]
+    row["event_h"] = float(off.sum() * dt_s / 3600.0)
+    row["event_welfare_thi72_h"] = m.hours_at_or_above(thi, m.THI_WELFARE, dt_s)
+    row["event_welfare_thi79_h"] = m.hours_at_or_above(thi, m.THI_DANGER, dt_s)
+    row["event_unsafe_h"] = float(np.nansum(_col(steps, "unsafe")[off] > 0.5) * dt_s / 3600.0)
+    row["event_comfort_pct"] = m.comfort_pct(t, thi, rh) if off.any() else math.nan
+    row["event_t_in_max_c"] = float(np.max(t)) if off.any() else math.nan
+    return row
+
+
 def evaluation_table(results: dict, sarg_ref: pd.DataFrame | None, weather=None, n_head: int | None = None,
                      spec=None, base: str = "B0") -> pd.DataFrame:
     """One row per scenario (the order of ``results``): TABLE_COLUMNS first, then the extras,

@@ -37,6 +37,9 @@ WARMUP_DAYS = 7
 #: doi:10.5187/jast.2021.e84)
 WINDOW_HERD_ENTRY = {"entry_age_d": 300, "entry_bw_kg": 350.0}
 WINDOW_NAMES = ("peak_heat", "typical_heat", "peak_cold", "typical_cold", "shoulder")
+#: the long summer run: SUMMER_DAYS from 1 June of the peak-heat window's year (the grid
+#: events' shedding months June-September), after the same warm-up and with the same herd
+SUMMER_NAME, SUMMER_DAYS = "summer", 120
 RULE = ("score = mean daily tmean_c over 14 days; peak_heat = max score; peak_cold = min score; "
         "typical_heat / typical_cold = score closest to the median of windows centred in JJA / DJF; "
         "shoulder = score closest to the all-window median among windows centred in Apr-May or Sep-Oct; "
@@ -133,8 +136,30 @@ def pick_windows(weather_daily: pd.DataFrame, start: str | None = None, end: str
     return {n: out[n] for n in WINDOW_NAMES}
 
 
+def summer_window(weather_daily: pd.DataFrame, year: int | None = None, n_days: int = SUMMER_DAYS,
+                  warmup_days: int = WARMUP_DAYS) -> Window:
+    """The summer run: ``n_days`` from 1 June of ``year`` (default: the year of the peak-heat
+    window), preceded by ``warmup_days``; ValueError when the record lacks one of its days."""
+    d = pd.to_datetime(weather_daily["date"]).dt.tz_localize(None).dt.normalize()
+    t = pd.Series(weather_daily["tmean_c"].to_numpy(float), index=d).groupby(level=0).mean()
+    if year is None:
+        year = pd.Timestamp(pick_windows(weather_daily, n_days=WINDOW_DAYS, warmup_days=warmup_days)
+                            ["peak_heat"].start_date).year
+    a = pd.Timestamp(f"{year}-06-01")
+    need = pd.date_range(a - pd.Timedelta(days=warmup_days), periods=warmup_days + n_days, freq="D")
+    got = t.reindex(need)
+    if got.isna().any():
+        raise ValueError(f"weather_daily: the summer run from {a:%Y-%m-%d} lacks {int(got.isna().sum())} "
+                         f"of its {len(need)} days (first {got.index[got.isna()][0]:%Y-%m-%d})")
+    return Window(name=SUMMER_NAME, start_date=a.strftime("%Y-%m-%d"),
+                  end_date=(a + pd.Timedelta(days=n_days - 1)).strftime("%Y-%m-%d"),
+                  center_date=(a + pd.Timedelta(days=n_days // 2)).strftime("%Y-%m-%d"),
+                  score_tmean_c=float(got.iloc[warmup_days:].mean()), warmup_days=warmup_days, n_days=n_days)
+
+
 def windows_table(windows: dict[str, Window]) -> pd.DataFrame:
-    """One row per window (name, run start, evaluation start/end, centre, score) for reports."""
+    """One row per window (name, run start, evaluation start/end, centre, scored days, mean
+    daily temperature) for reports."""
     return pd.DataFrame([{"window": w.name, "run_start": w.run_start_date, "start": w.start_date,
                           "end": w.end_date, "center": w.center_date,
-                          "tmean_14d_c": round(w.score_tmean_c, 2)} for w in windows.values()])
+                          "days": w.n_days, "tmean_c": round(w.score_tmean_c, 2)} for w in windows.values()])

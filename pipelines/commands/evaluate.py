@@ -3,7 +3,9 @@ report and figures.
 
 Runs the weather chain of the assets on the embedded default record (models/weather/pipeline.py;
 no Dagster, no KStore), then every scenario over the full horizon and/or the named 14-day
-windows, and writes ``DIR/evaluation.csv`` (one row per scenario), ``DIR/report.md`` and
+windows (and the 120-day summer run) at each seed and grid scenario, and writes
+``DIR/evaluation.csv`` (one row per scenario, seed and grid scenario), ``DIR/evaluation_summary.csv``
+(mean and standard deviation over seeds, the ablation verdicts), ``DIR/report.md`` and
 ``DIR/figures/*.png``; prints the comparison beside the source paper's figures.
 """
 
@@ -49,7 +51,7 @@ def base_config(settings, days: int | None):
 
 def _parse_window(window: str | None) -> tuple[bool, list[str]]:
     """None -> (full run, no windows); 'all' -> the five windows; 'full,peak_heat' -> both."""
-    from models.evaluation.windows import WINDOW_NAMES
+    from models.evaluation.windows import SUMMER_NAME, WINDOW_NAMES
 
     if window is None:
         return True, []
@@ -58,11 +60,12 @@ def _parse_window(window: str | None) -> tuple[bool, list[str]]:
         if p == "full":
             full = True
         elif p == "all":
-            names += list(WINDOW_NAMES)
-        elif p in WINDOW_NAMES:
+            names += [*WINDOW_NAMES, SUMMER_NAME]
+        elif p in WINDOW_NAMES or p == SUMMER_NAME:
             names.append(p)
         else:
-            raise typer.BadParameter(f"--window: unknown {p!r}; use full, all or {', '.join(WINDOW_NAMES)}")
+            raise typer.BadParameter(f"--window: unknown {p!r}; use full, all, {', '.join(WINDOW_NAMES)} "
+                                     f"or {SUMMER_NAME}")
     return full, list(dict.fromkeys(names))
 
 
@@ -99,35 +102,73 @@ def _progress(what: str):
     return cb
 
 
-def _window_tables(study, wins: dict, wnames: list[str], cfg, names: list[str],
-                   prices: list[str]) -> dict[str, pd.DataFrame]:
-    """{window: its evaluation table} from the window runs' segments."""
-    from models.evaluation.study import study_table, window_runs
+def _parse_plan(s, seeds: str | None, grid: str | None, uncertainty: str | None) -> dict:
+    """The seeds (window and full runs), grid scenarios and uncertainty of an evaluation: the
+    flags where given (--seeds sets both seed lists), else the settings' evaluation section."""
+    from models.episode.config import parse_uncertainty
+    from models.evaluation.study import parse_grids, parse_seeds
+
+    ev = s.evaluation
+    try:
+        w_seeds = parse_seeds(seeds if seeds is not None else ev.seeds)
+        f_seeds = parse_seeds(seeds if seeds is not None else ev.full_seeds)
+        grids = parse_grids(grid if grid is not None else ev.grid)
+        unc = parse_uncertainty(uncertainty if uncertainty is not None else ev.uncertainty)
+    except ValueError as e:
+        raise typer.BadParameter(str(e)) from None
+    return {"seeds": w_seeds, "full_seeds": f_seeds, "grids": grids, "uncertainty": unc}
+
+
+def _period_runs(cfg, names: list[str], prices: list[str], plan: dict, full: bool, wins: dict) -> dict:
+    """{period: its runs}: 'full' (the full-horizon seeds) and each window (window seeds)."""
+    from models.evaluation.study import evaluation_runs, window_runs
+
+    kw = {"uncertainty": plan["uncertainty"], "grids": plan["grids"]}
+    out = {"full": evaluation_runs(cfg, names, prices, plan["full_seeds"], **kw)} if full else {}
+    for wn, w in wins.items():
+        out[wn] = window_runs(cfg, w, names, prices, plan["seeds"], **kw)
+    return out
+
+
+def _period_tables(study, periods: dict) -> pd.DataFrame:
+    """Every run's row (every price scenario) with its ``period``, from the runs' segments."""
+    from models.evaluation.study import study_table
     from warehouse import segments
 
-    out = {}
-    for wn in wnames:
-        runs = window_runs(cfg, wins[wn], names, prices)
-        wt = study_table(segments.read_rows(study.root / "runs", sites=["default"], runs=[r.key for r in runs]), runs)
-        wt.insert(1, "window", wn)
-        out[wn] = wt
-    return out
+    parts = []
+    for name, runs in periods.items():
+        t = study_table(segments.read_rows(study.root / "runs", sites=["default"], runs=[r.key for r in runs]), runs)
+        t.insert(1, "period", name)
+        parts.append(t)
+    return pd.concat(parts, ignore_index=True)
+
+
+def _reference_rows(allrows: pd.DataFrame, period: str, prices: str | None, seed: int) -> pd.DataFrame:
+    """One row per scenario of a period (first seed, no grid events; one price scenario or all)."""
+    sel = (allrows["period"] == period) & (allrows["seed"] == seed) & (allrows["grid"].fillna("none") == "none")
+    if prices is not None:
+        sel &= allrows["price_scenario"] == prices
+    return allrows[sel].drop(columns="period").reset_index(drop=True)
 
 
 def evaluate_command(
     days: Annotated[int | None, typer.Option(help="horizon of the full run in days (default: config episode.run.n_days, 1000)")] = None,
     out: Annotated[Path, typer.Option(help="output folder for evaluation.csv, report.md and figures/")] = Path("var/evaluation"),
-    window: Annotated[str | None, typer.Option(help="named 14-day windows instead of the full run: all, or peak_heat, typical_heat, peak_cold, typical_cold, shoulder (comma list; add 'full' to run the full horizon too)")] = None,
+    window: Annotated[str | None, typer.Option(help="named windows instead of the full run: all (the five 14-day windows and the 120-day summer run), or peak_heat, typical_heat, peak_cold, typical_cold, shoulder, summer (comma list; add 'full' to run the full horizon too)")] = None,
     scenarios: Annotated[str | None, typer.Option(help="comma list of B0, B1, B2, B3, B3-no_ccll, ... or 'baselines' / 'ablations' (default: all)")] = None,
     workers: Annotated[int, typer.Option(help="scenario runs side by side (processes)")] = 2,
     executor: Annotated[str, typer.Option(help="in_process, multiprocess or celery (docs/scale.md)")] = "multiprocess",
     kstore: Annotated[Path | None, typer.Option(help="KStore DuckDB file (site registry; default from config)")] = None,
     config: Annotated[Path | None, typer.Option(help="YAML config (default config/default.yaml)")] = None,
     prices: Annotated[str | None, typer.Option(help="price scenarios of config/prices.yaml the baselines run at, comma list of eu, cost, subsidised (default: config evaluation.prices); the ablations run at the first")] = None,
+    seeds: Annotated[str | None, typer.Option(help="seeds of every run, comma list, e.g. 0,1,2 (default: config evaluation.seeds for the windows, evaluation.full_seeds for the full run)")] = None,
+    grid: Annotated[str | None, typer.Option(help="grid scenarios: 'none' and grid events, e.g. none,shed=12-16 (';' between several; default: config evaluation.grid); each runs only where it takes grid power away")] = None,
+    uncertainty: Annotated[str | None, typer.Option(help="uncertain, none or a comma list of forecast, mismatch, sensor (default: config evaluation.uncertainty)")] = None,
 ) -> pd.DataFrame:
-    """Run the baselines and ablations on the same weather, herd and seed as scenario_run
-    partitions (an interrupted evaluation resumes); write the table, the Markdown report and the
-    figures; print the table beside the source paper's figures."""
+    """Run the baselines and ablations on the same weather and herd at each seed as scenario_run
+    partitions (an interrupted evaluation resumes); write the table (one row per scenario, seed
+    and grid scenario), the summary over seeds, the Markdown report and the figures; print the
+    table beside the source paper's figures."""
     import json
 
     import dagster as dg
@@ -135,13 +176,19 @@ def evaluate_command(
     from models.control.prices import parse_prices
     from models.evaluation.figures import make_figures
     from models.evaluation.report import write_report
+    from models.evaluation.runs import reference_for
     from models.evaluation.scenarios import parse_scenarios
-    from models.evaluation.study import evaluation_runs, study_table, window_runs
-    from models.evaluation.windows import WINDOW_HERD_ENTRY, pick_windows, windows_table
+    from models.evaluation.study import seed_summary
+    from models.evaluation.windows import (
+        SUMMER_NAME,
+        WINDOW_HERD_ENTRY,
+        pick_windows,
+        summer_window,
+        windows_table,
+    )
     from pipelines.runner import cli_tags, ensure_dagster_home
     from pipelines.settings import load_settings
     from pipelines.studies import EXECUTORS, Study, default_site
-    from warehouse import segments
 
     if days is not None and days < 1:
         raise typer.BadParameter("--days must be at least 1")
@@ -158,6 +205,7 @@ def evaluate_command(
     t0 = time.perf_counter()
     overrides = {"storage": {"kstore_path": str(kstore.resolve())}} if kstore else {}
     s = load_settings(config, overrides)
+    plan = _parse_plan(s, seeds, grid, uncertainty)
     config_path = str(config.resolve()) if config else ""
     cfg = base_config(s, days)
     price_names = price_names or parse_prices(s.evaluation.prices)
@@ -168,53 +216,59 @@ def evaluate_command(
     study.prepare_sites([default_site(s)], _progress("site"))
     wd, ccll = study.site_frame("default", "weather_daily"), study.site_frame("default", "ccll_daily")
     typer.echo(f"inputs: {len(wd)} days, {ccll['context_id'].nunique()} CCLL contexts [{time.perf_counter() - t0:.1f} s]")
-    wins = pick_windows(wd) if wnames else {}
-    runs = ((evaluation_runs(cfg, names, price_names) if full else [])
-            + [r for wn in wnames for r in window_runs(cfg, wins[wn], names, price_names)])
+    picked = pick_windows(wd) if set(wnames) - {SUMMER_NAME} else {}
+    wins = {wn: (summer_window(wd) if wn == SUMMER_NAME else picked[wn]) for wn in wnames}
+    periods = _period_runs(cfg, names, price_names, plan, full, wins)
+    runs = [r for rs in periods.values() for r in rs]
     typer.echo(f"{len(runs)} scenario runs ({'full ' + str(cfg.n_days) + ' d, ' if full else ''}"
-               f"{len(wnames)} windows); fresh segments are reused")
+               f"{len(wnames)} windows; seeds {plan['seeds'] if wnames else plan['full_seeds']}, uncertainty "
+               f"{plan['uncertainty']}, grid {' | '.join(plan['grids'])}); fresh segments are reused")
     res = study.run("default", runs, cfg, _progress("run"))
     if not all(r.success for r in res):
         raise typer.Exit(1)
     focus = "B3" if "B3" in names else names[-1]
+    first_period = next(iter(periods))
+    seed0 = periods[first_period][0].seed
     notes = [(f"{'horizon ' + str(cfg.n_days) + ' d from ' + cfg.start_date if full else 'named windows only'}, "
-              f"{cfg.n_head} head, seed {cfg.seed}, forecast {cfg.forecast}; weather: {DEFAULT_WEATHER.name} "
+              f"{cfg.n_head} head, seeds {', '.join(map(str, plan['full_seeds'] if full else plan['seeds']))}, "
+              f"uncertainty {plan['uncertainty']} (docs/episode.md \"Uncertainty\"); weather: {DEFAULT_WEATHER.name} "
               "(embedded Qazvin WMO 40731 record)"),
              ("growth reference: the SARG thermoneutral reference path of the same growth model "
               "(not independent: growth accuracy measures the climate's cost to growth)"),
-             "energy: HVAC final energy (fan + heater fuel + pad pump); lights (fixed schedule) apart"]
-    wtab = windows_table({n: wins[n] for n in wnames}) if wnames else None
-    wtables = _window_tables(study, wins, wnames, cfg, names, price_names)
+             "energy: HVAC final energy (fan + heater fuel + pad pump); lights (fixed schedule) apart",
+             (f"tables and figures of single runs: seed {seed0}, no grid events; the spread over seeds and the "
+             "grid scenario in their own sections (evaluation_summary.csv)")]
+    allrows = _period_tables(study, periods)
+    wtab = windows_table(wins) if wnames else None
+    wtables = {wn: _reference_rows(allrows, wn, cfg.prices, seed0).assign(window=wn) for wn in wnames}
     if wnames:
         wtab.to_csv(out / "windows.csv", index=False)
-        for wn, wt in wtables.items():
-            wt.to_csv(out / f"evaluation_{wn}.csv", index=False)
+        for wn in wnames:
+            allrows[(allrows["period"] == wn) & (allrows["price_scenario"] == cfg.prices)].to_csv(
+                out / f"evaluation_{wn}.csv", index=False)
         notes.append(f"window runs: herd enters at {WINDOW_HERD_ENTRY['entry_age_d']} d and "
                      f"{WINDOW_HERD_ENTRY['entry_bw_kg']:g} kg (mid-fattening), with its own SARG reference")
-    first = (evaluation_runs(cfg, names, price_names) if full
-             else window_runs(cfg, wins[wnames[0]], names, price_names))
-    first_money = (study_table(segments.read_rows(study.root / "runs", sites=["default"], runs=[r.key for r in first]),
-                               first) if full else wtables[wnames[0]])
-    at_base = first_money["price_scenario"] == cfg.prices
-    table = first_money[at_base] if full else pd.concat(wtables.values(), ignore_index=True)
-    table = table[table["price_scenario"] == cfg.prices].reset_index(drop=True)
-    table.to_csv(out / "evaluation.csv", index=False)
+    at_base = allrows["price_scenario"] == cfg.prices
+    main = allrows[at_base & ((allrows["period"] == "full") if full else True)].reset_index(drop=True)
+    main.to_csv(out / "evaluation.csv", index=False)
+    first_money = _reference_rows(allrows, first_period, None, seed0)
     first_money.to_csv(out / "evaluation_prices.csv", index=False)
-    base_runs = [r for r in first if r.prices == cfg.prices]
+    summary = seed_summary(allrows)
+    summary.to_csv(out / "evaluation_summary.csv", index=False)
+    first = periods[first_period]
+    base_runs = [r for r in first if r.prices == cfg.prices and r.seed == seed0 and r.grid in ("", "none")]
     results = study.results("default", base_runs, {focus, "B0"})
-    from models.evaluation.runs import reference_for
-
     ref = reference_for(first[0].config(cfg))
-    shown = first_money[at_base].reset_index(drop=True)
+    shown = first_money[first_money["price_scenario"] == cfg.prices].reset_index(drop=True)
     figures = make_figures(results, shown, ref, out / "figures", wd, ccll, focus=focus, n_head=cfg.n_head,
                            money=first_money)
     notes.append(f"prices: the main table at '{cfg.prices}' (config/prices.yaml); the baselines also at "
                  f"{', '.join(p for p in price_names if p != cfg.prices) or 'no other scenario'}")
     report = write_report(shown, figures, out, notes=notes, windows=wtab, window_tables=wtables, focus=focus,
                           main_heading="Scenarios (full run)" if full else f"Scenarios (window {wnames[0]})",
-                          money=first_money)
+                          money=first_money, summary=summary)
     print_evaluation(shown, focus)
-    typer.echo(f"wrote {out / 'evaluation.csv'} (prices {cfg.prices}), {out / 'evaluation_prices.csv'} (every price "
-               f"scenario), {report} and {len(figures)} figures "
-               f"[{time.perf_counter() - t0:.1f} s]")
-    return table
+    typer.echo(f"wrote {out / 'evaluation.csv'} ({len(main)} rows: scenario x seed x grid, prices {cfg.prices}), "
+               f"{out / 'evaluation_summary.csv'} (mean and sd over seeds), {out / 'evaluation_prices.csv'} (every "
+               f"price scenario), {report} and {len(figures)} figures [{time.perf_counter() - t0:.1f} s]")
+    return main

@@ -83,8 +83,7 @@ def simulate_command(
     from models.climate.spec import default_barn, load_barn_spec
     from models.control.factory import make_controller
     from models.control.prices import SCENARIO_NAMES
-    from models.engine.grid import DIESEL_L_PER_KWH, parse_grid
-    from models.engine.plant import Plant
+    from models.engine.grid import DIESEL_L_PER_KWH, grid_plant, parse_grid
     from models.engine.run import run_closed_loop
     from models.guidance.sarg import herd_guidance
     from pipelines.settings import load_settings
@@ -114,12 +113,7 @@ def simulate_command(
     ctrl = make_controller(controller, spec, filtered=not controller.startswith("constant"), objective=objective,
                            prices=prices)
     guidance = herd_guidance(load.mass_kg, load.gain_kg_d)
-    off = np.zeros(len(W), bool)
-    plant = Plant(spec, 300.0)
-    if events is not None:
-        naive_local = pd.DatetimeIndex(local.dt.tz_localize(None))
-        off, lim = events.off_grid(naive_local), events.limits(naive_local, spec)
-        plant = Plant(spec, 300.0, power_limit=lambda k, _h: lim[k])
+    plant, off = grid_plant(spec, 300.0, events, pd.DatetimeIndex(local.dt.tz_localize(None)))
     res = run_closed_loop(ctrl, W, load, spec, guidance, hours_local=hours, flows=FLOW_NAMES, plant=plant)
     df = trace_frame(w5, W, res, spec)
     df["off_grid"] = off
