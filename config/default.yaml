@@ -34,6 +34,15 @@ evaluation:
   # the price scenarios of config/prices.yaml the baselines are evaluated at (the ablations run
   # at the episode's, episode.run.prices)
   prices: eu,cost,subsidised
+  # realistic uncertainty of every run (docs/metrics.md "Uncertainty and seeds"): uncertain
+  # (forecast, plant mismatch, sensor noise), none, or a list of forecast, mismatch, sensor
+  uncertainty: uncertain
+  # seeds of the window and summer runs, and of the full-horizon runs
+  seeds: "0,1,2"
+  full_seeds: "0"
+  # grid scenarios (models/engine/grid.py): the runs without events and with peak-hour shedding
+  # of fans, pads and lights 12:00-16:00 local, June-September (only where it acts)
+  grid: none,shed=12-16
 
 storage:
   kstore_path: var/kstore.duckdb

@@ -67,7 +67,7 @@ def spread_sections(summary: pd.DataFrame) -> list[str]:
     keys = ("period", "scenario", "price_scenario", "grid", "uncertainty")
     lines = ["## Spread over seeds", "",
              ("Mean +- standard deviation over the seeds of each scenario (each seed draws the plant's "
-              "mismatch, the sensors' bias and noise and the forecast's noise; docs/metrics.md #11). "
+              "mismatch, the sensors' bias and noise and the forecast's noise; docs/metrics.md #12). "
               "All rows: evaluation_summary.csv."), "",
              md_table(mean_sd(summary, SPREAD_KPIS, keys)), ""]
     abl = summary[summary["verdict"].astype(str) != ""] if "verdict" in summary.columns else summary.iloc[0:0]
@@ -87,7 +87,7 @@ def spread_sections(summary: pd.DataFrame) -> list[str]:
                    "them the hours with THI >= 72 and >= 79, outside the safety limits, the highest indoor "
                    "temperature; the run's margin and its difference to the same scenario and seed without "
                    "events (margin_vs_no_grid, EUR/head-d). The 12:00-16:00 request was made to farms running "
-                   "pumps; applying it to a barn is a scenario (docs/metrics.md #10)."), "",
+                   "pumps; applying it to a barn is a scenario (docs/metrics.md #11)."), "",
                   md_table(mean_sd(ev, EVENT_KPIS, keys)), ""]
     return lines
 
