@@ -133,12 +133,13 @@ def _period_runs(cfg, names: list[str], prices: list[str], plan: dict, full: boo
 def _period_tables(study, periods: dict) -> pd.DataFrame:
     """Every run's row (every price scenario) with its ``period``, from the runs' segments."""
     from models.evaluation.study import study_table
+    from models.evaluation.table import TABLE_COLUMNS
     from warehouse import segments
 
     parts = []
     for name, runs in periods.items():
         t = study_table(segments.read_rows(study.root / "runs", sites=["default"], runs=[r.key for r in runs]), runs)
-        t.insert(1, "period", name)
+        t.insert(min(len(TABLE_COLUMNS), t.shape[1]), "period", name)
         parts.append(t)
     return pd.concat(parts, ignore_index=True)
 

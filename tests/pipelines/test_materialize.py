@@ -23,7 +23,8 @@ def materialised(tmp_path_factory):
     cfg = yaml.safe_load(load_settings().resolve("config/default.yaml").read_text())
     cfg["weather"].update(start="2019-01-01", end="2019-12-31")
     cfg["episode"]["run"].update(n_days=2, start_date="2019-07-10")
-    cfg["evaluation"] = {"scenarios": "B0,B3", "workers": 1}
+    # one grid scenario (none): the grid runs are the evaluate command's tests' (test_evaluate_seeds.py)
+    cfg["evaluation"] = {"scenarios": "B0,B3", "workers": 1, "grid": "none"}
     cfg["weather"]["inbox_dir"] = str(tmp / "inbox")
     cfg["storage"] = {"kstore_path": str(tmp / "k.duckdb"), "artefact_dir": str(tmp / "art")}
     path = tmp / "c.yaml"
