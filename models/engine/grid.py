@@ -132,9 +132,9 @@ def electric_kw(spec) -> float:
 
 
 def parse_grid(text: str | None) -> GridEvents | None:
-    """The text form (module docstring) -> GridEvents; None or '' -> None. ValueError naming the
-    item for a bad one."""
-    if not text or not text.strip():
+    """The text form (module docstring) -> GridEvents; None, '' or 'none' -> None. ValueError
+    naming the item for a bad one."""
+    if not text or not text.strip() or text.strip() == "none":
         return None
     kw: dict = {"outages": []}
     for item in (p.strip() for p in text.split(",") if p.strip()):

@@ -67,9 +67,9 @@ class RunKey:
         pd.Timestamp(self.start)
         if self.uncertainty:
             object.__setattr__(self, "uncertainty", parse_uncertainty(self.uncertainty))
-        if self.grid:
+        if self.grid and self.grid != "none":
             ev = parse_grid(self.grid)
-            object.__setattr__(self, "grid", "none" if ev is None or self.grid == "none" else ev.text())
+            object.__setattr__(self, "grid", "none" if ev is None else ev.text())
 
     @property
     def key(self) -> str:

@@ -159,11 +159,10 @@ def add_grid_margin(df: pd.DataFrame, by: tuple[str, ...]) -> pd.DataFrame:
         return df
     keys = [c for c in by if c != "grid"] + ["scenario"]
     g = df["grid"].fillna("none")
-    ref = df[g == "none"].drop_duplicates(keys).set_index(keys)["margin_per_head_day"]
-    idx = pd.MultiIndex.from_frame(df[keys].astype(object))
-    base = ref.reindex(idx).to_numpy(float) if len(ref) else np.full(len(df), np.nan)
-    return df.assign(margin_vs_no_grid=np.where(g != "none", df["margin_per_head_day"].to_numpy(float) - base,
-                                                np.nan))
+    ref = (df.loc[g == "none", keys + ["margin_per_head_day"]].drop_duplicates(keys)
+           .rename(columns={"margin_per_head_day": "_m0"}))
+    m0 = df[keys].merge(ref, on=keys, how="left")["_m0"].to_numpy(float)
+    return df.assign(margin_vs_no_grid=np.where(g != "none", df["margin_per_head_day"].to_numpy(float) - m0, np.nan))
 
 
 def seed_summary(table: pd.DataFrame, kpis: tuple[str, ...] = SUMMARY_KPIS) -> pd.DataFrame:

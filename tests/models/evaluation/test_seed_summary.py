@@ -32,6 +32,9 @@ def test_old_keys_keep_their_meaning_and_new_keys_round_trip():
     assert RunKey.parse(k.key) == k
     o = RunKey("B0", 0, "2018-07-10", 3, grid="outage=2018-07-11T13:30/2.5h")
     assert RunKey.parse(o.key) == o and o.grid == "outage=2018-07-11T13:30/2.5h"
+    n = RunKey("B0", 0, "2018-07-10", 3, grid="none")
+    assert n.key.endswith(".eu.g-none") and RunKey.parse(n.key) == n
+    assert RunKey("B0", 0, "2018-07-10", 3, grid="none").config(EpisodeConfig(growth=GROWTH, grid="shed=12-16")).grid is None
     with pytest.raises(ValueError, match="uncertainty"):
         RunKey("B0", 0, "2018-07-10", 3, uncertainty="wind")
 
