@@ -21,7 +21,7 @@ import typer
 REPO = Path(__file__).resolve().parents[2]
 DEFAULT_WEATHER = REPO / "data" / "weather" / "qazvin_40731_synop_3h_2015-2024.csv.gz"
 #: printed columns and their short headers (the CSV keeps the full names)
-MAIN_COLUMNS = {"scenario": "scenario", "comfort_pct": "comfort %", "outdoor_comfort_pct": "outdoor %",
+MAIN_COLUMNS = {"scenario": "scenario", "seed": "seed", "grid": "grid", "comfort_pct": "comfort %", "outdoor_comfort_pct": "outdoor %",
                 "violation_kh": "viol K h", "growth_accuracy_pct": "growth %", "bw_rmse_kg": "RMSE kg",
                 "energy_kwh_head_day": "kWh/head-d", "energy_saving_vs_base_pct": "vs B0 %",
                 "feed_performance_pct": "feed %", "n_changes": "changes", "n_sudden": "sudden",
@@ -81,7 +81,7 @@ def print_evaluation(table: pd.DataFrame, focus: str = "B3") -> None:
     t = Table(title="Evaluation (fixed band 10-20 degC, THI <= 74, RH 40-80 %)")
     cols = [c for c in MAIN_COLUMNS if c in table.columns]
     for c in cols:
-        t.add_column(MAIN_COLUMNS[c], justify="right" if c != "scenario" else "left")
+        t.add_column(MAIN_COLUMNS[c], justify="left" if c in ("scenario", "grid") else "right")
     for _, r in table.iterrows():
         t.add_row(*[_fmt(r[c]) for c in cols])
     con.print(t)
