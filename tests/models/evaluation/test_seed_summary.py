@@ -116,3 +116,18 @@ def test_grid_margin_is_against_the_same_scenario_and_seed_without_events():
     assert t.loc[("shed=12-16", 0), "margin_vs_no_grid"] == pytest.approx(-0.5)
     assert t.loc[("shed=12-16", 1), "margin_vs_no_grid"] == pytest.approx(-1.0)
     assert math.isnan(t.loc[("none", 0), "margin_vs_no_grid"])
+
+
+def test_summer_run_is_120_days_from_1_june_of_the_peak_heat_year_after_the_warmup():
+    from models.evaluation.windows import summer_window
+
+    d = pd.date_range("2017-01-01", "2018-12-31", freq="D")
+    doy = d.dayofyear.to_numpy(float)
+    t = 15.0 - 12.0 * np.cos(2 * np.pi * (doy - 15) / 365.0) + np.where(d.year == 2018, 2.0, 0.0)
+    wd = pd.DataFrame({"date": d, "tmean_c": t})
+    w = summer_window(wd)
+    assert (w.start_date, w.end_date, w.run_start_date, w.run_days) == ("2018-06-01", "2018-09-28", "2018-05-25", 127)
+    sel = (d >= "2018-06-01") & (d <= "2018-09-28")
+    assert w.score_tmean_c == pytest.approx(t[sel].mean())
+    with pytest.raises(ValueError, match="lacks 1 of its 127 days"):
+        summer_window(wd[wd["date"] != pd.Timestamp("2017-07-04")], year=2017)
