@@ -122,7 +122,7 @@ def test_summer_run_is_120_days_from_1_june_of_the_peak_heat_year_after_the_warm
     from models.evaluation.windows import summer_window
 
     d = pd.date_range("2017-01-01", "2018-12-31", freq="D")
-    doy = d.dayofyear.to_numpy(float)
+    doy = d.day_of_year.to_numpy(float)
     t = 15.0 - 12.0 * np.cos(2 * np.pi * (doy - 15) / 365.0) + np.where(d.year == 2018, 2.0, 0.0)
     wd = pd.DataFrame({"date": d, "tmean_c": t})
     w = summer_window(wd)
