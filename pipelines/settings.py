@@ -97,8 +97,8 @@ class EvaluationSettings(_Strict):
                         "B0-B3 are evaluated at, comma list; the other scenarios run at the episode's")
     uncertainty: str = Field("uncertain", description="the runs' uncertainty: uncertain (forecast, plant "
                              "mismatch and sensor noise), none, or a comma list of forecast, mismatch, sensor")
-    seeds: str = Field("0,1,2", description="seeds of the window and summer runs (each seed draws the plant, "
-                       "sensors and forecast noise), comma list")
+    seeds: str = Field("0,1,2", description="seeds of the window and summer runs (each seed draws the plant "
+                       "mismatch and the sensor errors), comma list")
     full_seeds: str = Field("0", description="seeds of the full-horizon runs, comma list")
     grid: str = Field("none,shed=12-16", description="grid scenarios (models/engine/grid.py text form): 'none' "
                       "and one set of events, or several separated by ';'; a scenario runs only in periods "

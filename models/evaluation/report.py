@@ -67,7 +67,8 @@ def spread_sections(summary: pd.DataFrame) -> list[str]:
     keys = ("period", "scenario", "price_scenario", "grid", "uncertainty")
     lines = ["## Spread over seeds", "",
              ("Mean +- standard deviation over the seeds of each scenario (each seed draws the plant's "
-              "mismatch, the sensors' bias and noise and the forecast's noise; docs/metrics.md #12). "
+              "mismatch and the sensors' bias and noise, and seeds the RL bias and the tuner; the "
+              "persistence + climatology forecast is the same at every seed; docs/metrics.md #12). "
               "All rows: evaluation_summary.csv."), "",
              md_table(mean_sd(summary, SPREAD_KPIS, keys)), ""]
     abl = summary[summary["verdict"].astype(str) != ""] if "verdict" in summary.columns else summary.iloc[0:0]
