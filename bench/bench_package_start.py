@@ -141,7 +141,7 @@ def week_weather(start: str, days: int = 7) -> pd.DataFrame:
     from pipelines.settings import load_settings
 
     site = load_settings().site
-    w5 = load_weather_5min("default", pd.Timestamp(start), days, wp.ChainParams(site=site))
+    w5 = load_weather_5min("default", pd.Timestamp(start, tz="UTC"), days, wp.ChainParams(site=site))
     loc = pd.to_datetime(w5["time_utc"], utc=True).dt.tz_convert(site.timezone)
     return w5.assign(hour_local=loc.dt.hour + loc.dt.minute / 60.0, date_local=loc.dt.date.astype(str))
 
@@ -156,12 +156,15 @@ def main() -> int:
     ap.add_argument("--arrival-kg", type=float, default=350.0)
     ap.add_argument("--prices", default="eu")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--work", type=Path, help="folder for the training run and its package (default: temporary)")
     a = ap.parse_args()
     from models.control.prices import price_scenario
 
     prices, n_head = price_scenario(a.prices), 120
     with tempfile.TemporaryDirectory() as td:
-        pkg, pub = (a.package, a.public_key) if a.package else train_package(Path(td), a.train_days)
+        work = a.work or Path(td)
+        work.mkdir(parents=True, exist_ok=True)
+        pkg, pub = (a.package, a.public_key) if a.package else train_package(work, a.train_days)
         pols = load_policies(pkg, pub, a.allow_unsigned, n_head)
         for week in a.weeks.split(","):
             w5 = week_weather(WEEKS[week])
