@@ -34,6 +34,8 @@ from models.guidance.sarg import fallback_tnz
 
 #: the edge reads every 5 minutes; a package trained on another step length is refused
 EDGE_DT_S = 300.0
+#: a herd weighed within this share of a reference day's weight is that day's herd
+REF_MATCH_FRAC = 0.05
 REF_COLS = ("day", "bw_ref_kg", "adg_ref_kg", "hp_ref_w_head", "lct_ref_c", "uct_ref_c", "phase")
 
 
@@ -171,34 +173,42 @@ class EdgePolicy:
 
     # herd day -> reference row
     def herd_day(self, herd: EdgeHerd, date: str, first_date: str) -> dict:
-        """bw, adg, hp (None = CIGR), lct, uct, phase and fattening day for the herd on ``date``."""
-        d = pd.Timestamp(date)
-        ref = self.ref
+        """bw, adg, hp (None = CIGR), lct, uct, phase and fattening day for the herd on ``date``.
+
+        The package's reference stands for the herd only where it covers it: a herd weighed
+        more than REF_MATCH_FRAC away from every reference weight, or past the reference's last
+        day, is described by its own weight (fallback LCT/UCT, the entry gain or the reference's
+        last gain), never by the reference herd's weight and band."""
+        d, ref = pd.Timestamp(date), self.ref
         if herd.entry_date is not None:
-            fday = int((d - pd.Timestamp(herd.entry_date)).days) + 1
-            bw0 = None
+            fday, bw0 = max(1, int((d - pd.Timestamp(herd.entry_date)).days) + 1), None
+            covered = ref is not None and fday <= ref["day"][-1]
         else:
-            w_date = pd.Timestamp(herd.weight_date or first_date)
-            elapsed = int((d - w_date).days)
+            elapsed = max(0, int((d - pd.Timestamp(herd.weight_date or first_date)).days))
+            bw0, fday, covered = float(herd.mean_weight_kg), elapsed + 1, False
             if ref is not None:
-                i0 = int(np.argmin(np.abs(ref["bw_ref_kg"] - float(herd.mean_weight_kg))))
-                fday = int(ref["day"][i0]) + elapsed
-            else:
-                fday = elapsed + 1
-            bw0 = float(herd.mean_weight_kg)
-        fday = max(1, fday)
-        if ref is not None:
+                i0 = int(np.argmin(np.abs(ref["bw_ref_kg"] - bw0)))
+                day_ref = int(ref["day"][i0]) + elapsed
+                covered = abs(ref["bw_ref_kg"][i0] - bw0) <= REF_MATCH_FRAC * bw0 and day_ref <= ref["day"][-1]
+                fday = day_ref if covered else fday
+        if covered:
             i = int(np.clip(np.searchsorted(ref["day"], fday), 0, len(ref["day"]) - 1))
             out = {k: float(ref[k][i]) for k in ("bw_ref_kg", "adg_ref_kg", "hp_ref_w_head", "lct_ref_c", "uct_ref_c")}
             return {"fattening_day": fday, "bw_kg": out["bw_ref_kg"], "adg_kg": out["adg_ref_kg"],
                     "hp_w_head": out["hp_ref_w_head"], "lct_c": out["lct_ref_c"], "uct_c": out["uct_ref_c"],
-                    "phase": str(ref["phase"][i]), "beyond_reference": bool(fday > ref["day"][-1])}
-        bw = bw0 if bw0 is not None else herd.entry_weight_kg + herd.entry_adg_kg * (fday - 1)
+                    "phase": str(ref["phase"][i]), "beyond_reference": False}
         if bw0 is not None:
-            bw = bw0 + herd.entry_adg_kg * max(0, fday - 1)
+            adg = herd.entry_adg_kg
+            bw = bw0 + adg * (fday - 1)
+        elif ref is not None:   # an entry-dated herd past the reference's last day
+            adg = float(ref["adg_ref_kg"][-1])
+            bw = float(ref["bw_ref_kg"][-1]) + adg * (fday - float(ref["day"][-1]))
+        else:
+            adg = herd.entry_adg_kg
+            bw = herd.entry_weight_kg + adg * (fday - 1)
         lct, uct = fallback_tnz(bw)
-        return {"fattening_day": fday, "bw_kg": bw, "adg_kg": herd.entry_adg_kg, "hp_w_head": None,
-                "lct_c": lct, "uct_c": uct, "phase": "", "beyond_reference": False}
+        return {"fattening_day": fday, "bw_kg": bw, "adg_kg": adg, "hp_w_head": None,
+                "lct_c": lct, "uct_c": uct, "phase": "", "beyond_reference": ref is not None}
 
     def context_of(self, day_means: dict) -> tuple[str, float, dict | None]:
         """(context id, confidence, prior) of a day from its outdoor means; '' without a model."""
