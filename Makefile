@@ -44,8 +44,12 @@ services:
 run: $(STAMP)
 	$(BIN)/barntwin run --preset $(PRESET)
 
+# the suite in two pytest-xdist workers (CI has 2 cores); tests sharing a module-scoped or heavy
+# fixture stay on one worker (tests/conftest.py), the rest go to whichever worker is free.
+# TEST_WORKERS=0 runs it in one process. Wall time on 2 cores: see README (Tests).
+TEST_WORKERS ?= 2
 test: $(STAMP) services
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadgroup
 
 ui: $(STAMP)
 	$(BIN)/barntwin ui --port $(UI_PORT)

@@ -18,6 +18,7 @@ import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from _episode_growth_standin import StandinGrowth, synthetic_weather
+from shared_once import shared_once
 
 from models.climate.spec import default_barn
 from models.episode import EpisodeConfig, run_episode
@@ -49,7 +50,13 @@ def daily_of_weather(w: pd.DataFrame, utc_offset_h: float = 3.5) -> pd.DataFrame
 
 @cache
 def mini_episode(n_days: int = N_DAYS, t_mean_c: float = 4.0, seed: int = 3, decide_every_steps: int = 1):
-    """(steps, days, ccll_model dict, sarg_ref, checkpoint, cfg dict, spec dict, weather)."""
+    """(steps, days, ccll_model dict, sarg_ref, checkpoint, cfg dict, spec dict, weather); run once
+    per test run and shared by the xdist workers (the episode is deterministic)."""
+    key = f"mini_episode-{n_days}d-{t_mean_c:g}c-seed{seed}-every{decide_every_steps}"
+    return shared_once(key, lambda: _run_mini_episode(n_days, t_mean_c, seed, decide_every_steps))
+
+
+def _run_mini_episode(n_days: int, t_mean_c: float, seed: int, decide_every_steps: int):
     cfg = EpisodeConfig(n_days=n_days, n_head=N_HEAD, start_date=START, scenario="B3", seed=seed,
                         keep_steps=True, tuner_period_days=2, decide_every_steps=decide_every_steps,
                         **SMALL_MPC)
