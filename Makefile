@@ -46,7 +46,7 @@ run: $(STAMP)
 
 # the suite in two pytest-xdist workers (CI has 2 cores); tests sharing a module-scoped or heavy
 # fixture stay on one worker (tests/conftest.py), the rest go to whichever worker is free.
-# TEST_WORKERS=0 runs it in one process. Wall time on 2 cores: see README (Tests).
+# TEST_WORKERS=0 runs it in one process. Wall time on 2 cores: README, Honest figures.
 TEST_WORKERS ?= 2
 test: $(STAMP) services
 	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadgroup
