@@ -278,21 +278,39 @@ def ui(
 UI_STOP_GRACE_S = 2.5
 
 
-# commands whose logic lives with their domain (pipelines/commands/)
-from pipelines.commands.edge import edge_command
-from pipelines.commands.evaluate import evaluate_command
-from pipelines.commands.growth import growth_command, growth_response_command
-from pipelines.commands.qlpv import qlpv_command
-from pipelines.commands.simulate import simulate_command
-from pipelines.commands.sweep import sweep_command
+#: commands whose logic lives with their domain (pipelines/commands/): name -> (module,
+#: function). Only the invoked one is imported (all of them for the help listing): the barn
+#: model and the weather chain take seconds to import, which `barntwin sql` or `edge` need not pay.
+LAZY_COMMANDS: dict[str, tuple[str, str]] = {
+    "simulate": ("pipelines.commands.simulate", "simulate_command"),
+    "growth": ("pipelines.commands.growth", "growth_command"),
+    "growth-response": ("pipelines.commands.growth", "growth_response_command"),
+    "edge": ("pipelines.commands.edge", "edge_command"),
+    "evaluate": ("pipelines.commands.evaluate", "evaluate_command"),
+    "qlpv-identify": ("pipelines.commands.qlpv", "qlpv_command"),
+    "sweep": ("pipelines.commands.sweep", "sweep_command"),
+}
 
-app.command("simulate")(simulate_command)
-app.command("growth")(growth_command)
-app.command("growth-response")(growth_response_command)
-app.command("edge")(edge_command)
-app.command("evaluate")(evaluate_command)
-app.command("qlpv-identify")(qlpv_command)
-app.command("sweep")(sweep_command)
+
+def _commands_needed(argv: list[str]) -> list[str]:
+    """The lazy commands a command line needs: the one it names, none for a command defined
+    here, every one otherwise (help, no command, a misspelt one, an embedding program)."""
+    words = [a for a in argv[1:] if not a.startswith("-")]
+    if words and words[0] in LAZY_COMMANDS:
+        return [words[0]]
+    own = {c.name or (c.callback.__name__ if c.callback else "") for c in app.registered_commands}
+    return [] if words and words[0] in own else list(LAZY_COMMANDS)
+
+
+def _register(names: list[str]) -> None:
+    import importlib
+
+    for name in names:
+        module, fn = LAZY_COMMANDS[name]
+        app.command(name)(getattr(importlib.import_module(module), fn))
+
+
+_register(_commands_needed(sys.argv))
 
 
 def main() -> None:

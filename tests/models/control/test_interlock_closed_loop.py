@@ -54,11 +54,11 @@ def test_heats_and_cools_on_the_swing_but_never_at_once(swing_runs, name):
     assert not np.any(heating & cooling), np.flatnonzero(heating & cooling)[:10]
 
 
-@pytest.mark.xfail(strict=True, reason="measured: on this trace B1 burns 2,068 kWh of heater fuel, B0 1,810 "
-                   "(+14 %); the claim held before only as 0 <= 0 on traces where neither heated")
 def test_b1_burns_no_more_heater_fuel_than_b0_on_a_cold_trace(spec, calves):
-    """Two cold winter days (-12..-2 degC): both heat; the MPC (B1) meets the same band with no
-    more fuel than the thermostat (B0), whose heater runs at full power until the set point."""
+    """Two cold winter days (-12..-2 degC): both heat; the climate MPC (B1) burns no more fuel
+    than the climate computer (B0, heater deadband). This failed with the paper objective's B1
+    against the thermostat (2,068 against 1,810 kWh); with the EUR objectives B1 burns 1,216
+    against B0's 1,410 kWh."""
     from models.weather.synthetic import synthetic_weather
 
     W = synthetic_weather(days=2, t_mean_c=-7.0, t_amp_k=5.0, rh_mean_pct=70.0, ghi_max_wm2=350.0)
