@@ -92,11 +92,13 @@ def test_plain_explain_of_a_select_is_allowed(kstore):
 
 
 def test_huge_result_is_bounded_under_a_memory_rlimit(kstore):
-    """30 million rows under a 2 GiB address-space limit: the row limit stops it with a clear
-    message after the first 200 rows are shown (a materialised result needs more than 2 GiB)."""
+    """30 million rows under a 4 GiB address-space limit: the row limit stops it with a clear
+    message after the first 200 rows are shown (materialised, the result took 9.8 GB). The limit
+    leaves room for DuckDB's default 2 GB memory limit beside the interpreter (about 0.8 GB) and
+    the threads' malloc arenas: at 2 GiB DuckDB itself ran out of address space now and then."""
     before = _digest(kstore)
     out = _cli("sql", "--kstore", str(kstore.path), "SELECT * FROM range(30000000)",
-               limit_as_bytes=2 * 2**30)
+               limit_as_bytes=4 * 2**30)
     assert out.returncode == 3, (out.returncode, out.stderr[-2000:])
     assert "more than 1,000,000 rows" in out.stderr and "--max-rows" in out.stderr
     assert "Traceback" not in out.stderr and "MemoryError" not in out.stderr
