@@ -1,5 +1,5 @@
-"""`barntwin evaluate` command function on the embedded weather: one day, B0 only, at two price
-scenarios."""
+"""`barntwin evaluate` command function on the embedded weather (its 2019 year, with a KStore of
+its own): one day, B0 only, at two price scenarios."""
 
 
 import matplotlib.image as mpimg
@@ -8,13 +8,17 @@ import pytest
 
 from models.evaluation.table import TABLE_COLUMNS
 from pipelines.commands.evaluate import evaluate_command
+from tests.configs import write_short_config
 
 
 @pytest.mark.slow
 def test_evaluate_command_writes_csv_report_and_figures(tmp_path, capsys):
     from models.control.prices import price_scenario
 
-    tab = evaluate_command(days=1, out=tmp_path, scenarios="B0", workers=1, prices="eu,subsidised")
+    (tmp_path / "cfg").mkdir()
+    cfg = write_short_config(tmp_path / "cfg")
+    tab = evaluate_command(days=1, out=tmp_path, scenarios="B0", workers=1, prices="eu,subsidised",
+                           config=cfg, grid="none")
     csv = pd.read_csv(tmp_path / "evaluation.csv")
     assert list(csv.columns[: len(TABLE_COLUMNS)]) == list(TABLE_COLUMNS)
     assert csv["scenario"].tolist() == ["B0"] == tab["scenario"].tolist()
