@@ -1,6 +1,6 @@
 # Default barn: closed, insulated, mechanically ventilated 120-head Holstein bull barn near Qazvin
-# (about 1,280 m). An illustrative design (the design sheet in docs/barn-model.md, with its
-# sources); calibrate against the real barn.
+# (about 1,280 m). Illustrative design from physics sheet 3.5 (/work/shared/docs/
+# barn-physics-and-metrics.md); calibrate against the real barn. Bases in docs/barn-model.md.
 barn:
   name: qazvin-closed-120
   altitude_m: 1280.0                 # -> 86.86 kPa (ASHRAE 2017 ch.1 eq.3)
