@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from models.control.cost import Tariff, energy_cost
 from models.control.prices import Prices
 from models.growth.response import ResponseTable, default_table
 
@@ -159,3 +160,35 @@ def growth_and_welfare_eur(pred, pricer: GrowthPricer, g, prices: Prices, n_head
 def water_eur(pred, prices: Prices) -> np.ndarray:
     """Pad water cost per candidate over the horizon, EUR (N,)."""
     return np.asarray(pred.water_l, float).sum(axis=1) * prices.water_eur_l
+
+
+def tariff_of(prices: Prices) -> Tariff:
+    """The energy tariff of a price scenario, EUR/kWh (electricity with its night factor, fuel)."""
+    return Tariff(prices.electricity_eur_kwh, prices.fuel_eur_kwh, prices.night_factor, prices.night_start_h,
+                  prices.night_end_h)
+
+
+def realised_cost_eur_head(energy_kwh, hour_local, water_l, thi, herd: dict, prices: Prices, n_head: float,
+                           dt_s: float) -> float:
+    """The bio-economic cost of a day as it happened, EUR per head: the terms of J counted from
+    the day's records instead of a prediction (no wear term).
+
+    energy at the tariff + pad water + (p_lw ADG_tn + p_fixed)(1 - ADG/ADG_tn)
+    - p_feed (DMI_tn - DMI) + p_welfare x hours at THI >= 72, the growth term at the day's
+    thermoneutral gain and intake (zero without a positive ADG_tn).
+
+    energy_kwh: (steps, 4) final energy by ENERGY_KINDS, kWh for the herd; hour_local: (steps,)
+    local hour; water_l: (steps,) pad water, l; thi: (steps,) indoor THI; herd: adg_kg, dmi_kg,
+    adg_tn_kg_d, dmi_tn_kg_d (kg/d per head); dt_s: step length, s.
+    """
+    e = np.asarray(energy_kwh, float)[None, ...]
+    energy = float(energy_cost(e, tariff_of(prices), hour_local)[0][0])
+    water = float(np.nansum(water_l)) * prices.water_eur_l
+    adg, dmi = float(herd["adg_kg"]), float(herd["dmi_kg"])
+    adg_tn, dmi_tn = float(herd["adg_tn_kg_d"]), float(herd["dmi_tn_kg_d"])
+    growth = 0.0
+    if np.isfinite(adg_tn) and adg_tn > 0 and np.isfinite(adg) and np.isfinite(dmi):
+        growth = ((prices.live_weight_eur_kg * adg_tn + prices.fixed_eur_head_day) * (1.0 - adg / adg_tn)
+                  - prices.feed_eur_kg_dm * (dmi_tn - dmi))
+    welfare_h = float(np.sum(np.asarray(thi, float) >= THI_WELFARE)) * dt_s / 3600.0
+    return (energy + water) / n_head + growth + prices.welfare_eur_head_h * welfare_h

@@ -21,7 +21,7 @@ from models.climate.herd_load import herd_prefactor_w
 from models.climate.kernel import spec_constants
 from models.control import decision_kernel as dk
 from models.control.base import ControllerBase
-from models.control.bioeconomic import GrowthPricer, growth_and_welfare_eur, water_eur
+from models.control.bioeconomic import GrowthPricer, growth_and_welfare_eur, tariff_of, water_eur
 from models.control.candidates import ActuatorMemory, CandidateConfig, build_candidates
 from models.control.command import (
     I_COOL,
@@ -341,8 +341,7 @@ class CandidateMPC(ControllerBase):
         p = self._p
         pr = g.prices or p.prices   # the day's prices (guidance) over the controller's
         n_head = float(getattr(load, "n_head", 1.0) or 1.0)
-        tariff = Tariff(pr.electricity_eur_kwh, pr.fuel_eur_kwh, pr.night_factor, pr.night_start_h, pr.night_end_h)
-        energy, kwh = energy_cost(pred.energy_kwh, tariff, hours)
+        energy, kwh = energy_cost(pred.energy_kwh, tariff_of(pr), hours)
         _, hard = safety_cost(*_fine(pred, p.horizon_steps), p.limits,
                               t_min_c=max(p.limits.t_min_safe_c, g.tnz_low_c),
                               co2_hard_ppm=p.limits.co2_hard_ppm - p.co2_margin_ppm)

@@ -29,8 +29,10 @@ from models.climate import simulator as sim
 from models.climate.axes import STATE_NAMES, U_NAMES, W_NAMES
 from models.climate.herd_load import HerdLoad, activity_factor, cigr_total_heat_w, diurnal_loads
 from models.climate.spec import default_barn
+from models.control.bioeconomic import realised_cost_eur_head
 from models.control.command import Command, Guidance
 from models.control.forecast import make_forecast
+from models.control.prices import price_scenario
 from models.control.rl_bias import RLBias
 from models.control.tuner import BayesTuner
 from models.engine import ClosedLoop, Plant, Recorder
@@ -43,6 +45,7 @@ from models.episode.inputs import ccll_map, ref_map, weather_array
 from models.episode.records import IDX, new_buffer, steps_frame
 from models.episode.state import EpisodeState
 from models.guidance.bio_features import clean_bio_row, context_sarg_row, feature_bio_row
+from models.guidance.forecast_memory import ForecastMemory
 from models.guidance.growth_port import herd_outputs, indoor_day
 from models.guidance.sarg import FEED_GAIN_DEFAULT, feasible_t_high_c, sarg_reference
 from models.vocabulary import (
@@ -98,7 +101,6 @@ def build_controller(cfg: EpisodeConfig, spec):
     from models.control.candidates import CandidateConfig
     from models.control.factory import make_controller
     from models.control.mpc_candidate import CandidateMPC, MPCParams
-    from models.control.prices import price_scenario
     from models.control.safety import PAD_RULES, SafetyFilter, SafetyParams
 
     cand = CandidateConfig()
@@ -193,9 +195,14 @@ class Episode:
         self.ref = ref_map(sarg_ref) if cfg.use_sarg else {}
         self.ctrl = controller if controller is not None else build_controller(cfg, self.spec)
         self.has_cost = hasattr(self.ctrl, "effective_weights")
+        self.prices = price_scenario(cfg.prices)
         self.uncertainty = episode_uncertainty(cfg)
         plant, sensor, forecast = uncertain_loop_parts(cfg, self.spec, self.uncertainty)
         self.plant_spec = plant.spec
+        self.memory = None
+        if cfg.use_ccll and cfg.forecast != "perfect":
+            lead = max(cfg.horizon_steps, int(getattr(self.ctrl, "forecast_steps", 0)))
+            forecast = self.memory = ForecastMemory(forecast, lead)
         self.loop = ClosedLoop(plant, self.ctrl, forecast, cfg.horizon_steps, cfg.decide_every_steps,
                                sensor=sensor)
         self.dates = pd.date_range(cfg.start_date, periods=cfg.n_days, freq="D").strftime("%Y-%m-%d").tolist()
@@ -226,6 +233,8 @@ class Episode:
         guidance = make_guidance(cfg, rec, None, phase_of(self.ref, 1), {"t_high_floor_c": self.t_floor(1)}, prior)
         rl, tuner = RLBias(seed=cfg.seed, enabled=cfg.use_rl), BayesTuner(seed=cfg.seed, enabled=cfg.use_tuner)
         self.ctrl.reset()
+        if self.memory is not None:
+            self.memory.reset()
         return EpisodeState(day=0, x=x, u_prev=u0, growth_state=g_state, rec_prev=rec, guidance=guidance,
                             controller=self.ctrl.get_state(), rl=rl, tuner=tuner,
                             tuner_m=dict.fromkeys(tuner.names, 1.0), rng=np.random.default_rng(cfg.seed))
@@ -235,6 +244,8 @@ class Episode:
         st = EpisodeState.from_json(checkpoint, self.growth, self.cfg.config_hash(), self.cfg.n_days)
         self.ctrl.reset()
         self.ctrl.set_state(st.controller)
+        if self.memory is not None:
+            self.memory.set_state(st.forecast_memory)
         return st
 
     def start_day(self, st: EpisodeState, day: int) -> DayPlan:
@@ -244,6 +255,8 @@ class Episode:
         ctx = self.ccll.get(date, {})
         phase = phase_of(self.ref, day)
         g_day = st.guidance
+        if self.memory is not None:
+            self.memory.context = str(ctx.get("context_id", ""))
         if cfg.use_rl:
             g_day = st.rl.propose(str(ctx.get("context_id", "")), phase).apply(g_day)
         weights = (math.nan,) * 4
@@ -315,8 +328,7 @@ class Episode:
         prior = self.ccll.get(next_date) if (next_date and cfg.use_ccll) else None
         g_next = make_guidance(cfg, hrec, feat, phase_of(self.ref, day + 1),
                                {**agg, "t_high_floor_c": self.t_floor(day + 1)}, prior)
-        r_t = buf[:, IDX["reward"]]
-        r_d = daily_reward(r_t, hrec["adg_kg"], float(ref_d.get("adg_ref_kg", math.nan)))
+        r_d = self.day_reward(buf, hrec, plan.guidance, float(ref_d.get("adg_ref_kg", math.nan)))
         self._learn(st, day, r_d)
         fixed = buf[:, IDX["comfort_fixed"]] > 0.5
         st.totals["steps"] += spd
@@ -328,7 +340,20 @@ class Episode:
                        float(self.obs_backed[k0:k0 + spd].mean()), rec.interventions)
         st.rec_prev, st.guidance, st.day = hrec, g_next, day
         st.controller = self.ctrl.get_state()
+        if self.memory is not None:
+            self.memory.learn_day(self.W, k0, spd, ctx_id)
+            st.forecast_memory = self.memory.to_dict()
         return steps_df, row
+
+    def day_reward(self, buf: np.ndarray, herd: dict, g: Guidance, adg_ref_kg: float) -> float:
+        """What the learners maximise: with the EUR objective, minus the day's realised
+        bio-economic cost per head (EUR, at the guidance's prices); with the paper objective,
+        the source paper's daily reward (comfort in the band, safety, energy, growth shortfall)."""
+        if self.cfg.objective != "bioeconomic":
+            return daily_reward(buf[:, IDX["reward"]], herd["adg_kg"], adg_ref_kg)
+        energy = buf[:, [IDX[c] for c in ("e_fan_kwh", "fuel_kwh", "e_cool_kwh", "e_light_kwh")]]
+        return -realised_cost_eur_head(energy, self.hours, buf[:, IDX["water_l"]], buf[:, IDX["thi_in"]], herd,
+                                       g.prices or self.prices, self.cfg.n_head, self.cfg.dt_s)
 
     def _learn(self, st: EpisodeState, day: int, r_d: float) -> None:
         """The RL bias learns from the day's reward; the tuner from its period's mean."""

@@ -26,8 +26,10 @@ import numpy as np
 
 from models.climate import psychrometrics as psy
 from models.control import metrics as cm
+from models.control.bioeconomic import THI_WELFARE  # noqa: F401 - the welfare hours count from the objective's threshold
 from models.control.command import I_COOL, I_DAMPER, I_HEAT, I_VENT, Guidance
 from models.control.cost import SafetyLimits
+from models.engine.grid import DIESEL_L_PER_KWH
 from models.vocabulary import (
     E_SCALE_KWH_PER_HEAD_DAY,
     EVAL_BAND,
@@ -279,29 +281,30 @@ def safety_pct(t_c, rh_pct, thi, co2_ppm, limits: SafetyLimits = LIMITS, lct_c=N
 
 
 # ---- 9 money and animals ---------------------------------------------------------------------
-#: THI from which the welfare hours count (the bio-economic objective's soft term)
-THI_WELFARE = 72.0
-
-
 def money_per_head_day(adg_kg_d, dmi_kg_d, electricity_kwh: float, fuel_kwh: float, water_l: float,
-                       n_head: int, prices) -> dict[str, float]:
+                       n_head: int, prices, generator_kwh: float = 0.0) -> dict[str, float]:
     """Margin per head and day, EUR (docs/metrics.md #9):
     p_lw mean(ADG) - p_feed mean(DMI) - (energy + water cost) / head-days - p_fixed,
-    with the energy at the scenario's electricity (fans, pads, lights) and fuel prices.
+    with the grid's energy at the scenario's electricity (fans, pads, lights) and fuel prices and
+    a back-up generator's at its diesel (DIESEL_L_PER_KWH l/kWh at p_diesel).
 
     adg_kg_d, dmi_kg_d: the herd-mean gain and dry-matter intake per day (kg/d per head);
+    electricity_kwh: all electricity, of which generator_kwh came from the generator (kWh);
     prices: a models.control.prices.Prices. Returns every part and ``margin_per_head_day``.
     """
     adg, dmi = _a(adg_kg_d), _a(dmi_kg_d)
     hd = float(n_head) * adg.size
     if hd <= 0:
         return dict.fromkeys(("gain_eur_head_day", "feed_eur_head_day", "energy_eur_head_day",
-                              "water_eur_head_day", "margin_per_head_day"), math.nan)
+                              "water_eur_head_day", "diesel_l_head_day", "margin_per_head_day"), math.nan)
+    diesel_l = DIESEL_L_PER_KWH * generator_kwh
+    grid_eur = prices.electricity_eur_kwh * (electricity_kwh - generator_kwh) + prices.fuel_eur_kwh * fuel_kwh
     out = {
         "gain_eur_head_day": prices.live_weight_eur_kg * float(np.nanmean(adg)),
         "feed_eur_head_day": prices.feed_eur_kg_dm * float(np.nanmean(dmi)),
-        "energy_eur_head_day": (prices.electricity_eur_kwh * electricity_kwh + prices.fuel_eur_kwh * fuel_kwh) / hd,
+        "energy_eur_head_day": (grid_eur + prices.diesel_eur_l * diesel_l) / hd,
         "water_eur_head_day": prices.water_eur_l * water_l / hd,
+        "diesel_l_head_day": diesel_l / hd,
     }
     out["margin_per_head_day"] = (out["gain_eur_head_day"] - out["feed_eur_head_day"] - out["energy_eur_head_day"]
                                   - out["water_eur_head_day"] - prices.fixed_eur_head_day)

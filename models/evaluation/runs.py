@@ -144,7 +144,8 @@ def run_scenario(weather_5min: pd.DataFrame, ccll_daily: pd.DataFrame | None, ru
     ref = sarg_ref if sarg_ref is not None else reference_for(cfg)
     _, steps, days, meta = run_one(run.scenario, weather_5min, ccll_daily, ref, cfg, run.warmup)
     days.attrs.update(meta)
-    row = scenario_row(run.scenario, steps, days, ref, cfg.n_head, prices=cfg.prices)
+    row = scenario_row(run.scenario, steps, days, ref, cfg.n_head, prices=cfg.prices, grid=cfg.grid,
+                       start_date=cfg.start_date)
     row.update(uncertainty_columns(cfg, meta.get("uncertainty") or {}))
     row.update(event_row(steps, cfg.grid, cfg.start_date, cfg.dt_s))
     return RunRecords(row, days, steps)

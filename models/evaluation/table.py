@@ -52,12 +52,14 @@ def _gain_per_head(days: pd.DataFrame) -> float:
 
 
 def scenario_row(name: str, steps: pd.DataFrame, days: pd.DataFrame, sarg_ref: pd.DataFrame | None,
-                 n_head: int, spec=None, band=m.EVAL_BAND, prices=None, slaughter_kg: float | None = None) -> dict:
+                 n_head: int, spec=None, band=m.EVAL_BAND, prices=None, slaughter_kg: float | None = None,
+                 grid: str | None = None, start_date: str | None = None) -> dict:
     """The KPI vector of one scenario (see docs/metrics.md for each formula).
 
     prices: the price scenario of the money columns (a Prices or a name; default the run's,
     ``days.attrs['prices']``, else 'eu'); slaughter_kg: the configured slaughter weight
-    (default ``days.attrs['slaughter_kg']``).
+    (default ``days.attrs['slaughter_kg']``); grid, start_date: the run's grid events and first
+    local day, so that the electricity off grid is priced as the generator's diesel.
     """
     spec = spec or default_barn()
     t, thi, rh = _col(steps, "t_in_c"), _col(steps, "thi_in"), _col(steps, "rh_in_pct")
@@ -133,7 +135,8 @@ def scenario_row(name: str, steps: pd.DataFrame, days: pd.DataFrame, sarg_ref: p
     row["conflict_pct"], row["heat_vent_pct"], row["heat_cool_pct"] = c.conflict_pct, c.heat_vent_pct, c.heat_cool_pct
     row["conflict_kwh"], row["heating_pct"] = c.conflict_kwh, c.heating_pct
 
-    row.update(_money_and_animals(steps, days, n_head, prices, slaughter_kg))
+    off = off_grid_steps(steps, grid, start_date) if grid else None
+    row.update(_money_and_animals(steps, days, n_head, prices, slaughter_kg, off))
 
     # reward (formula: metrics.REWARD_FORMULA)
     row["reward_mean"] = m.reward_mean(_col(steps, "reward"))
@@ -144,9 +147,11 @@ def scenario_row(name: str, steps: pd.DataFrame, days: pd.DataFrame, sarg_ref: p
     return row
 
 
-def _money_and_animals(steps: pd.DataFrame, days: pd.DataFrame, n_head: int, prices, slaughter_kg) -> dict:
+def _money_and_animals(steps: pd.DataFrame, days: pd.DataFrame, n_head: int, prices, slaughter_kg,
+                       off: np.ndarray | None = None) -> dict:
     """Margin, water, gain, days to slaughter, welfare hours, cold hours and heat-stress days
-    (docs/metrics.md #9)."""
+    (docs/metrics.md #9); ``off``: the steps without grid power (their electricity is the
+    generator's)."""
     from models.control.prices import Prices, price_scenario
 
     if not isinstance(prices, Prices):
@@ -154,9 +159,13 @@ def _money_and_animals(steps: pd.DataFrame, days: pd.DataFrame, n_head: int, pri
     sl = slaughter_kg if slaughter_kg is not None else float(days.attrs.get("slaughter_kg", math.nan))
     el = float(np.nansum([np.nansum(_col(days, c)) for c in ("e_fan_kwh", "e_cool_kwh", "e_light_kwh")]))
     fuel, water = float(np.nansum(_col(days, "fuel_kwh"))), float(np.nansum(_col(days, "water_l")))
+    gen = 0.0
+    if off is not None and off.any():
+        gen = float(sum(np.nansum(_col(steps, c)[off]) for c in ("e_fan_kwh", "e_cool_kwh", "e_light_kwh")))
     n_days = len(days)
     row = {"price_scenario": prices.name,
-           **m.money_per_head_day(_col(days, "adg_kg"), _col(days, "dmi_kg"), el, fuel, water, n_head, prices)}
+           **m.money_per_head_day(_col(days, "adg_kg"), _col(days, "dmi_kg"), el, fuel, water, n_head, prices,
+                                  generator_kwh=gen)}
     thi, t = _col(steps, "thi_in"), _col(steps, "t_in_c")
     row["water_l_head_day"] = water / (n_head * n_days) if n_head * n_days else math.nan
     row["adg_kg_d"] = float(np.nanmean(_col(days, "adg_kg"))) if n_days else math.nan
@@ -167,6 +176,19 @@ def _money_and_animals(steps: pd.DataFrame, days: pd.DataFrame, n_head: int, pri
     lim = days["limiting_factor"].to_numpy() if "limiting_factor" in days.columns else np.array([])
     row["heat_stress_days"] = m.limiting_days(lim, "heat_stress")
     return row
+
+
+def off_grid_steps(steps: pd.DataFrame, grid: str | None, start_date: str, dt_s: float = m.DT_S) -> np.ndarray:
+    """True for each step record without grid power under ``grid`` (all False without events).
+    Step k of episode day d starts at local ``start_date + (d - 1) days + k dt``."""
+    from models.engine.grid import parse_grid
+
+    ev = parse_grid(grid)
+    if ev is None or not len(steps):
+        return np.zeros(len(steps), bool)
+    local = pd.DatetimeIndex(pd.Timestamp(start_date) + pd.to_timedelta(_col(steps, "day") - 1, "D")
+                             + pd.to_timedelta(_col(steps, "step") * dt_s, "s"))
+    return ev.off_grid(local)
 
 
 def event_row(steps: pd.DataFrame, grid: str | None, start_date: str, dt_s: float = m.DT_S) -> dict:
@@ -182,10 +204,7 @@ def event_row(steps: pd.DataFrame, grid: str | None, start_date: str, dt_s: floa
              "event_comfort_pct", "event_t_in_max_c")
     if ev is None or not len(steps):
         return {**row, **dict.fromkeys(names, math.nan if ev is None else 0.0)}
-    t0 = pd.Timestamp(start_date)
-    local = pd.DatetimeIndex(t0 + pd.to_timedelta(_col(steps, "day") - 1, "D")
-                             + pd.to_timedelta(_col(steps, "step") * dt_s, "s"))
-    off = ev.off_grid(local)
+    off = off_grid_steps(steps, grid, start_date, dt_s)
     t, thi, rh = _col(steps, "t_in_c")[off], _col(steps, "thi_in")[off], _col(steps, "rh_in_pct")[off]
     row["event_h"] = float(off.sum() * dt_s / 3600.0)
     row["event_welfare_thi72_h"] = m.hours_at_or_above(thi, m.THI_WELFARE, dt_s)

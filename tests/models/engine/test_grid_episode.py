@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
@@ -14,9 +15,10 @@ from _episode_growth_standin import StandinGrowth, synthetic_weather
 from models.climate.spec import default_barn
 from models.control.baselines import ConstantController
 from models.control.command import Command
+from models.control.prices import price_scenario
 from models.engine.grid import electric_kw
 from models.episode import EpisodeConfig, run_episode
-from models.evaluation.table import event_row
+from models.evaluation.table import event_row, scenario_row
 
 START = "2016-07-10"
 #: fans, pads and lights at full power all day, heater off, damper open
@@ -68,6 +70,26 @@ def test_a_generator_supplies_at_most_its_capacity_during_the_event():
     assert np.all(e[inside] > 0.0)
     assert np.all(e[inside] <= gen_kw * 300.0 / 3600.0 * (1 + 1e-6))
     assert np.allclose(s.loc[inside, ["u_vent", "u_cool", "u_light"]].to_numpy(), 0.5)
+
+
+def test_the_generators_electricity_is_priced_as_its_diesel_in_the_margin():
+    """Off grid, the electricity is the generator's: 0.30 l/kWh at the scenario's diesel price
+    (1.60 EUR/l at eu: 0.48 EUR/kWh against the grid's 0.15), so the margin falls by
+    (0.48 - 0.15) EUR per generator kWh over the head-days."""
+    grid = f"shed=12-16,generator_kw={electric_kw(default_barn()) / 2.0:.6f}"
+    s, h = _steps(grid, n_days=1)
+    days = pd.DataFrame({"adg_kg": [1.2], "dmi_kg": [8.0], "bw_kg": [400.0], "fuel_kwh": [0.0], "water_l": [0.0], "reward": [0.0],
+                         **{c: [s[c].sum()] for c in ("e_fan_kwh", "e_cool_kwh", "e_light_kwh")}})
+    gen_kwh = _electric_kwh(s)[(h >= 12.0) & (h < 16.0)].sum()
+    eu = price_scenario("eu")
+    kw = {"n_head": 120, "prices": eu, "slaughter_kg": 650.0}
+    with_gen = scenario_row("B1", s, days, None, grid=grid, start_date=START, **kw)
+    no_gen = scenario_row("B1", s, days, None, **kw)
+    assert gen_kwh > 0
+    assert with_gen["diesel_l_head_day"] == pytest.approx(0.30 * gen_kwh / 120)
+    assert no_gen["diesel_l_head_day"] == 0.0
+    assert no_gen["margin_per_head_day"] - with_gen["margin_per_head_day"] == pytest.approx(
+        (0.30 * eu.diesel_eur_l - eu.electricity_eur_kwh) * gen_kwh / 120, rel=1e-9)
 
 
 def test_grid_text_is_validated_and_none_is_no_grid():
