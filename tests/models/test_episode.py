@@ -71,6 +71,8 @@ def test_resume_from_checkpoint_is_bit_identical_to_an_uninterrupted_run():
     # the learners really were active (so the resume carried real state)
     assert d_all["phase"].ne("").all() and s_all["context_id"].ne("").all()
     assert a.cks[n]["rl"]["steps"] == n and len(a.cks[n]["tuner"]["y"]) == n // 2
+    # the CCLL forecast memory learned one day per day, under each day's context, and resumed
+    assert a.cks[n]["forecast_memory"]["days"] == {"C00": 2, "C01": 2, "C02": 2}
 
 
 class _Stop(Exception):
@@ -338,3 +340,32 @@ def test_a_day_of_weight_loss_does_not_break_the_herd_load():
     s, d = c.frames()
     assert (d["adg_kg"] < 0).any()
     np.testing.assert_allclose(s.loc[s["day"] == 2, "hp_load_w_head"], d["hp_w_head"].iloc[0])
+
+
+def test_with_the_eur_objective_the_learners_reward_is_minus_the_days_realised_cost_per_head():
+    """Episode.day_reward on a made-up day: 0.2 kWh of fan electricity per step, 2 l of pad water
+    per step, 6 h at THI 75, the herd at 80 % of its thermoneutral gain; against hand arithmetic
+    at the eu prices. With the paper objective it is the source paper's daily reward."""
+    from models.control.prices import price_scenario
+    from models.episode.loop import Episode
+    from models.episode.records import IDX, new_buffer
+    from models.vocabulary import daily_reward
+
+    cfg = EpisodeConfig(n_days=1, n_head=40, start_date=START, scenario="B3", steps_per_day=48, **SMALL_MPC)
+    ep = Episode(synthetic_weather(START, 1, steps_per_day=48), None, None, cfg, growth=StandinGrowth(40))
+    buf = new_buffer(48)
+    for c in ("e_fan_kwh", "fuel_kwh", "e_cool_kwh", "e_light_kwh", "water_l"):
+        buf[:, IDX[c]] = 0.0
+    buf[:, IDX["e_fan_kwh"]], buf[:, IDX["water_l"]] = 0.2, 2.0
+    buf[:, IDX["thi_in"]] = np.where(np.arange(48) < 12, 75.0, 65.0)
+    buf[:, IDX["reward"]] = 0.5
+    herd = {"adg_kg": 0.8, "dmi_kg": 7.5, "adg_tn_kg_d": 1.0, "dmi_tn_kg_d": 8.0}
+    eu = price_scenario("eu")
+    want = (48 * (0.2 * eu.electricity_eur_kwh + 2.0 * eu.water_eur_m3 / 1000) / 40
+            + (eu.live_weight_eur_kg * 1.0 + eu.fixed_eur_head_day) * 0.2 - eu.feed_eur_kg_dm * 0.5
+            + 6.0 * eu.welfare_eur_head_h)
+    g = ep.initial_state().guidance
+    assert ep.day_reward(buf, herd, g, 1.1) == pytest.approx(-want, rel=1e-12)
+    paper = Episode(synthetic_weather(START, 1, steps_per_day=48), None, None,
+                    cfg.model_copy(update={"objective": "paper"}), growth=StandinGrowth(40))
+    assert paper.day_reward(buf, herd, g, 1.1) == daily_reward(buf[:, IDX["reward"]], 0.8, 1.1)
