@@ -2,7 +2,8 @@
 
   forecast   RMSE of the outdoor temperature, RH and GHI forecasts against the record at leads
              5 min .. 6 h on the embedded Qazvin record (one year from 2016-06-01, every 30 min):
-             persistence, persistence + diurnal climatology, the seeded noisy forecast
+             persistence, persistence + diurnal climatology, the same corrected by the CCLL
+             forecast memory (learned online), the seeded noisy forecast
   mismatch   the predictor's error on the mismatched plant: one step (5 min) and 12 steps (1 h)
              open loop, indoor temperature RMSE over hot, mild and cold conditions, seeds 0-3,
              at mismatch 0, 5, 10, 20 %
@@ -42,8 +43,12 @@ SOURCES = {"none": {}, "forecast": {"forecast": "persistence_climatology"},
            "uncertain": UNCERTAINTY_PRESETS["uncertain"]}
 
 
-def forecast_skill(w5: pd.DataFrame, start: str = "2016-06-01", days: int = 365) -> pd.DataFrame:
-    """RMSE per forecast kind, column and lead (rows from local midnight of ``start``)."""
+def forecast_skill(w5: pd.DataFrame, ccll_daily: pd.DataFrame | None = None, start: str = "2016-06-01",
+                   days: int = 365) -> pd.DataFrame:
+    """RMSE per forecast kind, column and lead (rows from local midnight of ``start``); with
+    ``ccll_daily`` also persistence + climatology corrected by the CCLL forecast memory, learned
+    online (each day's errors added to its context at the end of the day, as in the episode)."""
+    from models.guidance.forecast_memory import ForecastMemory
     from models.weather.pipeline import disturbance_array
 
     t0 = pd.Timestamp(start, tz="UTC") - pd.Timedelta(hours=3.5)
@@ -51,10 +56,25 @@ def forecast_skill(w5: pd.DataFrame, start: str = "2016-06-01", days: int = 365)
     W = disturbance_array(part)
     H = max(LEADS) + 1
     ks = np.arange(15 * 288, days * 288, 6)          # after 15 days (a full climatology)
+    kinds = {k: make_forecast(k, seed=0) for k in ("persistence", "persistence_climatology", "noisy")}
+    ctx = None
+    if ccll_daily is not None:
+        kinds["persistence_climatology+ccll"] = ForecastMemory(make_forecast("persistence_climatology"), H)
+        kinds["persistence_climatology+ccll_hour"] = ForecastMemory(make_forecast("persistence_climatology"), H,
+                                                                    hour_bins=8)
+        by_date = dict(zip(pd.to_datetime(ccll_daily["date"]).dt.strftime("%Y-%m-%d"), ccll_daily["context_id"],
+                           strict=True))
+        ctx = [by_date.get(d, "") for d in pd.date_range(start, periods=days + 1).strftime("%Y-%m-%d")]
     rows = []
-    for kind in ("persistence", "persistence_climatology", "noisy"):
-        fc = make_forecast(kind, seed=0)
-        err = np.array([fc(W, int(k), H)[list(LEADS)] - W[k + np.array(LEADS)] for k in ks])
+    for kind, fc in kinds.items():
+        err = []
+        for d in range(days):
+            if ctx is not None and hasattr(fc, "learn_day"):
+                fc.context = ctx[d]
+            err += [fc(W, int(k), H)[list(LEADS)] - W[k + np.array(LEADS)] for k in ks[ks // 288 == d]]
+            if ctx is not None and hasattr(fc, "learn_day"):
+                fc.learn_day(W, d * 288, 288, ctx[d])
+        err = np.array(err)
         for j, col in ((0, "t_out_c"), (1, "rh_out_pct"), (3, "ghi_wm2")):
             rmse = np.sqrt(np.mean(err[:, :, j] ** 2, axis=0))
             rows.append({"forecast": kind, "column": col,
@@ -139,7 +159,7 @@ def main() -> None:
     inp = prepare_inputs()
     print(f"weather chain: {time.perf_counter() - t0:.1f} s")
     print("\n== forecast RMSE against the record (Qazvin, one year from 2016-06-01, every 30 min)")
-    print(forecast_skill(inp["weather_5min"]).round(3).to_string(index=False))
+    print(forecast_skill(inp["weather_5min"], inp["ccll_daily"]).round(3).to_string(index=False))
     print("\n== predictor error on the mismatched plant (indoor temperature, K)")
     print(mismatch_errors().round(4).to_string(index=False))
     if a.skip_episodes:

@@ -32,7 +32,8 @@ UNCERTAINTY_SOURCES: dict[str, dict] = {
     "sensor": {"sensor_noise": True},
 }
 #: fields added after runs were stored, left out of the hash at these values
-_HASHED_WHEN_SET: dict = {"plant_mismatch": 0.0, "sensor_noise": False, "grid": None}
+_HASHED_WHEN_SET: dict = {"plant_mismatch": 0.0, "sensor_noise": False, "grid": None,
+                          "no_forecast_memory": False}
 
 
 def parse_uncertainty(text: str) -> str:
@@ -77,6 +78,8 @@ class EpisodeConfig(BaseModel):
     no_tuner: bool = False
     no_switching_penalty: bool = False
     qlpv_predictor: bool = False
+    #: B3's CCLL forecast memory (off with no_ccll too; models/guidance/forecast_memory.py)
+    no_forecast_memory: bool = False
     seed: int = 0
     #: the MPCs' objective: EUR ('bioeconomic': B2/B3 price lost growth, B1 the fixed band) or
     #: the source paper's weighted sum ('paper')
@@ -174,6 +177,11 @@ class EpisodeConfig(BaseModel):
     @property
     def use_ccll(self) -> bool:
         return self.scenario == "B3" and not self.no_ccll
+
+    @property
+    def use_forecast_memory(self) -> bool:
+        """B3 with CCLL and a forecast that errs: the forecast memory corrects it by context."""
+        return self.use_ccll and not self.no_forecast_memory and self.forecast != "perfect"
 
     @property
     def use_sarg(self) -> bool:

@@ -200,7 +200,7 @@ class Episode:
         plant, sensor, forecast = uncertain_loop_parts(cfg, self.spec, self.uncertainty)
         self.plant_spec = plant.spec
         self.memory = None
-        if cfg.use_ccll and cfg.forecast != "perfect":
+        if cfg.use_forecast_memory:
             lead = max(cfg.horizon_steps, int(getattr(self.ctrl, "forecast_steps", 0)))
             forecast = self.memory = ForecastMemory(forecast, lead)
         self.loop = ClosedLoop(plant, self.ctrl, forecast, cfg.horizon_steps, cfg.decide_every_steps,

@@ -27,6 +27,7 @@ SCENARIOS: dict[str, dict] = {
     "B2": {"scenario": "B2"},                      # climate-growth coupling without memory
     "B3": {"scenario": "B3"},                      # full SE-TDDT
     "B3-no_ccll": {"scenario": "B3", "no_ccll": True},
+    "B3-no_forecast_memory": {"scenario": "B3", "no_forecast_memory": True},
     "B3-no_sarg": {"scenario": "B3", "no_sarg": True},
     "B3-no_rl": {"scenario": "B3", "no_rl": True},
     "B3-no_tuner": {"scenario": "B3", "no_tuner": True},
@@ -42,7 +43,8 @@ _RELATIVE_COST = {"B3-qlpv_predictor": 1.5, "B0": 0.3}
 EXTRAS = ("B0-thermostat", "B3-paper")
 ABLATIONS = tuple(n for n in SCENARIOS if n.startswith("B3-") and n not in EXTRAS)
 #: ablation flags a scenario name may carry; the scenario fields reset them all first
-_FLAGS = ("no_ccll", "no_sarg", "no_rl", "no_tuner", "no_switching_penalty", "qlpv_predictor")
+_FLAGS = ("no_ccll", "no_forecast_memory", "no_sarg", "no_rl", "no_tuner", "no_switching_penalty",
+          "qlpv_predictor")
 
 #: step columns the evaluation keeps (metrics, figures); the rest of the record is not needed
 STEP_COLUMNS = (

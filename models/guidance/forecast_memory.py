@@ -33,6 +33,11 @@ class ForecastMemory:
         Decision steps between the samples of a day, steps.
     min_days : int
         Days a context must have been seen before its correction applies.
+    hour_bins : int
+        The error is also keyed by the hour of day of the forecast's issue, in this many bins
+        (1: by context and lead only).
+    steps_per_day : int
+        Steps of a day (for the hour of a step), steps.
     enabled : bool
         False: the base forecast unchanged, nothing learned (ablation).
 
@@ -41,11 +46,13 @@ class ForecastMemory:
     """
 
     def __init__(self, base, lead_steps: int, sample_every: int = 12, min_days: int = 3,
-                 enabled: bool = True) -> None:
-        if lead_steps < 1 or sample_every < 1 or min_days < 1:
-            raise ValueError("ForecastMemory: lead_steps, sample_every and min_days must be >= 1")
+                 hour_bins: int = 1, steps_per_day: int = 288, enabled: bool = True) -> None:
+        if min(lead_steps, sample_every, min_days, hour_bins, steps_per_day) < 1:
+            raise ValueError("ForecastMemory: lead_steps, sample_every, min_days, hour_bins and steps_per_day "
+                             "must be >= 1")
         self.base, self.lead_steps, self.sample_every = base, int(lead_steps), int(sample_every)
-        self.min_days, self.enabled = int(min_days), bool(enabled)
+        self.min_days, self.hour_bins, self.steps_per_day = int(min_days), int(hour_bins), int(steps_per_day)
+        self.enabled = bool(enabled)
         self.name = f"{getattr(base, 'name', 'forecast')}+ccll"
         self.reset()
 
@@ -56,16 +63,22 @@ class ForecastMemory:
         self.days_: dict[str, int] = {}
         self.context = ""
 
-    def mean_error(self, context: str) -> np.ndarray | None:
-        """(lead_steps, 2) mean error (truth - forecast) of T (K) and RH (%) in ``context``; None
-        before it has been seen on min_days days."""
-        if self.days_.get(context, 0) < self.min_days:
+    def key(self, context: str, k: int) -> str:
+        """The memory cell of a forecast issued at step k on a day of ``context``."""
+        if self.hour_bins == 1:
+            return context
+        return f"{context}|{(k % self.steps_per_day) * self.hour_bins // self.steps_per_day}"
+
+    def mean_error(self, cell: str) -> np.ndarray | None:
+        """(lead_steps, 2) mean error (truth - forecast) of T (K) and RH (%) in a cell (see
+        :meth:`key`); None before its context has been seen on min_days days."""
+        if self.days_.get(cell, 0) < self.min_days:
             return None
-        return self.sum_[context] / self.count_[context]
+        return self.sum_[cell] / self.count_[cell]
 
     def __call__(self, weather: np.ndarray, k: int, horizon: int) -> np.ndarray:
         out = self.base(weather, k, horizon)
-        err = self.mean_error(self.context) if self.enabled else None
+        err = self.mean_error(self.key(self.context, k)) if self.enabled else None
         if err is None:
             return out
         lead = np.minimum(np.arange(horizon), self.lead_steps - 1)
@@ -83,10 +96,14 @@ class ForecastMemory:
         if not len(ks):
             return
         W = np.asarray(weather, float)
-        err = sum(W[k:k + L][:, COLUMNS] - self.base(W, k, L)[:, COLUMNS] for k in ks)
-        self.sum_[context] = self.sum_.get(context, 0.0) + err
-        self.count_[context] = self.count_.get(context, 0) + len(ks)
-        self.days_[context] = self.days_.get(context, 0) + 1
+        cells = set()
+        for k in ks:
+            c = self.key(context, k)
+            self.sum_[c] = self.sum_.get(c, 0.0) + (W[k:k + L][:, COLUMNS] - self.base(W, k, L)[:, COLUMNS])
+            self.count_[c] = self.count_.get(c, 0) + 1
+            cells.add(c)
+        for c in cells:
+            self.days_[c] = self.days_.get(c, 0) + 1
 
     def to_dict(self) -> dict:
         return {"kind": "ccll.forecast_memory", "version": 1, "lead_steps": self.lead_steps,

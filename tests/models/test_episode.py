@@ -369,3 +369,17 @@ def test_with_the_eur_objective_the_learners_reward_is_minus_the_days_realised_c
     paper = Episode(synthetic_weather(START, 1, steps_per_day=48), None, None,
                     cfg.model_copy(update={"objective": "paper"}), growth=StandinGrowth(40))
     assert paper.day_reward(buf, herd, g, 1.1) == daily_reward(buf[:, IDX["reward"]], 0.8, 1.1)
+
+
+@pytest.mark.parametrize(("fields", "has_memory"), [
+    ({"forecast": "noisy"}, True), ({"forecast": "perfect"}, False),
+    ({"forecast": "noisy", "no_forecast_memory": True}, False), ({"forecast": "noisy", "no_ccll": True}, False),
+    ({"forecast": "noisy", "scenario": "B2"}, False)])
+def test_the_forecast_memory_runs_in_b3_with_ccll_and_a_forecast_that_errs(fields, has_memory):
+    from models.episode.loop import Episode
+
+    cfg = EpisodeConfig(n_days=1, n_head=40, start_date=START, steps_per_day=48, **{"scenario": "B3", **fields},
+                        **SMALL_MPC)
+    ep = Episode(synthetic_weather(START, 1, steps_per_day=48), _ccll(START, 1), None, cfg, growth=StandinGrowth(40))
+    assert (ep.memory is not None) == has_memory
+    assert (ep.loop.forecast is ep.memory) == has_memory

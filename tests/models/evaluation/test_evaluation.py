@@ -55,7 +55,7 @@ def run(base, ref):
 def test_scenario_list_and_configs(base):
     assert parse_scenarios(None) == list(SCENARIOS)
     assert parse_scenarios("baselines") == ["B0", "B1", "B2", "B3"]
-    assert len(parse_scenarios("ablations")) == 6
+    assert len(parse_scenarios("ablations")) == 7
     with pytest.raises(ValueError, match="unknown scenario"):
         parse_scenarios("B9")
     cfgs = scenario_configs(base.model_copy(update={"no_rl": True}))

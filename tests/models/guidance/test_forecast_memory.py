@@ -77,3 +77,13 @@ def test_state_round_trip_and_the_ablation_changes_nothing():
     assert off.days_ == {} and np.array_equal(off(W, SPD + 3, L), PersistenceForecast()(W, SPD + 3, L))
     with pytest.raises(ValueError, match="unknown state kind"):
         other.set_state({"kind": "x"})
+
+
+def test_with_hour_bins_each_issue_hour_has_its_own_cell():
+    W = _weather(3, rise_k_day=1.0)
+    mem = ForecastMemory(PersistenceForecast(), L, min_days=1, hour_bins=8)
+    mem.learn_day(W, 0, SPD, "C03")
+    assert mem.key("C03", 0) == "C03|0" and mem.key("C03", SPD - 1) == "C03|7"
+    assert sorted(mem.days_) == [f"C03|{b}" for b in range(8)]
+    # 24 samples a day (each hour's 12-step horizon ends inside the day): 3 per 3-h bin
+    assert [mem.count_[f"C03|{b}"] for b in range(8)] == [3] * 8
