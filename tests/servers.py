@@ -104,24 +104,53 @@ def redis_server(workdir: Path):
 
 
 class Mosquitto:
-    """A mosquitto broker on 127.0.0.1 with persistence in workdir; restart() keeps the port
-    and the persisted retained messages and sessions."""
+    """A mosquitto broker on 127.0.0.1 with persistence; restart() keeps the port, the retained
+    messages and the persistent sessions (their subscriptions and queued QoS 1 messages).
+
+    Started as root, mosquitto changes to the user of its ``user`` option, which "must have
+    read/write access to the persistence database" (mosquitto.conf(5)); the database therefore
+    lives in a directory of that user's, not in the test's root-only tmp dir. restart() refuses
+    to go on when the broker saved no database (a restart would then lose every session)."""
 
     def __init__(self, workdir: Path) -> None:
-        self.workdir, self.port, self.proc = Path(workdir), free_port(), None
+        self.workdir, self.port, self.proc, self.data = Path(workdir), free_port(), None, None
+        self.user = _unprivileged_user("mosquitto", "nobody") if os.geteuid() == 0 else None
         self.conf = self.workdir / "mosquitto.conf"
-        self.conf.write_text(f"listener {self.port} 127.0.0.1\nallow_anonymous true\npersistence true\n"
-                             f"persistence_location {self.workdir}/\nautosave_interval 1\n")
+        self.log = self.workdir / "mosquitto.log"
+
+    def _write_conf(self) -> None:
+        self.data = Path(tempfile.mkdtemp(prefix="barntwin-mosquitto-"))
+        if self.user is not None:
+            pw = pwd.getpwnam(self.user)
+            os.chown(self.data, pw.pw_uid, pw.pw_gid)
+        lines = [f"listener {self.port} 127.0.0.1", "allow_anonymous true", "persistence true",
+                 f"persistence_location {self.data}/", "autosave_interval 1"]
+        if self.user is not None:
+            lines.append(f"user {self.user}")
+        self.conf.write_text("\n".join(lines) + "\n")
 
     def start(self) -> None:
-        self.proc = start(["mosquitto", "-c", str(self.conf)], self.port, self.workdir / "mosquitto.log")
+        if self.data is None:
+            self._write_conf()
+        self.proc = start(["mosquitto", "-c", str(self.conf)], self.port, self.log)
 
-    def stop(self) -> None:
+    def _halt(self) -> None:
         stop(self.proc)
         self.proc = None
 
+    def stop(self) -> None:
+        """Stop the broker and remove its database."""
+        self._halt()
+        if self.data is not None:
+            shutil.rmtree(self.data, ignore_errors=True)
+            self.data = None
+
     def restart(self) -> None:
-        self.stop()
+        """SIGTERM (mosquitto saves its database on the way out), then start on the same port."""
+        self._halt()
+        if not (self.data / "mosquitto.db").is_file():
+            raise RuntimeError(f"mosquitto saved no database in {self.data} (see {self.log}): "
+                               "a restart would lose its sessions and queued messages")
         self.start()
 
 
@@ -155,22 +184,22 @@ def mosquitto_broker(workdir: Path):
         b.stop()
 
 
-def _pg_user() -> str:
-    """An unprivileged account for PostgreSQL (it refuses to run as root)."""
-    for name in ("postgres", "nobody"):
+def _unprivileged_user(*names: str) -> str:
+    """The first of ``names`` that is an account here: who a server runs as when started as root."""
+    for name in names:
         try:
             pwd.getpwnam(name)
             return name
         except KeyError:
             continue
-    raise RuntimeError("no unprivileged user (postgres or nobody) to run PostgreSQL as")
+    raise RuntimeError(f"no unprivileged user ({', '.join(names)}) to run a server as")
 
 
 @contextmanager
 def postgres_server():
     """A throw-away PostgreSQL cluster on 127.0.0.1 (trust auth, database 'dagster'); yields its
     URL postgresql://USER@127.0.0.1:PORT/dagster. Runs as an unprivileged user when started as root."""
-    user = _pg_user() if os.geteuid() == 0 else pwd.getpwuid(os.geteuid()).pw_name
+    user = _unprivileged_user("postgres", "nobody") if os.geteuid() == 0 else pwd.getpwuid(os.geteuid()).pw_name
     d = Path(tempfile.mkdtemp(prefix="barntwin-pg-"))
     data, port = d / "data", free_port()
     if os.geteuid() == 0:

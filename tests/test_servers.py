@@ -3,8 +3,10 @@
 import os
 import socket
 import subprocess
+import threading
 from urllib.parse import urlparse
 
+import paho.mqtt.client as mqtt
 import pytest
 from servers import mosquitto_broker, postgres_server, redis_server
 
@@ -35,6 +37,62 @@ def test_mosquitto_accepts_a_connection_and_restarts_on_its_port(tmp_path):
         with pytest.raises(ProcessLookupError):
             os.kill(pid, 0)
     assert not _listening(b.port)
+
+
+def _client(port: int, client_id: str, subscribe: str | None = None, on_message=None):
+    """A paho client connected on a persistent session (clean_session false), subscribed (SUBACK
+    in) when ``subscribe`` names a topic; with the CONNACK's session-present flag."""
+    seen: dict = {}
+    ready = threading.Event()
+
+    def on_connect(client, userdata, flags, reason_code, properties):
+        seen["session_present"] = flags.session_present
+        if subscribe is None:
+            ready.set()
+        else:
+            client.subscribe(subscribe, qos=1)
+
+    c = mqtt.Client(mqtt.CallbackAPIVersion.VERSION2, client_id=client_id, clean_session=False)
+    c.on_connect, c.on_message = on_connect, on_message
+    c.on_subscribe = lambda *a: ready.set()
+    c.connect("127.0.0.1", port, keepalive=30)
+    c.loop_start()
+    assert ready.wait(10), f"mosquitto on {port}: no CONNACK/SUBACK for {client_id} within 10 s"
+    return c, seen
+
+
+def _close(c) -> None:
+    c.disconnect()
+    c.loop_stop()
+
+
+def _send(port: int, payload: bytes) -> None:
+    pub, _ = _client(port, "sender")
+    pub.publish("t/queued", payload, qos=1).wait_for_publish(10)
+    _close(pub)
+
+
+def test_mosquitto_keeps_a_persistent_session_and_its_queue_across_restart(tmp_path):
+    """MQTT 3.1.1 (OASIS 2014) sec. 3.1.2.4: a CleanSession=0 session (its subscriptions and the
+    QoS 1 messages queued for it) outlives the connection; with the broker's persistence it
+    outlives a restart too, which the edge tests' broker restart relies on."""
+    got, done = [], threading.Event()
+
+    def on_message(client, userdata, msg):
+        got.append(msg.payload)
+        if len(got) == 2:
+            done.set()
+
+    with mosquitto_broker(tmp_path) as b:
+        _close(_client(b.port, "keeper", subscribe="t/queued")[0])
+        _send(b.port, b"before")                            # queued for the absent subscriber
+        b.restart()
+        _send(b.port, b"after")                             # routed by the restored subscription
+        sub, seen = _client(b.port, "keeper", on_message=on_message)
+        done.wait(10)
+        _close(sub)
+    assert seen == {"session_present": True}
+    assert got == [b"before", b"after"]
 
 
 def test_postgres_runs_unprivileged_and_accepts_sql():
