@@ -10,7 +10,10 @@ Learning", arXiv preprint, code archive doi:10.5281/zenodo.21877123), after Baye
 for building control (Fiducioso, Curi, Schumacher, Gwerder & Krause 2019, "Safe contextual Bayesian
 optimization for sustainable room temperature PID control tuning", arXiv:1906.12086). State is
 plain data (to_dict/from_dict): the observations and the config; the GP is refit from them, so
-nothing is pickled.
+nothing is pickled. The GP's linear algebra runs on one BLAS thread: the matrices are at most a
+few hundred rows (one per tuner period), where OpenBLAS's threads only wait for each other
+(2-4x slower on 2 cores beside other work, bench/bench_tuner.py), and one thread makes the
+proposals independent of the machine's core count.
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ import warnings
 
 import numpy as np
 from scipy.stats import norm
+from threadpoolctl import threadpool_limits
 
 
 class BayesTuner:
@@ -71,21 +75,26 @@ class BayesTuner:
         if len(self.y) < self.n_init:
             z = [0.0] * self.dim if len(self.y) == 0 else rng.uniform(-self.bound, self.bound, self.dim).tolist()
         else:
-            gp = self._fit()
-            cand = rng.uniform(-self.bound, self.bound, (self.n_samples, self.dim))
-            best_i = int(np.argmax(self.y))
-            local = np.clip(np.array(self.X[best_i]) + 0.1 * self.bound * rng.standard_normal((64, self.dim)),
-                            -self.bound, self.bound)
-            cand = np.vstack([cand, local])
-            mu, sd = gp.predict(cand, return_std=True)
-            best = max(self.y)
-            imp = mu - best - self.xi * (abs(best) + 1e-9)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                zz = np.where(sd > 0, imp / sd, 0.0)
-            ei = np.where(sd > 0, imp * norm.cdf(zz) + sd * norm.pdf(zz), 0.0)
-            z = cand[int(np.argmax(ei))].tolist()
+            with threadpool_limits(limits=1, user_api="blas"):
+                z = self._maximise_ei(rng)
         self._pending = [float(v) for v in z]
         return self._to_mult(self._pending)
+
+    def _maximise_ei(self, rng: np.random.Generator) -> list[float]:
+        """The sampled point of largest expected improvement under the GP of the observations."""
+        gp = self._fit()
+        cand = rng.uniform(-self.bound, self.bound, (self.n_samples, self.dim))
+        best_i = int(np.argmax(self.y))
+        local = np.clip(np.array(self.X[best_i]) + 0.1 * self.bound * rng.standard_normal((64, self.dim)),
+                        -self.bound, self.bound)
+        cand = np.vstack([cand, local])
+        mu, sd = gp.predict(cand, return_std=True)
+        best = max(self.y)
+        imp = mu - best - self.xi * (abs(best) + 1e-9)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            zz = np.where(sd > 0, imp / sd, 0.0)
+        ei = np.where(sd > 0, imp * norm.cdf(zz) + sd * norm.pdf(zz), 0.0)
+        return cand[int(np.argmax(ei))].tolist()
 
     def update(self, reward: float) -> None:
         if self._pending is None:
