@@ -14,10 +14,16 @@ Cases, each in a fresh subprocess per tree (its peak RSS its own):
   weather     the weather chain alone (read, clean, sync, 5-min grid, daily, CCLL): wall, peak RSS
   single      `barntwin run --select '*single_episode' --days D` (weather chain + episode through
               Dagster): wall and peak RSS (/usr/bin/time -v)
+  late        (--late D1,D2,..) windows late in the default 1000-day episode (the single_episode
+              config): the current tree runs the episode once to the last D, keeping the
+              checkpoint of each D (untimed); then both trees resume from the same checkpoints
+              and run --late-window days (7: one tuner proposal per window, the tuner's share
+              of a day grows with its history); steps/s (wall and CPU) by period, extrapolated
+              to 1000 days from the periods' mean
   full        (--full) the real 1000-day B3 episode of the current tree
 
     .venv/bin/python bench/bench_speed.py [--baseline-rev main] [--days 3] [--repeats 2]
-        [--single-days 30] [--full] [--skip single,weather]
+        [--single-days 30] [--late 150,500,850] [--late-window 7] [--full] [--skip single,weather]
 """
 
 from __future__ import annotations
@@ -71,6 +77,59 @@ print(json.dumps({{"wall_s": wall, "ref_s": ref_s, "steps_per_s": late / (t_b - 
                   "decide_s": res.meta["decide_s"] / ({days} * cfg.steps_per_day), "bw_at_skip_kg": bw_a,
                   "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
                   "comfort_pct": float(res.days["comfort_pct"].mean())}}))
+"""
+
+CHECKPOINTS = r"""
+import json, sys
+sys.path.insert(0, {tree!r})
+import pandas as pd
+from pipelines.settings import episode_config, load_settings
+from models.episode import run_episode
+w5, ccll = pd.read_parquet({tmp!r} + "/w5.parquet"), pd.read_parquet({tmp!r} + "/ccll.parquet")
+cfg = episode_config(load_settings()).model_copy(update={{"n_days": 1000}})   # --days 1000
+days, cks = {days!r}, {{}}
+class Done(Exception):
+    pass
+def on_day(day, steps, row, ck):
+    if day in days:
+        cks[day] = {{"checkpoint": ck(), "date": row["date"], "bw_kg": row["bw_kg"]}}
+    if day >= max(days):
+        raise Done
+try:
+    run_episode(w5, ccll, None, cfg, on_day=on_day)
+except Done:
+    pass
+json.dump(cks, open({tmp!r} + "/late_checkpoints.json", "w"))
+print(json.dumps({{"n_days": cfg.n_days, "scenario": cfg.scenario, "forecast": cfg.forecast,
+                  "sensor_noise": cfg.sensor_noise, "plant_mismatch": cfg.plant_mismatch}}))
+"""
+
+LATE = r"""
+import hashlib, json, sys, time
+sys.path.insert(0, {tree!r})
+import pandas as pd
+from pipelines.settings import episode_config, load_settings
+from models.episode import run_episode
+w5, ccll = pd.read_parquet({tmp!r} + "/w5.parquet"), pd.read_parquet({tmp!r} + "/ccll.parquet")
+cfg = episode_config(load_settings()).model_copy(update={{"n_days": 1000}})
+ck = json.load(open({tmp!r} + "/late_checkpoints.json"))[str({day})]["checkpoint"]
+run_episode(w5, ccll, None, cfg.model_copy(update={{"n_days": 1}}))   # numba cache, imports
+class Done(Exception):
+    pass
+rows = []
+def on_day(day, steps, row, ck):
+    rows.append(row)
+    if len(rows) == {window}:
+        raise Done
+t, c = time.perf_counter(), time.process_time()
+try:
+    run_episode(w5, ccll, None, cfg, on_day=on_day, resume=ck)
+except Done:
+    pass
+wall, cpu = time.perf_counter() - t, time.process_time() - c
+n = len(rows) * cfg.steps_per_day
+print(json.dumps({{"steps_per_s": n / wall, "steps_per_cpu_s": n / cpu,
+                  "days": hashlib.sha256(pd.util.hash_pandas_object(pd.DataFrame(rows)).to_numpy().tobytes()).hexdigest()}}))
 """
 
 #: cProfile cumulative-time buckets of one decision (function name suffixes, first match wins)
@@ -182,6 +241,42 @@ def _buckets(prof: dict) -> dict[str, float]:
     return out
 
 
+def _late(trees: dict, tmp: str, days: list[int], window: int, repeats: int) -> None:
+    """The late-episode case (module docstring): steps/s by period, both trees, and whether their
+    day records of each window are equal (a hash of every value)."""
+    info = _py(CHECKPOINTS.format(tree=str(REPO), tmp=tmp, days=days), REPO)
+    if "error" in info:
+        print(f"\nlate windows: checkpoint run ERROR {info['error']}")
+        return
+    cks = json.loads(Path(tmp, "late_checkpoints.json").read_text())
+    res = {(k, d): [] for k in trees for d in days}
+    for _ in range(repeats):
+        for d in days:
+            for k, tree in trees.items():
+                res[k, d].append(_py(LATE.format(tree=str(tree), tmp=tmp, day=d, window=window), tree))
+    print(f"\nlate windows of the default episode ({info}): days D+1..D+{window} resumed from the "
+          f"current tree's checkpoint at D, median of {repeats} interleaved runs; steps/s wall (CPU)")
+    print(f"{'from day':>8s} {'date':>10s} {'BW kg':>6s} {'baseline':>15s} {'current':>15s} {'CPU ratio':>9s} "
+          f"{'records':>8s}")
+    cpu_step = {k: [] for k in trees}
+    for d in days:
+        rs = {k: res[k, d] for k in trees}
+        if any("error" in r for v in rs.values() for r in v):
+            print(f"{d:8d} ERROR {[r['error'] for v in rs.values() for r in v if 'error' in r][:1]}")
+            continue
+        cell = {k: (_med(v, "steps_per_s"), _med(v, "steps_per_cpu_s")) for k, v in rs.items()}
+        same = len({r["days"] for v in rs.values() for r in v}) == 1
+        for k in trees:
+            cpu_step[k].append(1.0 / cell[k][1])
+        print(f"{d:8d} {cks[str(d)]['date']:>10s} {cks[str(d)]['bw_kg']:6.0f} "
+              f"{cell['baseline'][0]:6.0f} ({cell['baseline'][1]:6.0f}) {cell['current'][0]:6.0f} "
+              f"({cell['current'][1]:6.0f}) {cell['current'][1] / cell['baseline'][1]:8.2f}x "
+              f"{'equal' if same else 'DIFFER':>8s}")
+    for k, v in cpu_step.items():
+        if v:
+            print(f"  {k}: 1000 days at the periods' mean CPU time per step: {288000 * statistics.mean(v):.0f} CPU s")
+
+
 def _git(*args: str) -> str:
     return subprocess.run(["git", *args], cwd=REPO, capture_output=True, text=True, check=True).stdout.strip()
 
@@ -209,6 +304,8 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=2)
     ap.add_argument("--single-days", type=int, default=30)
     ap.add_argument("--loop-steps", type=int, default=144, help="steps per season of the closed-loop case")
+    ap.add_argument("--late", default="", help="comma list of days of the 1000-day episode to resume from")
+    ap.add_argument("--late-window", type=int, default=7, help="days run from each late checkpoint")
     ap.add_argument("--full", action="store_true", help="also the real 1000-day B3 episode of the current tree")
     ap.add_argument("--skip", default="", help="comma list of cases to leave out: episode,loop,breakdown,weather,single")
     a = ap.parse_args()
@@ -280,6 +377,8 @@ def main() -> None:
             print(f"\nbarntwin run --select '*single_episode' --days {a.single_days}:")
             for k, t in trees.items():
                 print(f"  {k:10s} {_single(t, a.single_days, tmp)}")
+        if a.late:
+            _late(trees, tmp, sorted(int(v) for v in a.late.split(",")), a.late_window, a.repeats)
         if a.full:
             r = _py(EPISODE.format(tree=str(REPO), tmp=tmp, days=1000, skip=a.skip_days), REPO)
             print(f"\nB3 1000-day episode, current tree: {r}")
