@@ -195,7 +195,6 @@ class Episode:
         self.ref = ref_map(sarg_ref) if cfg.use_sarg else {}
         self.ctrl = controller if controller is not None else build_controller(cfg, self.spec)
         self.has_cost = hasattr(self.ctrl, "effective_weights")
-        self.prices = price_scenario(cfg.prices)
         self.uncertainty = episode_uncertainty(cfg)
         plant, sensor, forecast = uncertain_loop_parts(cfg, self.spec, self.uncertainty)
         self.plant_spec = plant.spec
@@ -353,7 +352,8 @@ class Episode:
             return daily_reward(buf[:, IDX["reward"]], herd["adg_kg"], adg_ref_kg)
         energy = buf[:, [IDX[c] for c in ("e_fan_kwh", "fuel_kwh", "e_cool_kwh", "e_light_kwh")]]
         return -realised_cost_eur_head(energy, self.hours, buf[:, IDX["water_l"]], buf[:, IDX["thi_in"]], herd,
-                                       g.prices or self.prices, self.cfg.n_head, self.cfg.dt_s)
+                                       g.prices or price_scenario(self.cfg.prices), self.cfg.n_head,
+                                       self.cfg.dt_s)
 
     def _learn(self, st: EpisodeState, day: int, r_d: float) -> None:
         """The RL bias learns from the day's reward; the tuner from its period's mean."""

@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
-#: the forecast columns corrected (outdoor T degC, RH %) and their physical bounds
-COLUMNS = (0, 1)
+#: the forecast columns corrected (outdoor T degC, RH %: the first two) and their physical bounds
+COLUMNS = slice(0, 2)
 _LO, _HI = np.array([-60.0, 0.0]), np.array([60.0, 100.0])
 
 
@@ -62,6 +62,7 @@ class ForecastMemory:
         self.count_: dict[str, int] = {}
         self.days_: dict[str, int] = {}
         self.context = ""
+        self._rows: dict[tuple[str, int], np.ndarray | None] = {}   # (cell, horizon) -> correction
 
     def key(self, context: str, k: int) -> str:
         """The memory cell of a forecast issued at step k on a day of ``context``."""
@@ -76,14 +77,23 @@ class ForecastMemory:
             return None
         return self.sum_[cell] / self.count_[cell]
 
+    def _correction(self, cell: str, horizon: int) -> np.ndarray | None:
+        """(horizon - 1, 2) mean errors of leads 1..horizon-1 (past lead_steps the last), cached
+        until the memory learns again (the loop asks every step)."""
+        key = (cell, horizon)
+        if key not in self._rows:
+            err = self.mean_error(cell)
+            self._rows[key] = None if err is None else err[np.minimum(np.arange(1, horizon), self.lead_steps - 1)]
+        return self._rows[key]
+
     def __call__(self, weather: np.ndarray, k: int, horizon: int) -> np.ndarray:
         out = self.base(weather, k, horizon)
-        err = self.mean_error(self.key(self.context, k)) if self.enabled else None
-        if err is None:
+        corr = self._correction(self.key(self.context, k), horizon) if self.enabled else None
+        if corr is None:
             return out
-        lead = np.minimum(np.arange(horizon), self.lead_steps - 1)
         out = out.copy()
-        out[1:, COLUMNS] = np.clip(out[1:, COLUMNS] + err[lead[1:]], _LO, _HI)   # row 0 is measured
+        block = out[1:, COLUMNS]   # row 0 is measured
+        np.clip(block + corr, _LO, _HI, out=block)
         return out
 
     def learn_day(self, weather: np.ndarray, k0: int, steps: int, context: str) -> None:
@@ -104,6 +114,7 @@ class ForecastMemory:
             cells.add(c)
         for c in cells:
             self.days_[c] = self.days_.get(c, 0) + 1
+        self._rows.clear()
 
     def to_dict(self) -> dict:
         return {"kind": "ccll.forecast_memory", "version": 1, "lead_steps": self.lead_steps,
@@ -118,3 +129,4 @@ class ForecastMemory:
         self.sum_ = {c: np.asarray(v, float) for c, v in d["sum"].items()}
         self.count_ = {c: int(v) for c, v in d["count"].items()}
         self.days_ = {c: int(v) for c, v in d["days"].items()}
+        self._rows.clear()
