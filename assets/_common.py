@@ -12,7 +12,7 @@ from warehouse.lineage import record_lineage, source_version
 
 GROUP_WEATHER = "weather"
 GROUP_CCLL = "ccll"
-KSTORE_POOL = "kstore_writer"  # dagster.yaml limits every pool to 1: one KStore writer at a time
+KSTORE_POOL = "kstore_writer"  # dagster.yaml: one queued run holding KStore writers at a time
 #: who answers for the assets (Dagster owners: a team or an e-mail address)
 OWNERS = ["team:barn-twin"]
 #: settings every asset reads; part of each asset's code version

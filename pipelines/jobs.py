@@ -2,8 +2,8 @@
 refresh, and the study jobs that run one site or one scenario run per partition.
 
 The unpartitioned jobs (and the UI's ad hoc asset runs) execute in process (Definitions'
-executor): their writers share the one-slot KStore pool, so a process per step would buy no
-parallelism and cost a code import per step."""
+executor): their writers share the one KStore (one writer at a time), so a process per step would
+buy no parallelism and cost a code import per step."""
 
 import dagster as dg
 from dagster_celery import celery_executor

@@ -49,8 +49,8 @@ def _alive(pid: int) -> bool:
 
 
 def reap_dead_cli_runs(instance: dg.DagsterInstance) -> list[str]:
-    """CLI runs of this host whose process is gone (e.g. SIGKILL): mark them failed and free the
-    concurrency-pool slots they held, so the single-writer pool does not block the next run forever."""
+    """CLI runs of this host whose process is gone (e.g. SIGKILL): mark them failed and free any
+    pool slots they held, so the run queue's single-writer pool does not wait on them forever."""
     runs = instance.get_runs(filters=dg.RunsFilter(
         statuses=[dg.DagsterRunStatus.STARTED, dg.DagsterRunStatus.STARTING],
         tags={"barntwin/source": "cli", "barntwin/host": socket.gethostname()}))
