@@ -8,6 +8,8 @@ change days). Equations: THI NRC (1971) and VPD Magnus-Tetens / FAO-56, see ``in
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+
 import numpy as np
 import pandas as pd
 
@@ -31,14 +33,15 @@ def season_of(dates) -> np.ndarray:
     return np.array([SEASON_OF_MONTH[int(x)] for x in range(1, 13)], dtype=object)[m - 1]
 
 
-def aggregate_daily(df5: pd.DataFrame, tz: str = "Asia/Tehran") -> pd.DataFrame:
+def aggregate_daily(df5: pd.DataFrame, tz: str = "Asia/Tehran", step_s: float | None = None) -> pd.DataFrame:
     """One row per local date with the columns of ``DAILY_COLUMNS`` (units in the names).
 
     ``df5`` is the 5-minute frame of ``to_5min`` (``time_utc``, temp_c, rh_pct, wind_ms,
     ghi_wm2, rain_mm, fill). Sums: GHI W/m2 x 300 s -> kWh/m2; rain mm per slot summed. Hours
     above a THI threshold count 5-min slots with THI >= threshold (x 5/60 h). ``frac_interp`` /
     ``frac_clim`` are the shares of the day's slots flagged 'interp' / 'clim'. ``date`` is a
-    datetime64 at midnight (the KStore stores it as DATE).
+    datetime64 at midnight (the KStore stores it as DATE). ``step_s`` is the slot length, s
+    (default: the median spacing of the rows).
     """
     if len(df5) == 0:
         return pd.DataFrame({c: pd.Series(dtype=float) for c in DAILY_COLUMNS})
@@ -48,7 +51,8 @@ def aggregate_daily(df5: pd.DataFrame, tz: str = "Asia/Tehran") -> pd.DataFrame:
         order = np.argsort(t.as_unit("ns").asi8, kind="stable")
         t = t[order]
     ns = t.as_unit("ns").asi8
-    step_s = float(np.median(np.diff(ns))) / 1e9 if len(t) > 1 else 300.0
+    if step_s is None:
+        step_s = float(np.median(np.diff(ns))) / 1e9 if len(t) > 1 else 300.0
     local_day = t.tz_convert(tz).tz_localize(None).normalize()
     # rows are in time order, so each local day is one contiguous run: reduce over run starts
     day_ns = local_day.as_unit("ns").asi8
@@ -107,3 +111,29 @@ def aggregate_daily(df5: pd.DataFrame, tz: str = "Asia/Tehran") -> pd.DataFrame:
         "n_slots": counts.astype(np.int64),
     })
     return out[DAILY_COLUMNS]
+
+
+def aggregate_daily_parts(parts: Iterable[pd.DataFrame], tz: str = "Asia/Tehran",
+                          step_s: float = 300.0) -> pd.DataFrame:
+    """``aggregate_daily`` over a 5-minute record delivered in consecutive time-ordered parts (e.g.
+    one UTC year each), holding one part at a time: a local day cut by a part's end is carried
+    into the next part, so every day is reduced over all its slots at once and the rows equal
+    those of ``aggregate_daily`` on the whole record with slots of ``step_s`` seconds."""
+    days: list[pd.DataFrame] = []
+    carry: pd.DataFrame | None = None
+    for part in parts:
+        df = part if carry is None else pd.concat([carry, part], ignore_index=True)
+        if len(df) == 0:
+            continue
+        local = pd.DatetimeIndex(pd.to_datetime(df["time_utc"], utc=True)).tz_convert(tz).tz_localize(None)
+        last_day = local[-1].normalize()
+        cut = int(np.searchsorted(local.normalize().as_unit("ns").asi8, last_day.as_unit("ns").value))
+        if cut:
+            days.append(aggregate_daily(df.iloc[:cut], tz, step_s))
+        carry = df.iloc[cut:].reset_index(drop=True)
+        del df, part
+    if carry is not None and len(carry):
+        days.append(aggregate_daily(carry, tz, step_s))
+    if not days:
+        return aggregate_daily(pd.DataFrame(), tz, step_s)
+    return pd.concat(days, ignore_index=True)

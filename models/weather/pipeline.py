@@ -6,7 +6,7 @@ identification call the same functions, so every caller sees the same 5-minute w
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -16,9 +16,9 @@ import pandas as pd
 from models.climate.axes import W_NAMES
 from models.guidance.ccll import assign_contexts, fit_contexts
 from models.weather.clean import CleaningLimits, CleanResult, clean_weather
-from models.weather.daily import aggregate_daily
+from models.weather.daily import aggregate_daily, aggregate_daily_parts
 from models.weather.readers import read_weather
-from models.weather.resample import climatology_doy_hour, to_5min
+from models.weather.resample import STEP_S, climatology_doy_hour, to_5min, to_5min_by_year
 from models.weather.site import Site
 from models.weather.timeaxis import sync_time
 
@@ -26,6 +26,8 @@ from models.weather.timeaxis import sync_time
 WINDOW_MARGIN_D = 7
 #: the 5-minute columns the barn model reads, in W_NAMES order
 W_COLUMNS = ("temp_c", "rh_pct", "wind_ms", "ghi_wm2", "pressure_hpa")
+#: the 5-minute columns ``daily`` reads
+DAILY_INPUT_COLUMNS = ("time_utc", "temp_c", "rh_pct", "wind_ms", "ghi_wm2", "rain_mm", "fill")
 
 
 @dataclass(frozen=True)
@@ -80,9 +82,22 @@ def resample(synced: pd.DataFrame, p: ChainParams, climatology: pd.DataFrame | N
                    lat_deg=p.site.lat_deg, lon_deg=p.site.lon_deg)
 
 
+def resample_by_year(synced: pd.DataFrame, p: ChainParams) -> Iterator[pd.DataFrame]:
+    """``resample`` one UTC year at a time (the frames of the grid's years in order, each made
+    when asked): a writer of the 5-minute record holds one year of it."""
+    return to_5min_by_year(synced, max_interp_gap_h=p.max_interp_gap_h, lat_deg=p.site.lat_deg,
+                           lon_deg=p.site.lon_deg)
+
+
 def daily(w5: pd.DataFrame, p: ChainParams) -> pd.DataFrame:
     """Per local day: temperature, humidity, wind, radiation, rain, VPD, THI, filled fractions."""
     return aggregate_daily(w5, tz=p.site.timezone)
+
+
+def daily_from_parts(parts: Iterable[pd.DataFrame], p: ChainParams) -> pd.DataFrame:
+    """``daily`` of a 5-minute record read in consecutive parts (e.g. its stored years), one
+    part in memory at a time; the same rows as ``daily`` on the whole record."""
+    return aggregate_daily_parts(parts, tz=p.site.timezone, step_s=STEP_S)
 
 
 def contexts(weather_daily: pd.DataFrame, n_contexts: int, features: Sequence[str], seed: int):

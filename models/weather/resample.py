@@ -27,10 +27,15 @@ Rules (docs/weather-pipeline.md):
   climatology); ``obs_backed`` = not filled from climatology (the slot lies between real
   observations at most ``max_interp_gap_h`` apart).
 
-Vectorised numpy throughout: 9.4 years (~990k slots) take a few seconds.
+Vectorised numpy throughout: 9.4 years (~990k slots) take a few seconds. The grid is resampled
+one UTC year at a time from the record's observations (small: 3-hourly SYNOP is ~28k rows), so
+the working arrays are one year's; every slot gets the value the whole-grid pass gives it.
 """
 
 from __future__ import annotations
+
+import itertools
+from collections.abc import Iterator
 
 import numpy as np
 import pandas as pd
@@ -185,12 +190,14 @@ def _gap_structure(to: np.ndarray, g: np.ndarray, max_gap_s: float) -> dict:
 
 
 def _interp_with_gaps(to: np.ndarray, vo: np.ndarray, g: np.ndarray, max_gap_s: float,
-                      clim_g: np.ndarray, tau_s: float, cache: dict | None = None
+                      clim_g: np.ndarray, tau_s: float, clim_near, cache: dict | None = None
                       ) -> tuple[np.ndarray, np.ndarray]:
     """Values on grid ``g`` and status (0 obs, 1 interp, 2 clim) from observations (to, vo).
 
     Interpolated slots: linear between the bracketing observations. Climatology slots: the
-    climatology plus the bracketing observations' anomalies relaxed with e-folding time tau.
+    climatology plus the bracketing observations' anomalies relaxed with e-folding time tau; an
+    anomaly is taken against ``clim_near(t)``, the climatology at the record's grid stamp nearest
+    the observation time t (s), so a span of the grid sees the same anomalies as the whole grid.
     ``cache`` (a dict) reuses the index structure between fields with the same valid rows.
     """
     ok = np.isfinite(vo)
@@ -211,20 +218,17 @@ def _interp_with_gaps(to: np.ndarray, vo: np.ndarray, g: np.ndarray, max_gap_s: 
     cc = S["cc"]
     if cc.size:
         hp, hn = S["hp"], S["hn"]
-        a_p = np.where(hp, vo[S["pc"]] - _nearest(clim_g, g, S["tpc"]), 0.0)
-        a_n = np.where(hn, vo[S["nc"]] - _nearest(clim_g, g, S["tnc"]), 0.0)
+        a_p = np.where(hp, vo[S["pc"]] - clim_near(S["tpc"]), 0.0)
+        a_n = np.where(hn, vo[S["nc"]] - clim_near(S["tnc"]), 0.0)
         sw = S["s"]
         anom = a_p * np.exp(-S["dp"] / tau_s) * (1 - sw) + a_n * np.exp(-S["dn"] / tau_s) * sw
         val[cc] = clim_g[cc] + np.where(np.isfinite(anom), anom, 0.0)
     return val, S["st"]
 
 
-def _nearest(values_g: np.ndarray, g: np.ndarray, t: np.ndarray) -> np.ndarray:
-    i = np.clip(np.round((t - g[0]) / STEP_S).astype(np.int64), 0, g.size - 1)
-    return values_g[i]
-
-
-def _grid(df: pd.DataFrame) -> tuple[np.ndarray, object]:
+def _grid_span(df: pd.DataFrame) -> tuple[int, int, object]:
+    """(first stamp, UTC s; number of 5-min slots; local zone or None) of the grid of whole days
+    (local days when the frame has a tz-aware ``time_local``, otherwise UTC days)."""
     t = df["time_utc"]
     tz = None
     if "time_local" in df and isinstance(df["time_local"].dtype, pd.DatetimeTZDtype):
@@ -235,8 +239,8 @@ def _grid(df: pd.DataFrame) -> tuple[np.ndarray, object]:
     if tz is not None:  # local midnights (normalize keeps the zone; re-localise across DST)
         first = pd.Timestamp(first.tz_localize(None)).tz_localize(tz)
         last = pd.Timestamp(last.tz_localize(None)).tz_localize(tz)
-    g0, g1 = _t_s(pd.DatetimeIndex([first, last]))
-    return np.arange(g0, g1, STEP_S, dtype=np.int64), tz
+    g0, g1 = (int(x) for x in _t_s(pd.DatetimeIndex([first, last])))
+    return g0, -(-(g1 - g0) // STEP_S), tz
 
 
 def clearsky_haurwitz_wm2(t_s: np.ndarray, lat_deg: float, lon_deg: float) -> np.ndarray:
@@ -259,20 +263,159 @@ def clearsky_haurwitz_wm2(t_s: np.ndarray, lat_deg: float, lon_deg: float) -> np
     return np.where(cz > 0.0, g, 0.0)
 
 
-def _ghi_shaped(t, ghi_obs, g, lat_deg, lon_deg) -> np.ndarray:
-    """5-min GHI = interpolated clear-sky index x 5-min clear sky (see module docstring)."""
+def _clear_sky_index(t: np.ndarray, ghi_obs: np.ndarray, lat_deg: float, lon_deg: float):
+    """(times, clear-sky index k) of the daytime observations (clear sky > 50 W/m2), k in 0..1.5;
+    None when no observation is in daylight."""
     cs_o = clearsky_haurwitz_wm2(t, lat_deg, lon_deg)
     day = np.isfinite(ghi_obs) & (cs_o > 50.0)
-    cs_g = clearsky_haurwitz_wm2(g, lat_deg, lon_deg)
     if not day.any():
-        return np.zeros(g.size)
-    k = np.clip(ghi_obs[day] / cs_o[day], 0.0, 1.5)
-    return np.interp(g, t[day], k) * cs_g
+        return None
+    return t[day], np.clip(ghi_obs[day] / cs_o[day], 0.0, 1.5)
+
+
+def _col(df: pd.DataFrame, c: str) -> np.ndarray:
+    return df[c].to_numpy(float, na_value=np.nan) if c in df else np.full(len(df), np.nan)
+
+
+class _Resampler:
+    """A synced record prepared once (observation arrays, climatology, grid span, rain intervals):
+    any span [i0, i1) of its 5-minute grid comes out with the values the whole grid has there.
+
+    Every slot depends on the observations only, except the rain, which is a running sum over
+    the grid: spans are resampled in order and each passes its running sums to the next.
+    """
+
+    def __init__(self, df: pd.DataFrame, max_interp_gap_h: float, climatology: pd.DataFrame | None,
+                 anomaly_tau_h: float, lat_deg: float | None, lon_deg: float | None) -> None:
+        if len(df) == 0:
+            raise ValueError("to_5min: empty frame")
+        t = _t_s(df["time_utc"])
+        if np.any(np.diff(t) <= 0):
+            raise ValueError("to_5min: time_utc must be unique and increasing (run sync_time first)")
+        if len(t) > 1:
+            spacing_h = float(np.median(np.diff(t))) / 3600.0
+            if max_interp_gap_h + 1e-9 < spacing_h:
+                raise ValueError(f"to_5min: max_interp_gap_h = {max_interp_gap_h} h is shorter than the "
+                                 f"source's own spacing ({spacing_h:g} h); use at least {spacing_h:g}")
+        self.t = t
+        self.clim = climatology if climatology is not None else climatology_doy_hour(df)
+        self.g0, self.n, self.tz = _grid_span(df)
+        self.max_gap_s, self.tau_s = max_interp_gap_h * 3600.0, anomaly_tau_h * 3600.0
+        self.obs = {c: _col(df, c) for c in CONTINUOUS}
+        self.obs["u_ms"], self.obs["v_ms"] = _wind_uv(df)
+        self.shape_ghi = lat_deg is not None and lon_deg is not None and "ghi_wm2" in df
+        self.lat_deg, self.lon_deg = lat_deg, lon_deg
+        self.ghi_k = _clear_sky_index(t, self.obs["ghi_wm2"], lat_deg, lon_deg) if self.shape_ghi else None
+        self.rain = self._rain_intervals(df) if "rain_mm" in df else None
+
+    def _rain_intervals(self, df: pd.DataFrame) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(first slot, end slot, mm per slot) of every report with a known interval, slots of the
+        whole grid clipped to 0..n."""
+        t = self.t
+        r = df["rain_mm"].to_numpy(float, na_value=np.nan)
+        p = _col(df, "rain_period_h")
+        ok = np.isfinite(r) & np.isfinite(p) & (p > 0)
+        start = t[ok] - (p[ok] * 3600).astype(np.int64)
+        i0 = np.ceil((start - self.g0) / STEP_S).astype(np.int64)  # first slot with g >= start
+        i1 = np.ceil((t[ok] - self.g0) / STEP_S).astype(np.int64)  # first slot with g >= end
+        per_slot = r[ok] / np.maximum(i1 - i0, 1)
+        return np.clip(i0, 0, self.n), np.clip(i1, 0, self.n), per_slot
+
+    def year_spans(self) -> list[tuple[int, int]]:
+        """The grid cut at the starts of UTC years: [(i0, i1), ...] covering 0..n in order."""
+        y0 = pd.Timestamp(self.g0, unit="s", tz="UTC").year
+        y1 = pd.Timestamp(self.g0 + (self.n - 1) * STEP_S, unit="s", tz="UTC").year
+        cuts = [-(-(int(pd.Timestamp(f"{y}-01-01", tz="UTC").value // 10**9) - self.g0) // STEP_S)
+                for y in range(y0 + 1, y1 + 1)]
+        bounds = [0, *cuts, self.n]
+        return list(itertools.pairwise(bounds))
+
+    def _clim_near(self, col: str):
+        """t (s) -> the climatology of ``col`` at the grid stamp nearest t (within the grid)."""
+        def at(ts: np.ndarray) -> np.ndarray:
+            i = np.clip(np.round((ts - self.g0) / STEP_S).astype(np.int64), 0, self.n - 1)
+            return _clim_at(self.clim, col, _clim_pos(self.g0 + i * STEP_S))
+        return at
+
+    def span(self, i0: int, i1: int, carry: tuple[float, float] | None) -> tuple[dict, tuple[float, float]]:
+        """Slots i0..i1-1: {'g': UTC s, every output field, 'core': fill code, 'clim_fields'} and
+        the running rain sums after i1 - 1 (``carry`` is the previous span's; None at slot 0)."""
+        g = self.g0 + STEP_S * np.arange(i0, i1, dtype=np.int64)
+        pos = _clim_pos(g)
+        cache: dict = {}
+        out: dict[str, np.ndarray] = {}
+        status: dict[str, np.ndarray] = {}
+        for c in CONTINUOUS:
+            out[c], status[c] = _interp_with_gaps(self.t, self.obs[c], g, self.max_gap_s, _clim_at(self.clim, c, pos),
+                                                  self.tau_s, self._clim_near(c), cache)
+        out["rh_pct"] = np.clip(out["rh_pct"], 0.0, 100.0)
+        for c in ("wind_ms", "cloud_frac", "ghi_wm2"):
+            out[c] = np.clip(out[c], 0.0, 1.0 if c == "cloud_frac" else None)
+        if self.shape_ghi:
+            out["ghi_wm2"] = (np.zeros(g.size) if self.ghi_k is None else
+                              np.interp(g, *self.ghi_k) * clearsky_haurwitz_wm2(g, self.lat_deg, self.lon_deg))
+        ug, su = _interp_with_gaps(self.t, self.obs["u_ms"], g, self.max_gap_s, _clim_at(self.clim, "u_ms", pos),
+                                   self.tau_s, self._clim_near("u_ms"), cache)
+        vg, _ = _interp_with_gaps(self.t, self.obs["v_ms"], g, self.max_gap_s, _clim_at(self.clim, "v_ms", pos),
+                                  self.tau_s, self._clim_near("v_ms"), cache)
+        out["wind_dir_deg"], status["wind_dir_deg"] = _dir_from_uv(ug, vg), su
+        del ug, vg, cache
+        out["rain_mm"], status["rain_mm"], carry = self._rain_span(i0, i1, pos, carry)
+        core = np.maximum(np.maximum(status["temp_c"], status["rh_pct"]), status["wind_ms"])
+        mask = np.zeros(g.size, dtype=np.int16)
+        for i, c in enumerate(FIELDS):
+            mask |= (status[c] == 2).astype(np.int16) << i
+        return {"g": g, **out, "core": core, "clim_fields": mask}, carry
+
+    def _rain_span(self, i0: int, i1: int, pos, carry):
+        """Rain per slot (mm) of slots i0..i1-1: each known interval spread evenly; uncovered slots
+        get the climatological rate (NaN when the record has no rain data, e.g. EPW 999)."""
+        m = i1 - i0
+        rate = _clim_at(self.clim, "rain_rate_mm_h", pos)
+        if self.rain is None:
+            return rate * STEP_S / 3600.0, np.full(m, 2, np.int8), (0.0, 0.0)
+        a0, a1, per_slot = self.rain
+        diff = np.zeros(m)
+        cov = np.zeros(m)
+        # the same additions, in the same order, as one pass over the whole grid
+        s0 = (a0 >= i0) & (a0 < i1)
+        s1 = (a1 >= i0) & (a1 < i1)
+        np.add.at(diff, a0[s0] - i0, per_slot[s0])
+        np.add.at(diff, a1[s1] - i0, -per_slot[s1])
+        np.add.at(cov, a0[s0] - i0, 1.0)
+        np.add.at(cov, a1[s1] - i0, -1.0)
+        if carry is not None and m:
+            diff[0] = carry[0] + diff[0]
+            cov[0] = carry[1] + cov[0]
+        rain = np.cumsum(diff)
+        cum = np.cumsum(cov)
+        carry = (float(rain[-1]), float(cum[-1])) if m else carry
+        covered = cum > 0.5
+        rain = np.where(covered, np.maximum(rain, 0.0), rate * STEP_S / 3600.0)
+        return rain, np.where(covered, 1, 2).astype(np.int8), carry
+
+
+#: the 5-minute value columns, in output order
+OUT_FIELDS = ("temp_c", "rh_pct", "wind_ms", "wind_dir_deg", "pressure_hpa", "rain_mm", "cloud_frac", "ghi_wm2")
+
+
+def _frame(cols: dict, tz) -> pd.DataFrame:
+    """The 5-minute frame of resampled columns (see ``to_5min``)."""
+    tu = pd.DatetimeIndex(pd.to_datetime(cols["g"], unit="s", utc=True)).as_unit("ns")
+    out: dict = {"time_utc": tu}
+    if tz is not None:
+        out["time_local"] = tu.tz_convert(tz)
+    for c in OUT_FIELDS:
+        out[c] = cols[c]
+    out["fill"] = pd.Categorical.from_codes(cols["core"], categories=list(FILL_CODES))
+    out["obs_backed"] = cols["core"] < 2
+    out["clim_fields"] = cols["clim_fields"]
+    return pd.DataFrame(out, copy=False)
 
 
 def to_5min(df: pd.DataFrame, max_interp_gap_h: float = 3.0, climatology: pd.DataFrame | None = None,
             anomaly_tau_h: float = 6.0, lat_deg: float | None = None,
-            lon_deg: float | None = None) -> pd.DataFrame:
+            lon_deg: float | None = None, by_year: bool = True) -> pd.DataFrame:
     """Resample a synced frame to the 5-minute grid (rules in the module docstring).
 
     Output columns: ``time_utc`` (UTC), ``time_local`` (if the input has it), ``temp_c, rh_pct,
@@ -280,85 +423,28 @@ def to_5min(df: pd.DataFrame, max_interp_gap_h: float = 3.0, climatology: pd.Dat
     ghi_wm2``, ``fill`` (categorical obs/interp/clim), ``obs_backed`` (bool), ``clim_fields`` (int16 bitmask over
     ``FIELDS``). ``max_interp_gap_h`` must be at least the median spacing of the observations.
     ``lat_deg``/``lon_deg`` (site, degrees N/E) switch GHI to the clear-sky-index shaping.
+    ``by_year`` resamples one UTC year at a time into the output (the working arrays of one year
+    instead of the whole record's; the same values as ``by_year=False``).
     """
-    if len(df) == 0:
-        raise ValueError("to_5min: empty frame")
-    t = _t_s(df["time_utc"])
-    if np.any(np.diff(t) <= 0):
-        raise ValueError("to_5min: time_utc must be unique and increasing (run sync_time first)")
-    if len(t) > 1:
-        spacing_h = float(np.median(np.diff(t))) / 3600.0
-        if max_interp_gap_h + 1e-9 < spacing_h:
-            raise ValueError(f"to_5min: max_interp_gap_h = {max_interp_gap_h} h is shorter than the "
-                             f"source's own spacing ({spacing_h:g} h); use at least {spacing_h:g}")
-    clim = climatology if climatology is not None else climatology_doy_hour(df)
-    g, tz = _grid(df)
-    pos = _clim_pos(g)
-    cache: dict = {}
-    max_gap_s = max_interp_gap_h * 3600.0
-    tau_s = anomaly_tau_h * 3600.0
-    out: dict[str, np.ndarray] = {}
-    status: dict[str, np.ndarray] = {}
-    for c in CONTINUOUS:
-        cg = _clim_at(clim, c, pos)
-        vo = df[c].to_numpy(float, na_value=np.nan) if c in df else np.full(len(df), np.nan)
-        out[c], status[c] = _interp_with_gaps(t, vo, g, max_gap_s, cg, tau_s, cache)
-    if "rh_pct" in out:
-        out["rh_pct"] = np.clip(out["rh_pct"], 0.0, 100.0)
-    for c in ("wind_ms", "cloud_frac", "ghi_wm2"):
-        out[c] = np.clip(out[c], 0.0, 1.0 if c == "cloud_frac" else None)
-    if lat_deg is not None and lon_deg is not None and "ghi_wm2" in df:
-        out["ghi_wm2"] = _ghi_shaped(t, df["ghi_wm2"].to_numpy(float, na_value=np.nan), g,
-                                     lat_deg, lon_deg)
-    u, v = _wind_uv(df)
-    ug, su = _interp_with_gaps(t, u, g, max_gap_s, _clim_at(clim, "u_ms", pos), tau_s, cache)
-    vg, _ = _interp_with_gaps(t, v, g, max_gap_s, _clim_at(clim, "v_ms", pos), tau_s, cache)
-    out["wind_dir_deg"], status["wind_dir_deg"] = _dir_from_uv(ug, vg), su
-    out["rain_mm"], status["rain_mm"] = _rain_to_grid(df, t, g, clim, pos)
-
-    tu = pd.DatetimeIndex(pd.to_datetime(g, unit="s", utc=True)).as_unit("ns")
-    cols: dict = {"time_utc": tu}
-    if tz is not None:
-        cols["time_local"] = tu.tz_convert(tz)
-    for c in ("temp_c", "rh_pct", "wind_ms", "wind_dir_deg", "pressure_hpa", "rain_mm",
-              "cloud_frac", "ghi_wm2"):
-        cols[c] = out.pop(c)
-    core = np.maximum(np.maximum(status["temp_c"], status["rh_pct"]), status["wind_ms"])
-    cols["fill"] = pd.Categorical.from_codes(core, categories=list(FILL_CODES))
-    cols["obs_backed"] = core < 2
-    mask = np.zeros(g.size, dtype=np.int16)
-    for i, c in enumerate(FIELDS):
-        mask |= (status[c] == 2).astype(np.int16) << i
-    cols["clim_fields"] = mask
-    return pd.DataFrame(cols, copy=False)
+    rs = _Resampler(df, max_interp_gap_h, climatology, anomaly_tau_h, lat_deg, lon_deg)
+    cols = {"g": np.empty(rs.n, np.int64), **{c: np.empty(rs.n) for c in OUT_FIELDS},
+            "core": np.empty(rs.n, np.int8), "clim_fields": np.empty(rs.n, np.int16)}
+    carry = None
+    for i0, i1 in (rs.year_spans() if by_year else [(0, rs.n)]):
+        part, carry = rs.span(i0, i1, carry)
+        for c, a in cols.items():
+            a[i0:i1] = part[c]
+        del part
+    return _frame(cols, rs.tz)
 
 
-def _rain_to_grid(df, t, g, clim, pos) -> tuple[np.ndarray, np.ndarray]:
-    """Rain per slot (mm): each known interval spread evenly; uncovered slots get the climatology."""
-    n = g.size
-    if "rain_mm" not in df:
-        rate = _clim_at(clim, "rain_rate_mm_h", pos)
-        return rate * STEP_S / 3600.0, np.full(n, 2, np.int8)
-    r = df["rain_mm"].to_numpy(float, na_value=np.nan)
-    p = (df["rain_period_h"].to_numpy(float, na_value=np.nan) if "rain_period_h" in df
-         else np.full(r.size, np.nan))
-    ok = np.isfinite(r) & np.isfinite(p) & (p > 0)
-    start = t[ok] - (p[ok] * 3600).astype(np.int64)
-    i0 = np.ceil((start - g[0]) / STEP_S).astype(np.int64)  # first slot with g >= start
-    i1 = np.ceil((t[ok] - g[0]) / STEP_S).astype(np.int64)  # first slot with g >= end
-    nslots = np.maximum(i1 - i0, 1)
-    per_slot = r[ok] / nslots
-    a0, a1 = np.clip(i0, 0, n), np.clip(i1, 0, n)
-    diff = np.zeros(n + 1)
-    cov = np.zeros(n + 1)
-    np.add.at(diff, a0, per_slot)
-    np.add.at(diff, a1, -per_slot)
-    np.add.at(cov, a0, 1.0)
-    np.add.at(cov, a1, -1.0)
-    rain = np.cumsum(diff)[:n]
-    covered = np.cumsum(cov)[:n] > 0.5
-    rate = _clim_at(clim, "rain_rate_mm_h", pos)
-    # uncovered: climatological rate (NaN when the record has no rain data at all, e.g. EPW 999)
-    rain = np.where(covered, np.maximum(rain, 0.0), rate * STEP_S / 3600.0)
-    st = np.where(covered, 1, 2).astype(np.int8)
-    return rain, st
+def to_5min_by_year(df: pd.DataFrame, max_interp_gap_h: float = 3.0, climatology: pd.DataFrame | None = None,
+                    anomaly_tau_h: float = 6.0, lat_deg: float | None = None,
+                    lon_deg: float | None = None) -> Iterator[pd.DataFrame]:
+    """``to_5min`` one UTC year at a time: the frames of its grid's years, in order (a streaming
+    writer holds one year of 5-minute rows, not the record's; concatenated they equal ``to_5min``)."""
+    rs = _Resampler(df, max_interp_gap_h, climatology, anomaly_tau_h, lat_deg, lon_deg)
+    carry = None
+    for i0, i1 in rs.year_spans():
+        part, carry = rs.span(i0, i1, carry)
+        yield _frame(part, rs.tz)
