@@ -10,6 +10,7 @@ from assets.ccll import ccll_contexts, ccll_daily
 from assets.weather import raw_weather, weather_5min, weather_clean, weather_daily, weather_synced
 from models.weather.schema import WeatherFormatError, validate_frame
 from pipelines.resources import TwinResource
+from warehouse.artefacts import StoredFrame
 
 #: the largest offset of a civil time zone from UTC (UTC+14, Kiribati), s
 _MAX_UTC_OFFSET_S = 14 * 3600
@@ -117,8 +118,8 @@ def weather_clean_physical_ranges(context: dg.AssetCheckExecutionContext, twin: 
 @dg.asset_check(asset=weather_5min, blocking=True,
                 description="A regular 5-minute UTC grid: unique, increasing, every step 300 s.")
 def weather_5min_grid(context: dg.AssetCheckExecutionContext, twin: TwinResource,
-                      weather_5min: pd.DataFrame) -> dg.AssetCheckResult:
-    ok, md = grid_5min_ok(weather_5min)
+                      weather_5min: StoredFrame) -> dg.AssetCheckResult:
+    ok, md = grid_5min_ok(weather_5min.frame(columns=["time_utc"]))
     return gate(context, twin, dg.AssetCheckResult(passed=ok, metadata=md))
 
 
@@ -126,9 +127,9 @@ def weather_5min_grid(context: dg.AssetCheckExecutionContext, twin: TwinResource
                 description="The share of 5-minute slots backed by observations (not climatology) is at "
                             "least weather.min_obs_backed_frac (default 0.8).")
 def weather_5min_obs_backed(context: dg.AssetCheckExecutionContext, twin: TwinResource,
-                            weather_5min: pd.DataFrame) -> dg.AssetCheckResult:
+                            weather_5min: StoredFrame) -> dg.AssetCheckResult:
     floor = twin.settings().weather.min_obs_backed_frac
-    frac = float(weather_5min["obs_backed"].mean())
+    frac = float(weather_5min.frame(columns=["obs_backed"])["obs_backed"].mean())
     return gate(context, twin, dg.AssetCheckResult(passed=frac >= floor,
                                                    metadata={"obs_backed_frac": round(frac, 4), "floor": floor}))
 

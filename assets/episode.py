@@ -17,7 +17,7 @@ from assets._common import (
     rounded,
     table_preview,
 )
-from models.episode import default_growth, episode_uncertainty, run_episode
+from models.episode import EPISODE_WEATHER_COLUMNS, default_growth, episode_uncertainty, run_episode
 from models.episode.checks import ALL_CHECKS as COUPLING_CHECKS
 from models.guidance.sarg import sarg_reference as build_sarg_reference
 from pipelines.resources import TwinResource
@@ -90,7 +90,8 @@ def sarg_reference(context: dg.AssetExecutionContext, twin: TwinResource) -> dg.
 
 
 @dg.asset(**asset_options(GROUP_EPISODE, "episode", "assets/episode.py", "models", "warehouse"),
-          pool=KSTORE_POOL, kinds={"duckdb", "json"})
+          pool=KSTORE_POOL, kinds={"duckdb", "json"},
+          ins={"weather_5min": dg.AssetIn(metadata={"columns": list(EPISODE_WEATHER_COLUMNS)})})
 def single_episode(
     context: dg.AssetExecutionContext,
     twin: TwinResource,

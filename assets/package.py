@@ -83,7 +83,8 @@ def setd_package_coverage(context: dg.AssetCheckExecutionContext, twin: TwinReso
                 dg.AssetCheckResult(passed=bool(ok), metadata={"details": dg.MetadataValue.json(details)}))
 
 
-@dg.asset_check(asset=setd_package, blocking=True, additional_ins={"weather_5min": dg.AssetIn("weather_5min")},
+@dg.asset_check(asset=setd_package, blocking=True, additional_ins={"weather_5min": dg.AssetIn(
+                    "weather_5min", metadata={"columns": ["time_utc", "pressure_hpa"]})},
                 description="Written, signed, loaded back: the package's controller replays a day of the "
                             "episode with the same decisions as the training controller.")
 def setd_package_round_trip(context: dg.AssetCheckExecutionContext, twin: TwinResource, setd_package: dict,

@@ -21,6 +21,7 @@ from models.weather import pipeline as wp
 from models.weather.schema import COLUMNS
 from pipelines.resources import TwinResource
 from pipelines.settings import chain_params, stage_fingerprints, weather_files
+from warehouse.artefacts import FrameParts, StoredFrame
 from warehouse.kstore import append_rows
 from warehouse.lineage import fingerprint_file, record_lineage
 
@@ -99,32 +100,45 @@ def weather_synced(context: dg.AssetExecutionContext, twin: TwinResource,
 
 @dg.asset(**_OPTS, pool=KSTORE_POOL, kinds={"pandas", "parquet"}, metadata={"partition_by": "year"})
 def weather_5min(context: dg.AssetExecutionContext, twin: TwinResource,
-                 weather_synced: pd.DataFrame) -> dg.Output[pd.DataFrame]:
-    """Regular 5-minute grid: short gaps interpolated, long gaps from climatology, each slot flagged."""
+                 weather_synced: pd.DataFrame) -> dg.Output[FrameParts]:
+    """Regular 5-minute grid: short gaps interpolated, long gaps from climatology, each slot flagged.
+
+    Made and stored one UTC year at a time (the year partitions), so the step holds one year of
+    5-minute rows."""
     s = twin.settings()
-    df = wp.resample(weather_synced, chain_params(s))
-    df = df.assign(year=df["time_utc"].dt.year.astype("int32"))
-    log_lineage(context, twin, {"weather_synced_rows": len(weather_synced)}, len(df),
-                details={"max_interp_gap_h": s.weather.max_interp_gap_h})
-    fill_counts = df["fill"].astype(str).value_counts().to_dict() if "fill" in df else {}
-    return dg.Output(
-        df,
-        metadata={
-            **frame_metadata(df),
-            "obs_backed_frac": rounded(df["obs_backed"].mean(), 4),
-            "fill": table_preview(pd.DataFrame({"fill": list(fill_counts),
-                                                "slots": [int(v) for v in fill_counts.values()]}),
+    stats = {"obs_backed": 0, "fill": {}}
+
+    def years():
+        for df in wp.resample_by_year(weather_synced, chain_params(s)):
+            df["year"] = df["time_utc"].dt.year.astype("int32")
+            stats["obs_backed"] += int(df["obs_backed"].sum())
+            for k, v in df["fill"].value_counts(sort=False).items():
+                stats["fill"][str(k)] = stats["fill"].get(str(k), 0) + int(v)
+            yield df
+
+    def written(summary: dict) -> dict:
+        n = summary["rows"]
+        log_lineage(context, twin, {"weather_synced_rows": len(weather_synced)}, n,
+                    details={"max_interp_gap_h": s.weather.max_interp_gap_h})
+        fill = sorted(((k, v) for k, v in stats["fill"].items() if v), key=lambda kv: -kv[1])
+        return {
+            **frame_metadata(summary["first"]),
+            "dagster/row_count": n,
+            "obs_backed_frac": rounded(stats["obs_backed"] / n, 4),
+            "fill": table_preview(pd.DataFrame({"fill": [k for k, _ in fill], "slots": [v for _, v in fill]}),
                                   max_rows=50),
-            "years": ", ".join(str(int(y)) for y in sorted(df["year"].unique())),
-        },
-    )
+            "years": ", ".join(str(int(y)) for y in summary["values"]),
+        }
+
+    return dg.Output(FrameParts(years(), on_written=written))
 
 
 @dg.asset(**_OPTS, pool=KSTORE_POOL, kinds={"pandas", "parquet", "duckdb"})
 def weather_daily(context: dg.AssetExecutionContext, twin: TwinResource,
-                  weather_5min: pd.DataFrame) -> dg.Output[pd.DataFrame]:
-    """Per local day: temperature, humidity, wind, radiation, rain, VPD, THI and filled fractions."""
-    daily = wp.daily(weather_5min, chain_params(twin.settings()))
+                  weather_5min: StoredFrame) -> dg.Output[pd.DataFrame]:
+    """Per local day: temperature, humidity, wind, radiation, rain, VPD, THI and filled fractions
+    (read one stored year of 5-minute rows at a time)."""
+    daily = wp.daily_from_parts(weather_5min.parts(columns=wp.DAILY_INPUT_COLUMNS), chain_params(twin.settings()))
     store_table(context, twin, "weather_daily", daily,
                 inputs={"weather_5min_slots": len(weather_5min)})
     return dg.Output(

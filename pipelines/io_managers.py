@@ -2,7 +2,10 @@
 
 Dagster's default IO manager pickles; the product loads no pickle, so this one refuses any value
 that is neither a DataFrame nor JSON-able data. An asset whose output metadata names
-``partition_by`` is stored as a Hive-partitioned Parquet dataset (e.g. ``weather_5min`` by year).
+``partition_by`` is stored as a Hive-partitioned Parquet dataset (e.g. ``weather_5min`` by year);
+such an asset may return ``FrameParts`` (one partition at a time) instead of a whole DataFrame.
+An input typed ``StoredFrame`` gets a handle that reads the table whole or partition by partition
+when asked; a DataFrame input whose ``AssetIn`` metadata names ``columns`` is read with only those.
 
 Artefacts live under the settings' KStore namespace (``Settings.artefact_root``). Each one gets a
 manifest (run, sha256, blocking checks); a step reads an upstream artefact only when its blocking
@@ -21,6 +24,8 @@ import pandas as pd
 from assets import BLOCKING_CHECKS, CHECK_OPS
 from pipelines.settings import Settings
 from warehouse.artefacts import (
+    FrameParts,
+    StoredFrame,
     admit,
     artefact_stem,
     read_json,
@@ -29,6 +34,7 @@ from warehouse.artefacts import (
     write_manifest,
     write_parquet,
     write_partitioned,
+    write_partitioned_parts,
 )
 from warehouse.kstore import KStore
 from warehouse.lineage import record_read
@@ -46,7 +52,15 @@ class ArtefactIOManager(dg.IOManager):
     def handle_output(self, context: dg.OutputContext, obj) -> None:
         stem = self._stem(context.asset_key)
         meta = context.definition_metadata or {}
-        if isinstance(obj, pd.DataFrame):
+        if isinstance(obj, FrameParts):
+            by = meta.get("partition_by")
+            if not by:
+                raise TypeError(f"asset {context.asset_key.to_user_string()}: FrameParts need the output "
+                                "metadata partition_by")
+            path, summary = write_partitioned_parts(obj.parts, stem, by=str(by))
+            if obj.on_written is not None:
+                context.add_output_metadata(obj.on_written(summary))
+        elif isinstance(obj, pd.DataFrame):
             by = meta.get("partition_by")
             if by:
                 path = write_partitioned(obj, stem, by=str(by))
@@ -77,7 +91,12 @@ class ArtefactIOManager(dg.IOManager):
         except FileNotFoundError:
             raise FileNotFoundError(f"no stored value for asset {up.to_user_string()} under {stem}; "
                                     "materialise it first") from None
-        value = read_json(path) if path.suffix == ".json" else read_parquet(path)
+        if path.suffix == ".json":
+            value = read_json(path)
+        elif getattr(context.dagster_type, "typing_type", None) is StoredFrame:
+            value = StoredFrame(path)
+        else:
+            value = read_parquet(path, (context.definition_metadata or {}).get("columns"))
         s = self.settings
         with KStore(s.resolve(s.storage.kstore_path)).writer() as con:
             record_read(con, reader=context.op_def.name, run_id=run_id, manifest=man, path=path)

@@ -13,7 +13,7 @@ import hashlib
 import json
 import os
 import shutil
-from collections.abc import Iterator
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from datetime import UTC, datetime
 from pathlib import Path
@@ -36,18 +36,61 @@ def write_parquet(df: pd.DataFrame, path: Path) -> Path:
 
 def write_partitioned(df: pd.DataFrame, folder: Path, by: str) -> Path:
     """A Hive-partitioned Parquet dataset (``folder/by=value/part-0.parquet``), swapped in whole."""
+    tmp = _fresh(folder)
+    ds.write_dataset(pa.Table.from_pandas(df, preserve_index=False), tmp, **_dataset_options(by))
+    return _swap_in(tmp, folder)
+
+
+class FrameParts:
+    """A table delivered as consecutive DataFrames, one value of the partition column each (e.g.
+    one year of 5-minute weather), written one at a time so the whole never sits in memory.
+
+    ``parts`` is consumed once; ``on_written(summary)`` (optional) is called after the last part
+    is written with {'rows', 'values' (partition values in order), 'first' (the first part)} and
+    returns metadata for the stored value.
+    """
+
+    def __init__(self, parts: Iterable[pd.DataFrame], on_written: Callable[[dict], dict] | None = None) -> None:
+        self.parts, self.on_written = parts, on_written
+
+
+def write_partitioned_parts(parts: Iterable[pd.DataFrame], folder: Path, by: str) -> tuple[Path, dict]:
+    """``write_partitioned`` of a table given in parts (each holding one value of ``by``, none
+    repeated), one part in memory at a time; returns the folder and the parts' summary."""
+    tmp = _fresh(folder)
+    rows, values, first = 0, [], None
+    try:
+        for df in parts:
+            vals = pd.unique(df[by])
+            if len(vals) != 1 or vals[0] in values:
+                raise ValueError(f"{folder.name}: each part must hold one new value of {by!r}, got {list(vals)[:5]}")
+            values.append(vals[0])
+            ds.write_dataset(pa.Table.from_pandas(df, preserve_index=False), tmp, **_dataset_options(by),
+                             existing_data_behavior="overwrite_or_ignore")
+            rows += len(df)
+            first = df.head(0) if first is None else first
+            del df
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return _swap_in(tmp, folder), {"rows": rows, "values": values, "first": first}
+
+
+def _dataset_options(by: str) -> dict:
+    return {"format": "parquet", "partitioning": ds.partitioning(pa.schema([(by, pa.int32())]), flavor="hive"),
+            "basename_template": "part-{i}.parquet",
+            "file_options": ds.ParquetFileFormat().make_write_options(compression="zstd"),
+            "preserve_order": True}  # threaded writes otherwise shuffle row batches within a partition
+
+
+def _fresh(folder: Path) -> Path:
     tmp = folder.with_name(folder.name + f".tmp{os.getpid()}")
     if tmp.exists():
         shutil.rmtree(tmp)
-    ds.write_dataset(
-        pa.Table.from_pandas(df, preserve_index=False),
-        tmp,
-        format="parquet",
-        partitioning=ds.partitioning(pa.schema([(by, pa.int32())]), flavor="hive"),
-        basename_template="part-{i}.parquet",
-        file_options=ds.ParquetFileFormat().make_write_options(compression="zstd"),
-        preserve_order=True,  # threaded writes otherwise shuffle row batches within a partition
-    )
+    return tmp
+
+
+def _swap_in(tmp: Path, folder: Path) -> Path:
     old = folder.with_name(folder.name + f".old{os.getpid()}")
     if folder.exists():
         os.replace(folder, old)
@@ -57,15 +100,58 @@ def write_partitioned(df: pd.DataFrame, folder: Path, by: str) -> Path:
     return folder
 
 
-def read_parquet(path: Path) -> pd.DataFrame:
-    """A Parquet file or Hive-partitioned dataset as a DataFrame (partition column restored)."""
+def _to_pandas(table: pa.Table) -> pd.DataFrame:
+    """An Arrow table as a DataFrame, each column's Arrow memory freed once converted (no second
+    copy of the whole table)."""
+    return table.to_pandas(self_destruct=True, split_blocks=True)
+
+
+def _fragments(path: Path):
+    """The fragments of a Hive-partitioned dataset in path order (by=2015 < by=2016 ...) and its schema."""
+    dataset = ds.dataset(path, format="parquet", partitioning="hive")
+    return sorted(dataset.get_fragments(), key=lambda f: f.path), dataset.schema
+
+
+def read_parquet(path: Path, columns: Sequence[str] | None = None) -> pd.DataFrame:
+    """A Parquet file or Hive-partitioned dataset as a DataFrame (partition column restored),
+    only ``columns`` when given (in that order)."""
+    cols = list(columns) if columns is not None else None
     if path.is_dir():
-        # fragments in path order (year=2015 < year=2016 ...), rows in file order
-        dataset = ds.dataset(path, format="parquet", partitioning="hive")
-        frags = sorted(dataset.get_fragments(), key=lambda f: f.path)
-        tables = [f.to_table(schema=dataset.schema, use_threads=False) for f in frags]
-        return pa.concat_tables(tables).to_pandas()
-    return pq.read_table(path).to_pandas()
+        # rows in file order
+        frags, schema = _fragments(path)
+        tables = [f.to_table(schema=schema, columns=cols, use_threads=False) for f in frags]
+        table = pa.concat_tables(tables)
+        del tables
+        return _to_pandas(table)
+    return _to_pandas(pq.read_table(path, columns=cols))
+
+
+class StoredFrame:
+    """A stored table (Parquet file or Hive-partitioned dataset) read when asked: whole or one
+    partition at a time, only the columns named, so a reader holds what it uses."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+
+    def frame(self, columns: Sequence[str] | None = None) -> pd.DataFrame:
+        """The whole table (only ``columns`` when given)."""
+        return read_parquet(self.path, columns)
+
+    def parts(self, columns: Sequence[str] | None = None) -> Iterator[pd.DataFrame]:
+        """The partitions in order, each read when the previous one is done (a file: one part)."""
+        if not self.path.is_dir():
+            yield self.frame(columns)
+            return
+        frags, schema = _fragments(self.path)
+        for f in frags:
+            yield _to_pandas(f.to_table(schema=schema, columns=list(columns) if columns else None,
+                                        use_threads=False))
+
+    def __len__(self) -> int:
+        """Row count, from the Parquet footers."""
+        if not self.path.is_dir():
+            return pq.ParquetFile(self.path).metadata.num_rows
+        return sum(f.count_rows() for f in _fragments(self.path)[0])
 
 
 def write_json(obj: Any, path: Path) -> Path:

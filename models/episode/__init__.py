@@ -1,10 +1,12 @@
 """The coupled single episode (climate control every 5 min, growth and guidance daily).
 
 Public API (docs/episode.md): EpisodeConfig, Episode, EpisodeState, EpisodeResult, run_episode,
-default_growth, build_controller, episode_uncertainty (the run's uncertainty draws), UNCERTAINTY_PRESETS; coupling checks in models.episode.checks.
+default_growth, build_controller, episode_uncertainty (the run's uncertainty draws), UNCERTAINTY_PRESETS,
+EPISODE_WEATHER_COLUMNS (the 5-minute weather columns an episode reads); coupling checks in models.episode.checks.
 """
 
 from models.episode.config import UNCERTAINTY_PRESETS, EpisodeConfig
+from models.episode.inputs import EPISODE_WEATHER_COLUMNS
 from models.episode.loop import (
            Episode,
            EpisodeResult,
@@ -15,5 +17,5 @@ from models.episode.loop import (
 )
 from models.episode.state import EpisodeState
 
-__all__ = ["UNCERTAINTY_PRESETS", "Episode", "EpisodeConfig", "EpisodeResult", "EpisodeState", "build_controller",
+__all__ = ["EPISODE_WEATHER_COLUMNS", "UNCERTAINTY_PRESETS", "Episode", "EpisodeConfig", "EpisodeResult", "EpisodeState", "build_controller",
            "default_growth", "episode_uncertainty", "run_episode"]

@@ -9,6 +9,9 @@ import pandas as pd
 
 from models.episode.config import EpisodeConfig
 
+#: the columns of the weather chain's 5-minute frame that ``weather_array`` reads
+EPISODE_WEATHER_COLUMNS = ("time_utc", "temp_c", "rh_pct", "wind_ms", "ghi_wm2", "pressure_hpa", "obs_backed")
+
 
 def weather_array(weather_5min: pd.DataFrame, cfg: EpisodeConfig, spec):
     """(K, 5) disturbance array for the episode window, its times and quality flags."""
