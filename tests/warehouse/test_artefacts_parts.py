@@ -11,13 +11,18 @@ import pandas as pd
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "models" / "weather"))
+from _bits import assert_bits_equal
 from _raw_meteomanz import normalized
-from test_by_year import assert_bits_equal
 
 from models.weather.clean import clean_weather
 from models.weather.resample import to_5min_by_year
 from models.weather.timeaxis import sync_time
-from warehouse.artefacts import StoredFrame, read_parquet, write_partitioned, write_partitioned_parts
+from warehouse.artefacts import (
+    StoredFrame,
+    read_parquet,
+    write_partitioned,
+    write_partitioned_parts,
+)
 
 
 @pytest.fixture(scope="module")
