@@ -19,6 +19,7 @@ from assets._common import (
 )
 from models.episode import EPISODE_WEATHER_COLUMNS, default_growth, episode_uncertainty, run_episode
 from models.episode.checks import ALL_CHECKS as COUPLING_CHECKS
+from models.episode.checks import STEP_COLUMNS as COUPLING_STEP_COLUMNS
 from models.guidance.sarg import sarg_reference as build_sarg_reference
 from pipelines.resources import TwinResource
 from pipelines.settings import episode_config, episode_run_id, stage_fingerprints
@@ -163,7 +164,7 @@ def _check_spec(name: str) -> dg.AssetCheckSpec:
 @dg.multi_asset_check(specs=[_check_spec(n) for n in COUPLING_CHECKS], ins={"single_episode": dg.AssetIn("single_episode")})
 def coupling_checks(context: dg.AssetCheckExecutionContext, twin: TwinResource, single_episode: dict):
     """The episode's coupling checks (models/episode/checks.py) on one read of its records."""
-    steps, days = episode_frames(twin.kstore(), single_episode["episode_run_id"])
+    steps, days = episode_frames(twin.kstore(), single_episode["episode_run_id"], step_columns=COUPLING_STEP_COLUMNS)
     for name, fn in COUPLING_CHECKS.items():
         passed, details = fn(steps, days)
         yield gate(context, twin, dg.AssetCheckResult(

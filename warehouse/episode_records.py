@@ -4,15 +4,23 @@ lineage of the run that made it."""
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 
 import pandas as pd
 
 from warehouse.kstore import KStore
 
 
-def episode_frames(kstore: KStore, run_id: str) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """(ss_step, ss_day) rows of episode ``run_id``, in day and time order."""
-    steps = kstore.read_df("SELECT * FROM ss_step WHERE run_id = ? ORDER BY day, time_utc", [run_id])
+def episode_frames(kstore: KStore, run_id: str,
+                   step_columns: Sequence[str] | None = None) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """(ss_step, ss_day) rows of episode ``run_id``, in day and time order; of the steps only
+    those of ``step_columns`` that the records have when given (a 1000-day episode has 288,000
+    step rows of 66 columns, ~150 MB as a DataFrame)."""
+    cols = "*"
+    if step_columns is not None:
+        have = set(kstore.read_df("SELECT * FROM ss_step LIMIT 0").columns)
+        cols = ", ".join(f'"{c}"' for c in dict.fromkeys(step_columns) if c in have)
+    steps = kstore.read_df(f"SELECT {cols} FROM ss_step WHERE run_id = ? ORDER BY day, time_utc", [run_id])
     days = kstore.read_df("SELECT * FROM ss_day WHERE run_id = ? ORDER BY day", [run_id])
     return steps, days
 

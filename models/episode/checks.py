@@ -21,6 +21,8 @@ RTOL = 1e-9
 #: guidance fields the daily learners (RL bias, tuner) never touch, so that what the day record
 #: says was produced must reach the steps of the next day unchanged
 PASSED_THROUGH = ("t_low_c", "t_high_c", "lambda_comfort", "lambda_vent_heat", "beta_bio", "thi_max")
+#: the step columns the checks read (the day frame is read whole)
+STEP_COLUMNS = ("day", "step", "time_utc", "hp_load_w_head", "guidance_day", *PASSED_THROUGH)
 
 
 def _first(mask: np.ndarray, frame: pd.DataFrame, cols: list[str], n: int = 5) -> list[dict]:
