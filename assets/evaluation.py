@@ -8,7 +8,6 @@ import pandas as pd
 
 from assets._common import KSTORE_POOL, asset_options, frame_metadata, gate, table_preview
 from assets.studies import scenario_run, studies_root
-from models.evaluation.figures import make_figures
 from models.evaluation.report import write_report
 from models.evaluation.scenarios import parse_scenarios
 from models.evaluation.study import seed_summary, study_table
@@ -68,6 +67,9 @@ def evaluation(context: dg.AssetExecutionContext, twin: TwinResource, weather_da
                                     [(r.scenario, r.key) for r in ref_runs], {focus, "B0"})
     out_dir = s.artefact_root() / "evaluation"
     ref_money = money[(money["seed"] == seed0) & (money["grid"].fillna("none") == "none")]
+    # matplotlib (~27 MB) is imported by the runs that draw only
+    from models.evaluation.figures import make_figures
+
     figures = make_figures(results, shown, sarg_reference, out_dir / "figures", weather_daily=weather_daily,
                            ccll_daily=ccll_daily, focus=focus, n_head=base.n_head, money=ref_money)
     report = write_report(shown, figures, out_dir, focus=focus,

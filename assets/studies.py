@@ -16,7 +16,6 @@ import pandas as pd
 
 from assets._common import KSTORE_POOL, asset_options
 from assets.checks import daily_complete_ok, grid_5min_ok
-from models.evaluation.figures import sweep_summary
 from models.evaluation.runs import RunKey, run_scenario
 from models.evaluation.study import study_table
 from models.weather import pipeline as wp
@@ -153,6 +152,9 @@ def sweep_result(context: dg.AssetExecutionContext, twin: TwinResource) -> dg.Ma
     if rows.empty:
         raise ValueError("sweep_result: no completed scenario_run segment yet (barntwin sweep runs them)")
     table = study_table(rows, keep_run_columns=True)
+    # matplotlib (~27 MB) is imported by the runs that draw only
+    from models.evaluation.figures import sweep_summary
+
     fig = sweep_summary(table, studies_root(twin) / "sweep_summary.png")
     s = twin.settings()
     with twin.kstore().writer() as con:
