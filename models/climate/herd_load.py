@@ -143,13 +143,23 @@ def herd_co2_mol_s(total_heat_w) -> np.ndarray:
     return np.asarray(total_heat_w, dtype=float) / HPU_W * CO2_MOL_H_PER_HPU / S_PER_H
 
 
+_PREF_LAST: list = [(None, 0.0)]   # (the last plain-number load asked about, its prefactor)
+
+
 def herd_prefactor_w(load: HerdLoad) -> np.ndarray:
-    """Per-herd constant so that total heat = prefactor x temperature_factor(t) (hot-loop helper)."""
+    """Per-herd constant so that total heat = prefactor x temperature_factor(t) (hot-loop helper).
+    A step asks for its (frozen) load up to three times: the last plain-number one is kept."""
+    last = _PREF_LAST[0]
+    if last[0] is load:
+        return last[1]
     if all(type(v) in _PLAIN for v in (load.n_head, load.mass_kg, load.gain_kg_d, load.activity)) \
             and type(load.hp_total_w_per_head) in _PLAIN_OR_NONE:   # plain numbers: float arithmetic
         base = (cigr_total_heat_w(load.mass_kg, load.gain_kg_d) if load.hp_total_w_per_head is None
                 else float(load.hp_total_w_per_head))
-        return float(load.n_head) * base * float(load.activity)
+        v = float(load.n_head) * base * float(load.activity)
+        if type(load) is HerdLoad:
+            _PREF_LAST[0] = (load, v)
+        return v
     if load.hp_total_w_per_head is None:
         base = cigr_total_heat_w(load.mass_kg, load.gain_kg_d)
     else:

@@ -36,6 +36,13 @@ from models.climate.constants import HW_WATER_C12 as _C12
 from models.climate.constants import HW_WATER_C13 as _C13
 
 
+def _f(a):
+    """A float scalar as a numpy float64 (the loops' one-row calls skip the 0-d array round
+    trip; the same operations and the same division-by-zero handling), anything else as a float
+    array."""
+    return a if type(a) is np.float64 else np.float64(a) if isinstance(a, float) else np.asarray(a, dtype=float)
+
+
 def site_pressure_pa(altitude_m: float | np.ndarray) -> np.ndarray:
     """Standard-atmosphere pressure at altitude z, Pa: p = 101.325 (1 - 2.25577e-5 z)^5.2559 kPa.
 
@@ -51,7 +58,7 @@ def p_ws_pa(t_c: float | np.ndarray, over_ice: bool = False) -> np.ndarray:
     Over water is used for every temperature by default (supercooled water below 0 degC), which is
     the WMO convention for relative humidity, so station RH and model RH mean the same thing.
     """
-    tk = np.asarray(t_c, dtype=float) + T0_K
+    tk = _f(t_c) + T0_K
     ln_w = _C8 / tk + _C9 + tk * (_C10 + tk * (_C11 + tk * _C12)) + _C13 * np.log(tk)
     if not over_ice:
         return np.exp(ln_w)
@@ -69,14 +76,14 @@ def dln_p_ws_dt(t_c: float | np.ndarray) -> np.ndarray:
 
 def humidity_ratio_from_pv(p_v_pa, p_pa) -> np.ndarray:
     """W = 0.621945 p_v / (p - p_v), kg/kg (ASHRAE 2017 ch. 1, eq. 20)."""
-    p_v = np.asarray(p_v_pa, dtype=float)
-    return EPSILON_W * p_v / (np.asarray(p_pa, dtype=float) - p_v)
+    p_v = _f(p_v_pa)
+    return EPSILON_W * p_v / (_f(p_pa) - p_v)
 
 
 def pv_from_humidity_ratio(w_kgkg, p_pa) -> np.ndarray:
     """Vapour partial pressure p_v = p W / (0.621945 + W), Pa (inverse of ASHRAE eq. 20)."""
-    w = np.asarray(w_kgkg, dtype=float)
-    return np.asarray(p_pa, dtype=float) * w / (EPSILON_W + w)
+    w = _f(w_kgkg)
+    return _f(p_pa) * w / (EPSILON_W + w)
 
 
 def w_sat(t_c, p_pa) -> np.ndarray:
@@ -173,6 +180,10 @@ def wet_bulb_fast(t_c, w_kgkg, p_pa) -> np.ndarray:
     Arrays broadcast; the loop is the compiled models.climate.kernel.wet_bulb_fast (the one the
     simulator's pad uses).
     """
+    if isinstance(t_c, float) and isinstance(w_kgkg, float) and isinstance(p_pa, float):   # one row
+        out = np.empty(1)
+        kernel.wet_bulb_fast_into(np.array([t_c]), np.array([w_kgkg]), np.array([p_pa]), out)
+        return out[0]
     t, w, p = np.broadcast_arrays(np.asarray(t_c, dtype=float), np.asarray(w_kgkg, dtype=float),
                                   np.asarray(p_pa, dtype=float))
     out = np.empty(t.shape)
@@ -187,6 +198,5 @@ def thi_nrc(t_c, rh_pct) -> np.ndarray:
     National Research Council (1971), "A Guide to Environmental Research on Animals"; T in degC,
     RH in %.
     """
-    t = np.asarray(t_c, dtype=float)
-    rh = np.asarray(rh_pct, dtype=float)
+    t, rh = _f(t_c), _f(rh_pct)
     return (1.8 * t + 32.0) - (0.55 - 0.0055 * rh) * (1.8 * t - 26.0)

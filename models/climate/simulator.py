@@ -364,6 +364,17 @@ def step(x, u, w, load: HerdLoad, spec: BarnSpec, dt_s: float = 300.0):
     return X1.reshape(batch + (N_X,)), StepFlows(*(F[:, j].reshape(batch) for j in range(F.shape[1])))
 
 
+def step_row(x, u, w, load: HerdLoad, spec: BarnSpec, dt_s: float = 300.0):
+    """step() of one barn, x (4,), u (5,), w (5,): x_next (4,) and the flows as one row
+    (FLOW_NAMES order, the values of step()'s StepFlows)."""
+    x, u, w = _check("x", x, N_X), _check("u", u, N_U), _check("w", w, N_W)
+    pref = herd_prefactor_w(load)
+    if not (x.ndim == 1 and u.ndim == 1 and w.ndim == 1 and np.ndim(pref) == 0):
+        raise ValueError(f"step_row: one barn only (x {x.shape}, u {u.shape}, w {w.shape})")
+    return _kernel.step_one(x, u, w, _kernel.spec_constants(spec), float(pref), load.hp_total_w_per_head is None,
+                            float(dt_s))
+
+
 def rollout(x0, U, W, load: HerdLoad, spec: BarnSpec, dt_s: float = 300.0, indices: bool = False):
     """Roll N candidate command sequences over H steps in one compiled call (kernel.py).
 

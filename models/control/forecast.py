@@ -17,6 +17,11 @@ import numpy as np
 _LO = np.array([-60.0, 0.0, 0.0, 0.0, 500.0])
 _HI = np.array([60.0, 100.0, 60.0, 1400.0, 1100.0])
 
+try:  # the ufunc np.clip dispatches to, without its Python wrappers (same loop, same results)
+    from numpy._core.umath import clip as _clip
+except ImportError:  # pragma: no cover - other numpy layouts
+    _clip = np.clip
+
 
 def _window(weather: np.ndarray, k: int, horizon: int) -> np.ndarray:
     """Rows k..k+H-1 of the weather array, padded with the last row past its end."""
@@ -68,7 +73,7 @@ class PersistenceClimatologyForecast:
         if days < 1 or steps_per_day < 1:
             raise ValueError("PersistenceClimatologyForecast: days and steps_per_day must be >= 1")
         self.days, self.steps_per_day = int(days), int(steps_per_day)
-        self._cache: tuple = (None, -1, None, None)
+        self._cache: tuple = (None, -1, None, None, {})
 
     def climatology(self, weather: np.ndarray, day: int) -> tuple[np.ndarray, np.ndarray] | None:
         """(c (steps_per_day, n_col), rho (n_col,)) of the whole days before ``day``; None on day 0."""
@@ -88,21 +93,36 @@ class PersistenceClimatologyForecast:
         k = min(int(k), len(weather) - 1)
         now = np.asarray(weather[k], float)
         day = k // self.steps_per_day
-        ref, d, c, rho = self._cache
+        ref, d, c, rho = self._cache[:4]
         if ref is not weather or d != day:
             got = self.climatology(weather, day)
             c, rho = got if got is not None else (None, None)
-            self._cache = (weather, day, c, rho)
+            self._cache = (weather, day, c, rho, {})
         if c is None:
             return np.repeat(now[None, :], horizon, axis=0)
-        slots = (k + np.arange(horizon)) % self.steps_per_day
-        lead = np.arange(horizon)[:, None]
-        out = c[slots] + rho[None, :] ** lead * (now - c[k % self.steps_per_day])[None, :]
-        out = np.clip(out, _LO[: out.shape[1]], _HI[: out.shape[1]])
+        spd = self.steps_per_day
+        ext, damp, dark = self._day_rows(horizon)
+        s = k % spd
+        rows = ext[s:s + horizon]   # c at slots (k + j) mod steps_per_day, j < horizon
+        out = rows + damp * (now - c[s])[None, :]
+        _clip(out, _LO[: out.shape[1]], _HI[: out.shape[1]], out=out)
         if out.shape[1] > 3:
-            out[:, 3] = np.where(c[slots, 3] <= 0.0, 0.0, out[:, 3])  # no sun where none was seen
+            out[dark[s:s + horizon], 3] = 0.0  # no sun where none was seen
         out[0] = now
         return out
+
+    def _day_rows(self, horizon: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """For the day's climatology c and rho: c with its first ``horizon`` rows repeated after
+        its last (so that the slots of a horizon are one slice), rho^lead (horizon, n_col) and
+        where c has no sun, kept per horizon for the day."""
+        c, rho, per_h = self._cache[2], self._cache[3], self._cache[4]
+        hit = per_h.get(horizon)
+        if hit is None:
+            idx = np.arange(self.steps_per_day + horizon) % self.steps_per_day
+            ext = c[idx]
+            dark = ext[:, 3] <= 0.0 if c.shape[1] > 3 else np.zeros(len(ext), bool)
+            hit = per_h[horizon] = (ext, rho[None, :] ** np.arange(horizon)[:, None], dark)
+        return hit
 
 
 class NoisyForecast:

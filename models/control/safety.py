@@ -111,6 +111,31 @@ def input_faults(obs: Observation) -> list[str]:
     return faults + _measured_faults(obs)
 
 
+_X_RANGES = tuple(STATE_RANGE.values())
+_MEASURED_RANGE = (("t_in_c", -40.0, 60.0), ("rh_in_pct", 0.0, 100.0), ("co2_ppm", 200.0, 30000.0))
+
+
+def _inputs_valid(obs: Observation) -> bool:
+    """``not input_faults(obs)``, on plain floats for the usual (4,) state and (5,) outdoor arrays."""
+    x, w = obs.x, obs.w
+    if not (type(x) is np.ndarray and type(w) is np.ndarray and x.shape == (4,) and w.shape == (5,)):
+        return not input_faults(obs)
+    for v, (lo, hi) in zip(x.tolist(), _X_RANGES):
+        if not lo <= v <= hi:   # NaN fails too
+            return False
+    for v, (lo, hi) in zip(w.tolist(), OUTDOOR_RANGE):
+        if not lo <= v <= hi:
+            return False
+    for name, lo, hi in _MEASURED_RANGE:
+        v = getattr(obs, name)
+        if type(v) is float:
+            if v == v and not lo <= v <= hi:   # NaN: not measured
+                return False
+        elif v is not None and not (isinstance(v, float) and math.isnan(v)) and not _finite_in(float(v), lo, hi):
+            return False
+    return True
+
+
 def _measured_faults(obs: Observation) -> list[str]:
     """Measured indoor values outside their range (None or NaN = not measured, no fault)."""
     out = []
@@ -218,6 +243,18 @@ class SafetyFilter:
         return out
 
     def _checked(self, cmd: Command, obs: Observation, g: Guidance) -> Command:
+        """The interlocks of _checked_array on plain floats (a step's five numbers cost less as
+        Python floats than as a numpy array); inputs with a fault or a command with an invalid
+        value take _checked_array itself."""
+        u = [cmd.u_vent, cmd.u_heat, cmd.u_cool, cmd.u_damper, cmd.u_light]
+        if not (0.0 <= u[0] <= 1.0 and 0.0 <= u[1] <= 1.0 and 0.0 <= u[2] <= 1.0 and 0.0 <= u[3] <= 1.0
+                and 0.0 <= u[4] <= 1.0) or not _inputs_valid(obs):
+            return self._checked_array(cmd, obs, g)
+        return self._interlocks(cmd, u, list(cmd.interventions), obs, g)
+
+    def _checked_array(self, cmd: Command, obs: Observation, g: Guidance) -> Command:
+        """The interlocks on a (5,) array: every case, faults and invalid commands included (the
+        reference of :meth:`_checked`)."""
         p = self.params
         log: list[str] = list(cmd.interventions)
         u = cmd.as_array()
@@ -241,6 +278,12 @@ class SafetyFilter:
             if not math.isfinite(cmd.u_vent):
                 u[I_VENT] = p.failsafe_vent
 
+        return self._interlocks(cmd, u, log, obs, g)
+
+    def _interlocks(self, cmd: Command, u, log: list[str], obs: Observation, g: Guidance) -> Command:
+        """Rules 3-6 on u (five valid values, a list or an array: changed in place) with the log
+        so far; ``cmd`` itself when nothing changed."""
+        p = self.params
         t_in = obs.t_in_c if math.isfinite(obs.t_in_c) else float(np.asarray(obs.x)[0])
         co2 = obs.co2_ppm if math.isfinite(obs.co2_ppm) else float(np.asarray(obs.x)[3])
         t_mid = 0.5 * (g.t_low_c + g.t_high_c)
@@ -284,9 +327,11 @@ class SafetyFilter:
             log.append(f"min vent: {u[I_VENT]:.2f}->{p.u_vent_min:.2f}")
             u[I_VENT] = p.u_vent_min
 
-        if len(log) == len(cmd.interventions) and np.array_equal(u, cmd.as_array()):
+        if len(log) == len(cmd.interventions) and list(u) == [cmd.u_vent, cmd.u_heat, cmd.u_cool, cmd.u_damper,
+                                                              cmd.u_light]:
             return cmd
-        return Command.from_array(u, reason=cmd.reason, interventions=tuple(log))
+        return Command(*(float(v) for v in u), reason=cmd.reason, interventions=tuple(log))
+
 
 
 assert N_U == 5

@@ -58,6 +58,8 @@ class ClosedLoop:
         if self.decide_every > 1 and k % self.decide_every != 0:
             return self.controller.hold(held, obs, guidance), held, True
         cmd = self.controller.decide(obs, guidance)
+        if self.decide_every == 1:   # nothing is ever held
+            return cmd, cmd, False
         return cmd, Command.from_array(cmd.as_array(), reason=cmd.reason + " | held"), False
 
     def run(self, x: np.ndarray, u_prev: Command, W: np.ndarray, k0: int, loads: Sequence,
@@ -88,12 +90,14 @@ class ClosedLoop:
             cmd, held, was_held = self.decide(obs, guidance, k, held)
             dec = time.perf_counter() - t0
             u = plant.applied(cmd.as_array(), k, hour)
-            x_next, fl = plant.step(x, u, w, load)
+            x_next, fl = plant.step_row(x, u, w, load)
             if recorder is not None:
                 if self.sensor is None:
                     rh, thi = obs.rh_in_pct, obs.thi_in
                 else:
-                    rh = float(psy.relative_humidity(x[0], x[2], w[4] * 100.0))
+                    rh = getattr(self.sensor, "state_rh_pct", None)   # the sensor stage has it
+                    if rh is None:
+                        rh = float(psy.relative_humidity(x[0], x[2], w[4] * 100.0))
                     thi = float(psy.thi_nrc(x[0], rh))
                 recorder.record(i, x, rh, thi, u, cmd, fl, None if was_held else diag_of(), was_held, dec)
             x = np.asarray(x_next, float)

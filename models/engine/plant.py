@@ -60,3 +60,7 @@ class Plant:
     def step(self, x: np.ndarray, u: np.ndarray, w: np.ndarray, load: HerdLoad):
         """x_next (4,) and the StepFlows of one step (simulator.step)."""
         return sim.step(x, u, w, load, self.spec, self.dt_s)
+
+    def step_row(self, x: np.ndarray, u: np.ndarray, w: np.ndarray, load: HerdLoad):
+        """x_next (4,) and the flows of one step as one (len(FLOW_NAMES),) row (simulator.step_row)."""
+        return sim.step_row(x, u, w, load, self.spec, self.dt_s)

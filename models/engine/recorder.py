@@ -11,6 +11,7 @@ import math
 import numpy as np
 
 from models.climate.axes import STATE_NAMES, U_NAMES
+from models.climate.simulator import FLOW_NAMES
 
 #: step-record column <- key of the controller's ``last_`` diagnostics (the chosen candidate)
 COST_COLUMNS: dict[str, str] = {
@@ -42,6 +43,7 @@ class Recorder:
 
     def __init__(self, n: int, flows: tuple[str, ...] = ENERGY_FLOWS) -> None:
         self.n, self.flow_names = int(n), tuple(flows)
+        self._flow_idx = np.array([FLOW_NAMES.index(f) for f in self.flow_names], dtype=np.int64)
         self.x = np.full((n, len(STATE_NAMES)), np.nan)
         self.rh_thi = np.full((n, 2), np.nan)
         self.u = np.full((n, len(U_NAMES)), np.nan)
@@ -70,7 +72,10 @@ class Recorder:
         c[2] = len(cmd.interventions)
         if cmd.interventions:
             self.interventions[i] = " | ".join(cmd.interventions)
-        self.flows[i] = [getattr(flows, f) for f in self.flow_names]
+        if isinstance(flows, np.ndarray):   # a row in FLOW_NAMES order (Plant.step_row)
+            self.flows[i] = flows[self._flow_idx]
+        else:
+            self.flows[i] = [getattr(flows, f) for f in self.flow_names]
         self.decide_s[i] = decide_s
 
     def columns(self) -> dict[str, np.ndarray]:

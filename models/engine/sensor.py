@@ -67,6 +67,7 @@ class SensorStage:
         self.dt_s, self.block = float(dt_s), int(block)
         self._z: tuple[int, np.ndarray] = (-1, np.empty((0, len(FIELDS))))
         self.true: dict = {}
+        self.state_rh_pct = float("nan")   # the RH of the state of the last reading, before its clip
 
     def normals(self, k: int) -> np.ndarray:
         """Standard normal draws of step k, one per field of FIELDS."""
@@ -87,7 +88,8 @@ class SensorStage:
 
     def __call__(self, k: int, x, w, W, u_prev: Command, load, hour_local: float) -> Observation:
         p_pa = w[4] * 100.0
-        rh = min(100.0, float(psy.relative_humidity(x[0], x[2], p_pa)))
+        self.state_rh_pct = float(psy.relative_humidity(x[0], x[2], p_pa))
+        rh = min(100.0, self.state_rh_pct)
         true = {"t_in_c": float(x[0]), "rh_in_pct": rh, "co2_ppm": float(x[3]),
                 "t_out_c": float(w[0]), "rh_out_pct": float(w[1]), "wind_ms": float(w[2])}
         rd = self.read(k, true)
