@@ -20,10 +20,17 @@ Cases, each in a fresh subprocess per tree (its peak RSS its own):
               and run --late-window days (7: one tuner proposal per window, the tuner's share
               of a day grows with its history); steps/s (wall and CPU) by period, extrapolated
               to 1000 days from the periods' mean
+  windows     (--windows DATE:BW:UNCERTAINTY,..) B3 episodes of --window-days days from DATE with
+              the herd entering at BW kg (empty: the configured entry) under the uncertainty preset
+              ('uncertain': the evaluation's persistence-climatology forecast, plant mismatch and
+              sensor noise; 'none'), both trees interleaved: CPU steps/s and CPU s per day after an
+              untimed warm-up day, and whether the two trees' steps and days frames are equal bit
+              for bit (a hash of every value's bytes, floats as their bit patterns)
   full        (--full) the real 1000-day B3 episode of the current tree
 
     .venv/bin/python bench/bench_speed.py [--baseline-rev main] [--days 3] [--repeats 2]
         [--single-days 30] [--late 150,500,850] [--late-window 7] [--full] [--skip single,weather]
+        [--windows 2017-07-01:500:uncertain,2016-03-01::none] [--window-days 7]
 """
 
 from __future__ import annotations
@@ -130,6 +137,38 @@ wall, cpu = time.perf_counter() - t, time.process_time() - c
 n = len(rows) * cfg.steps_per_day
 print(json.dumps({{"steps_per_s": n / wall, "steps_per_cpu_s": n / cpu,
                   "days": hashlib.sha256(pd.util.hash_pandas_object(pd.DataFrame(rows)).to_numpy().tobytes()).hexdigest()}}))
+"""
+
+WINDOW = r"""
+import hashlib, json, os, sys, time
+sys.path.insert(0, {tree!r})
+import numpy as np
+import pandas as pd
+from pipelines.settings import episode_config, load_settings
+from models.episode import run_episode
+w5, ccll = pd.read_parquet({tmp!r} + "/w5.parquet"), pd.read_parquet({tmp!r} + "/ccll.parquet")
+fields = {{k: v for k, v in episode_config(load_settings()).model_dump().items()
+          if k not in ("forecast", "plant_mismatch", "sensor_noise")}}
+fields.update(n_days={days}, start_date={date!r}, scenario="B3", uncertainty={unc!r})
+if {bw!r}:
+    fields["entry_bw_kg"] = float({bw!r})
+cfg = type(episode_config(load_settings()))(**fields)
+run_episode(w5, ccll, None, cfg.model_copy(update={{"n_days": 1}}))   # numba cache, imports
+steps, rows = [], []
+def on_day(day, sdf, row, ck):
+    steps.append(sdf)
+    rows.append(row)
+c = time.process_time()
+run_episode(w5, ccll, None, cfg, on_day=on_day)
+cpu = time.process_time() - c
+h = hashlib.sha256()
+for df in (pd.concat(steps, ignore_index=True), pd.DataFrame(rows)):
+    for col in df.columns:
+        v = df[col].to_numpy()
+        h.update(col.encode())
+        h.update(v.tobytes() if v.dtype.kind in "fiub" else repr(v.tolist()).encode())
+print(json.dumps({{"steps_per_cpu_s": {days} * cfg.steps_per_day / cpu, "cpu_s_per_day": cpu / {days},
+                  "load": os.getloadavg()[0], "hash": h.hexdigest()}}))
 """
 
 #: cProfile cumulative-time buckets of one decision (function name suffixes, first match wins)
@@ -277,6 +316,30 @@ def _late(trees: dict, tmp: str, days: list[int], window: int, repeats: int) -> 
             print(f"  {k}: 1000 days at the periods' mean CPU time per step: {288000 * statistics.mean(v):.0f} CPU s")
 
 
+def _windows(trees: dict, tmp: str, spec: str, days: int, repeats: int) -> None:
+    """The windows case (module docstring): CPU steps/s of both trees and their records' equality."""
+    wins = [tuple(w.split(":")) for w in spec.split(",") if w]
+    res = {(k, w): [] for k in trees for w in wins}
+    for _ in range(repeats):
+        for w in wins:
+            for k, tree in trees.items():
+                res[k, w].append(_py(WINDOW.format(tree=str(tree), tmp=tmp, days=days, date=w[0], bw=w[1],
+                                                   unc=w[2]), tree))
+    print(f"\nB3 windows of {days} days (median of {repeats} interleaved runs): CPU steps/s (CPU s per day)")
+    print(f"{'window':32s} {'baseline':>16s} {'current':>16s} {'ratio':>6s} {'records':>8s} {'load':>5s}")
+    for w in wins:
+        rs = {k: res[k, w] for k in trees}
+        errs = [r["error"] for v in rs.values() for r in v if "error" in r]
+        if errs:
+            print(f"{':'.join(w):32s} ERROR {errs[0]}")
+            continue
+        sps = {k: _med(v, "steps_per_cpu_s") for k, v in rs.items()}
+        same = len({r["hash"] for v in rs.values() for r in v}) == 1
+        print(f"{':'.join(w):32s} " + " ".join(f"{sps[k]:7.0f} ({_med(rs[k], 'cpu_s_per_day'):5.3f} s)" for k in trees)
+              + f" {sps['current'] / sps['baseline']:5.2f}x {'equal' if same else 'DIFFER':>8s}"
+              f" {statistics.mean(r['load'] for v in rs.values() for r in v):5.1f}")
+
+
 def _git(*args: str) -> str:
     return subprocess.run(["git", *args], cwd=REPO, capture_output=True, text=True, check=True).stdout.strip()
 
@@ -307,6 +370,8 @@ def main() -> None:
     ap.add_argument("--late", default="", help="comma list of days of the 1000-day episode to resume from")
     ap.add_argument("--late-window", type=int, default=7, help="days run from each late checkpoint")
     ap.add_argument("--full", action="store_true", help="also the real 1000-day B3 episode of the current tree")
+    ap.add_argument("--windows", default="", help="comma list of DATE:BW:UNCERTAINTY B3 windows (see above)")
+    ap.add_argument("--window-days", type=int, default=7, help="days of each window")
     ap.add_argument("--skip", default="", help="comma list of cases to leave out: episode,loop,breakdown,weather,single")
     a = ap.parse_args()
     skip = set(filter(None, a.skip.split(",")))
@@ -379,6 +444,8 @@ def main() -> None:
                 print(f"  {k:10s} {_single(t, a.single_days, tmp)}")
         if a.late:
             _late(trees, tmp, sorted(int(v) for v in a.late.split(",")), a.late_window, a.repeats)
+        if a.windows:
+            _windows(trees, tmp, a.windows, a.window_days, a.repeats)
         if a.full:
             r = _py(EPISODE.format(tree=str(REPO), tmp=tmp, days=1000, skip=a.skip_days), REPO)
             print(f"\nB3 1000-day episode, current tree: {r}")

@@ -12,9 +12,11 @@ itself, so no candidate can break them. Each candidate is one command held over 
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit
 
 from models.control.command import I_COOL, I_DAMPER, I_HEAT, I_LIGHT, I_VENT, N_U
 
@@ -42,6 +44,9 @@ class CandidateConfig:
     damper_min: float = 0.1
     quantum: float = 0.01
     lattice: np.ndarray = field(init=False, repr=False, compare=False)
+    ramp_up_a: np.ndarray = field(init=False, repr=False, compare=False)
+    ramp_down_a: np.ndarray = field(init=False, repr=False, compare=False)
+    dwell: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         for name in ("ramp_up", "ramp_down", "min_dwell_steps"):
@@ -58,6 +63,9 @@ class CandidateConfig:
             list(itertools.product(self.deltas_vent, self.deltas_heat, self.deltas_cool)), float
         )
         object.__setattr__(self, "lattice", lat)
+        object.__setattr__(self, "ramp_up_a", np.asarray(self.ramp_up, float))
+        object.__setattr__(self, "ramp_down_a", np.asarray(self.ramp_down, float))
+        object.__setattr__(self, "dwell", np.asarray(self.min_dwell_steps))
 
     @property
     def n_candidates(self) -> int:
@@ -89,7 +97,12 @@ class ActuatorMemory:
 
     def update(self, u_old: np.ndarray, u_new: np.ndarray, eps: float = CHANGE_EPS) -> None:
         """Record that u_new replaced u_old (call once per applied step)."""
-        du = np.asarray(u_new, float) - np.asarray(u_old, float)
+        u_new, u_old = np.asarray(u_new, float), np.asarray(u_old, float)
+        ssc, last = np.asarray(self.steps_since_change), np.asarray(self.last_dir, float)
+        if u_new.shape == u_old.shape == ssc.shape == last.shape == (N_U,) and ssc.dtype == np.int64:
+            self.steps_since_change, self.last_dir = _memory_update(u_old, u_new, ssc, last, float(eps))
+            return
+        du = u_new - u_old
         moved = np.abs(du) > eps
         self.steps_since_change = np.where(moved, 0, self.steps_since_change + 1)
         self.last_dir = np.where(moved, np.sign(du), self.last_dir)
@@ -107,6 +120,107 @@ def build_candidates(
     light: float | None = None,
 ) -> np.ndarray:
     """Candidate commands (M, 5): row 0 holds u_prev, the rest is the lattice around
+    u_prev + prior_shift, clipped to the ramp window [u_prev - ramp_down, u_prev + ramp_up] and
+    to 0..1, with actuators still inside their minimum dwell frozen at u_prev.
+
+    The light level is a schedule, not a searched actuator: every row (hold included) gets
+    ``light`` when given.
+    u_prev: previous command (5,); prior_shift: context prior (5,) (fraction of range; only vent,
+    heat and cool are used); light: the scheduled light level (else u_prev's).
+    Compiled (_lattice): the arithmetic of :func:`build_candidates_array`, element by element.
+    """
+    u = np.asarray(u_prev, float)
+    shift = np.zeros(N_U) if prior_shift is None else np.asarray(prior_shift, float)
+    if u.shape != (N_U,) or shift.shape != (N_U,):
+        return build_candidates_array(u_prev, cfg, steps_since_change, prior_shift, light)
+    frozen = (np.zeros(N_U, np.bool_) if steps_since_change is None
+              else np.asarray(np.asarray(steps_since_change) < cfg.dwell, np.bool_))
+    return _lattice(u, cfg.ramp_down_a, cfg.ramp_up_a, shift, frozen, cfg.lattice, float(cfg.quantum),
+                    float(cfg.damper_min), light is not None, 0.0 if light is None else float(light))
+
+
+@njit(cache=True)
+def _clip(x, lo, hi):
+    """np.clip of one float64: a NaN passes and x wins a tie with a bound (a signed zero kept)."""
+    t = lo if lo > x else x
+    return hi if hi < t else t
+
+
+@njit(cache=True)
+def _max(a, b):
+    """np.maximum of two float64: a NaN wins, b wins a tie (a signed zero)."""
+    if math.isnan(a):
+        return a
+    return a if a > b else b
+
+
+@njit(cache=True)
+def _min(a, b):
+    """np.minimum of two float64: a NaN wins, b wins a tie (a signed zero)."""
+    if math.isnan(a):
+        return a
+    return a if a < b else b
+
+
+@njit(cache=True)
+def _lattice(u_raw, ramp_down, ramp_up, shift, frozen, lattice, quantum, damper_min, has_light, light):
+    """build_candidates_array's lattice, element by element in the same operations and order."""
+    u = np.empty(N_U)
+    lo, hi = np.empty(N_U), np.empty(N_U)
+    for a in range(N_U):
+        v = u_raw[a]
+        if math.isnan(v):   # np.nan_to_num, then the clip to 0..1
+            v = 0.0
+        elif math.isinf(v):
+            v = 1.7976931348623157e308 if v > 0 else -1.7976931348623157e308
+        u[a] = _clip(v, 0.0, 1.0)
+        lo[a] = _max(0.0, u[a] - ramp_down[a])
+        hi[a] = _min(1.0, u[a] + ramp_up[a])
+    n = lattice.shape[0]
+    U = np.empty((n + 1, N_U))
+    U[0] = u
+    acts = (I_VENT, I_HEAT, I_COOL)
+    for j in range(3):
+        a = acts[j]
+        base = u[a] + shift[a]
+        for r in range(n):
+            if frozen[a]:
+                U[r + 1, a] = u[a]
+                continue
+            v = _clip(base + lattice[r, j], lo[a], hi[a])
+            if quantum > 0:
+                v = _clip(np.rint(v / quantum) * quantum, lo[a], hi[a])
+            U[r + 1, a] = v
+    g = 1.0 - damper_min
+    for r in range(n):
+        d = u[I_DAMPER] if frozen[I_DAMPER] else damper_min + g * U[r + 1, I_VENT]
+        U[r + 1, I_DAMPER] = _clip(d, lo[I_DAMPER], hi[I_DAMPER])
+    for r in range(n + 1):
+        U[r, I_LIGHT] = light if has_light else u[I_LIGHT]
+    return U
+
+
+@njit(cache=True)
+def _memory_update(u_old, u_new, ssc, last_dir, eps):
+    """ActuatorMemory.update on (5,) arrays: (steps since change, last direction), new arrays."""
+    s, d = np.empty_like(ssc), np.empty_like(last_dir)
+    for a in range(u_old.shape[0]):
+        du = u_new[a] - u_old[a]
+        if abs(du) > eps:
+            s[a], d[a] = 0, (1.0 if du > 0 else -1.0 if du < 0 else 0.0)   # np.sign
+        else:
+            s[a], d[a] = ssc[a] + 1, last_dir[a]
+    return s, d
+
+
+def build_candidates_array(
+    u_prev: np.ndarray,
+    cfg: CandidateConfig,
+    steps_since_change: np.ndarray | None = None,
+    prior_shift: np.ndarray | None = None,
+    light: float | None = None,
+) -> np.ndarray:
+    """build_candidates in numpy (the reference of the compiled lattice). Candidate commands (M, 5): row 0 holds u_prev, the rest is the lattice around
     u_prev + prior_shift, clipped to the ramp window [u_prev - ramp_down, u_prev + ramp_up] and
     to 0..1, with actuators still inside their minimum dwell frozen at u_prev.
 

@@ -262,8 +262,7 @@ class CandidateMPC(ControllerBase):
         shift, the light level, the config object): the lattice repeats while the command holds
         (~90 % of decisions). Returns a fresh copy (decide edits it)."""
         ssc = self.memory_.steps_since_change
-        key = (u_prev.tobytes(), (np.asarray(ssc) < np.asarray(cfg.min_dwell_steps)).tobytes(),
-               shift.tobytes(), light)
+        key = (u_prev.tobytes(), (np.asarray(ssc) < cfg.dwell).tobytes(), shift.tobytes(), light)
         c = self._cand_cache
         if c is not None and c[0] is cfg and c[1] == key:
             return c[2].copy()
