@@ -24,7 +24,8 @@ Cases, each in a fresh subprocess per tree (its peak RSS its own):
               the herd entering at BW kg (empty: the configured entry) under the uncertainty preset
               ('uncertain': the evaluation's persistence-climatology forecast, plant mismatch and
               sensor noise; 'none'), both trees interleaved: CPU steps/s and CPU s per day after an
-              untimed warm-up day, and whether the two trees' steps and days frames are equal bit
+              untimed warm-up episode, timed over days 2..N (the set-up and the first day left
+              out), and whether the two trees' steps and days frames are equal bit
               for bit (a hash of every value's bytes, floats as their bit patterns)
   full        (--full) the real 1000-day B3 episode of the current tree
 
@@ -154,20 +155,20 @@ if {bw!r}:
     fields["entry_bw_kg"] = float({bw!r})
 cfg = type(episode_config(load_settings()))(**fields)
 run_episode(w5, ccll, None, cfg.model_copy(update={{"n_days": 1}}))   # numba cache, imports
-steps, rows = [], []
+steps, rows, marks = [], [], []
 def on_day(day, sdf, row, ck):
+    marks.append(time.process_time())
     steps.append(sdf)
     rows.append(row)
-c = time.process_time()
 run_episode(w5, ccll, None, cfg, on_day=on_day)
-cpu = time.process_time() - c
+cpu = marks[-1] - marks[0]   # days 2..N: the episode's set-up and first day left out
 h = hashlib.sha256()
 for df in (pd.concat(steps, ignore_index=True), pd.DataFrame(rows)):
     for col in df.columns:
         v = df[col].to_numpy()
         h.update(col.encode())
         h.update(v.tobytes() if v.dtype.kind in "fiub" else repr(v.tolist()).encode())
-print(json.dumps({{"steps_per_cpu_s": {days} * cfg.steps_per_day / cpu, "cpu_s_per_day": cpu / {days},
+print(json.dumps({{"steps_per_cpu_s": ({days} - 1) * cfg.steps_per_day / cpu, "cpu_s_per_day": cpu / ({days} - 1),
                   "load": os.getloadavg()[0], "hash": h.hexdigest()}}))
 """
 

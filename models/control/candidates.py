@@ -142,8 +142,8 @@ def build_candidates(
 @njit(cache=True)
 def _clip(x, lo, hi):
     """np.clip of one float64: a NaN passes and x wins a tie with a bound (a signed zero kept)."""
-    t = lo if lo > x else x
-    return hi if hi < t else t
+    t = lo if lo > x else x  # noqa: FURB136 (numpy's tie and NaN rule, explicit)
+    return hi if hi < t else t  # noqa: FURB136
 
 
 @njit(cache=True)
@@ -151,7 +151,7 @@ def _max(a, b):
     """np.maximum of two float64: a NaN wins, b wins a tie (a signed zero)."""
     if math.isnan(a):
         return a
-    return a if a > b else b
+    return a if a > b else b  # noqa: FURB136
 
 
 @njit(cache=True)
@@ -159,7 +159,7 @@ def _min(a, b):
     """np.minimum of two float64: a NaN wins, b wins a tie (a signed zero)."""
     if math.isnan(a):
         return a
-    return a if a < b else b
+    return a if a < b else b  # noqa: FURB136
 
 
 @njit(cache=True)

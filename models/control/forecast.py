@@ -105,9 +105,10 @@ class PersistenceClimatologyForecast:
         s = k % spd
         rows = ext[s:s + horizon]   # c at slots (k + j) mod steps_per_day, j < horizon
         out = rows + damp * (now - c[s])[None, :]
-        _clip(out, _LO[: out.shape[1]], _HI[: out.shape[1]], out=out)
-        if out.shape[1] > 3:
-            out[dark[s:s + horizon], 3] = 0.0  # no sun where none was seen
+        n = out.shape[1]
+        _clip(out, _LO if n == 5 else _LO[:n], _HI if n == 5 else _HI[:n], out=out)
+        if n > 3:
+            np.copyto(out[:, 3], 0.0, where=dark[s:s + horizon])  # no sun where none was seen
         out[0] = now
         return out
 

@@ -13,6 +13,7 @@ thermoneutral zone and priors; the MPC issues the command.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -217,6 +218,8 @@ class CandidateMPC(ControllerBase):
         self._ew_cache: tuple | None = None
         self._pricer_cache: tuple | None = None
         self._prm_cache: tuple | None = None
+        self._shift_cache: tuple | None = None
+        self._grids_cache: tuple | None = None
         self.reset()
 
     def reset(self) -> None:
@@ -269,6 +272,17 @@ class CandidateMPC(ControllerBase):
         U = build_candidates(u_prev, cfg, ssc, shift, light=light)
         self._cand_cache = (cfg, key, U.copy())
         return U
+
+    def _shift(self, gain: float, vent_bias: float, heat_bias: float) -> np.ndarray:
+        """The prior's shift of the lattice centre (5,), kept while the guidance holds (read only)."""
+        sv, sh = gain * vent_bias, gain * heat_bias
+        key = (sv, sh, math.copysign(1.0, sv), math.copysign(1.0, sh))   # a signed zero apart too
+        c = self._shift_cache
+        if c is None or c[0] != key:
+            shift = np.zeros(N_U)
+            shift[I_VENT], shift[I_HEAT] = sv, sh
+            c = self._shift_cache = (key, shift)
+        return c[1]
 
     def effective_guidance(self, guidance: Guidance | None) -> Guidance:
         if self.params.fixed_guidance is not None:
@@ -389,7 +403,10 @@ class CandidateMPC(ControllerBase):
         code = dk.OBJECTIVE_CODES[p.objective]
         if code and p.use_bio:
             pz = self._pricer(g.herd_bw_kg)
-            grids = (pz.air, pz.adg, pz.dmi, np.array([pz.t0, pz.dt, pz.rh0, pz.drh]))
+            gc = self._grids_cache
+            if gc is None or gc[0] is not pz:
+                gc = self._grids_cache = (pz, (pz.air, pz.adg, pz.dmi, np.array([pz.t0, pz.dt, pz.rh0, pz.drh])))
+            grids = gc[1]
         else:
             grids = _NO_GRIDS
         _, X, F, RH, THI, E, AIR, J, T = dk.decide_kernel(
@@ -405,9 +422,7 @@ class CandidateMPC(ControllerBase):
         p = self._p
         g = self.effective_guidance(guidance)
         u_prev = observation.u_prev.as_array()
-        shift = np.zeros(N_U)
-        shift[I_VENT] = p.prior_gain * g.vent_bias
-        shift[I_HEAT] = p.prior_gain * g.heat_bias
+        shift = self._shift(p.prior_gain, g.vent_bias, g.heat_bias)
         U = self._candidates(u_prev, p.candidates, shift, p.lights.at(observation.hour_local))
         if not self.safety.pad_allowed(observation, g):
             U[:, I_COOL] = 0.0  # pad locked out (safety filter rule); do not plan with it

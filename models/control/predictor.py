@@ -7,6 +7,7 @@ docs/barn-model.md). Only this module knows that API; the controllers see a Pred
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -95,7 +96,7 @@ class ClimatePredictor:
 
     def _vent_need(self, obs) -> float:
         x = np.asarray(obs.x, float)
-        t_in = obs.t_in_c if np.isfinite(obs.t_in_c) else float(x[0])
+        t_in = obs.t_in_c if math.isfinite(obs.t_in_c) else float(x[0])
         w = np.asarray(obs.w, float)
         need = required_vent_frac(self.spec, obs.load, t_in, float(w[0]), float(w[1]),
                                   self.co2_target_ppm, self.rh_target_pct, self.u_vent_min,
@@ -103,9 +104,9 @@ class ClimatePredictor:
         # CO2 feedback: at (quasi) steady state G = V (C - C_out), so when the measured CO2 is
         # above target (production under-predicted: activity, heater, sensor offset) the current
         # ventilation scaled by (C - C_out)/(C_target - C_out) is what reaches the target.
-        co2 = obs.co2_ppm if np.isfinite(obs.co2_ppm) else float(x[3])
+        co2 = obs.co2_ppm if math.isfinite(obs.co2_ppm) else float(x[3])
         c_out = self.spec.air.co2_outdoor_ppm
-        if np.isfinite(co2) and co2 > self.co2_target_ppm:
+        if math.isfinite(co2) and co2 > self.co2_target_ppm:
             u_v = float(np.nan_to_num(obs.u_prev.u_vent, nan=0.0))
             ratio = min(3.0, (co2 - c_out) / max(self.co2_target_ppm - c_out, 1.0))
             need = max(need, u_v * ratio)

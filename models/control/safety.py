@@ -129,7 +129,7 @@ def _inputs_valid(obs: Observation) -> bool:
     for name, lo, hi in _MEASURED_RANGE:
         v = getattr(obs, name)
         if type(v) is float:
-            if v == v and not lo <= v <= hi:   # NaN: not measured
+            if not math.isnan(v) and not lo <= v <= hi:   # NaN: not measured
                 return False
         elif v is not None and not (isinstance(v, float) and math.isnan(v)) and not _finite_in(float(v), lo, hi):
             return False

@@ -80,7 +80,7 @@ class SensorStage:
     def read(self, k: int, true: dict) -> dict:
         """The reading of step k from the true values (bias and noise on FIELDS; RH within 0-100 %)."""
         err = self.offset + self.sigma * self.normals(k) if self.noise else self.offset
-        rd = {f: true[f] + float(e) for f, e in zip(FIELDS, err, strict=True)}
+        rd = {f: true[f] + e for f, e in zip(FIELDS, err.tolist(), strict=True)}
         rd["rh_in_pct"] = min(100.0, max(0.0, rd["rh_in_pct"]))
         rd["rh_out_pct"] = min(100.0, max(0.0, rd["rh_out_pct"]))
         rd["wind_ms"] = max(0.0, rd["wind_ms"])

@@ -74,3 +74,15 @@ def test_bad_herd_load_is_a_clear_error():
         hl.HerdLoad(120, 400.0, 4.0)
     with pytest.raises(ValueError, match="n_head"):
         hl.HerdLoad(0, 400.0, 1.0)
+
+
+def test_prefactor_of_alternating_herds_is_each_ones_own():
+    """herd_prefactor_w keeps the last herd it was asked about: alternating herds (and a herd with
+    the same numbers) still get n x heat per head x activity of their own."""
+    from models.climate.herd_load import HerdLoad, cigr_total_heat_w, herd_prefactor_w
+
+    a, b = HerdLoad(120, 300.0, 1.3, None, 0.9), HerdLoad(60, 500.0, 1.0, 1200.0, 1.2)
+    for _ in range(3):
+        assert herd_prefactor_w(a) == 120 * float(cigr_total_heat_w(300.0, 1.3)) * 0.9
+        assert herd_prefactor_w(b) == 60 * 1200.0 * 1.2
+        assert herd_prefactor_w(HerdLoad(60, 500.0, 1.0, 1300.0, 1.2)) == 60 * 1300.0 * 1.2

@@ -95,3 +95,20 @@ def test_rollout_indices_equal_derived(spec):
     d = sim.derived(X[:, 1:], np.broadcast_to(w[:8], (20, 8, 5)), spec)
     np.testing.assert_allclose(rh, d["rh_in_pct"], rtol=1e-12)
     np.testing.assert_allclose(thi, d["thi_in"], rtol=1e-12)
+
+
+def test_step_row_is_step_as_one_row(spec):
+    """simulator.step_row (the plant's one-row step) gives step()'s state and every flow, bit for
+    bit, in FLOW_NAMES order; herds alternating between steps keep their own heat."""
+    rng = np.random.default_rng(9)
+    x, u, w = _draws(rng, 12)
+    loads = (HerdLoad(120, 300.0, 1.3, None, 0.9), HerdLoad(120, 650.0, 0.9, 1350.0, 1.1))
+    for i in range(12):
+        load = loads[i % 2]
+        x1, fl = sim.step(x[i], u[i], w[i], load, spec, 300.0)
+        x2, row = sim.step_row(x[i], u[i], w[i], load, spec, 300.0)
+        np.testing.assert_array_equal(x1.view(np.uint64), x2.view(np.uint64))
+        np.testing.assert_array_equal(np.array([getattr(fl, n) for n in FLOW_NAMES]).view(np.uint64),
+                                      row.view(np.uint64))
+    with pytest.raises(ValueError, match="one barn"):
+        sim.step_row(x[:2], u[:2], w[:2], loads[0], spec, 300.0)

@@ -131,3 +131,21 @@ def test_fast_wet_bulb_is_close_and_never_below():
     w = ps.humidity_ratio(t, rh, p)
     d = ps.wet_bulb_fast(t, w, p) - ps.wet_bulb(t, w, p, iterations=8)
     assert d.min() > -1e-9 and d.max() < 0.01
+
+
+def test_scalar_calls_equal_the_array_calls_bit_for_bit():
+    """The loops call the psychrometrics one row at a time (numpy float64 or Python floats): the
+    same values, bit for bit, as the array calls element by element."""
+    rng = np.random.default_rng(5)
+    t, rh = rng.uniform(-30, 50, 300), rng.uniform(1, 100, 300)
+    p = rng.uniform(80e3, 101e3, 300)
+    w = ps.humidity_ratio(t, rh, p)
+    arrays = {"p_ws": ps.p_ws_pa(t), "w": w, "rh": ps.relative_humidity(t, w, p), "thi": ps.thi_nrc(t, rh),
+              "wb": ps.wet_bulb_fast(t, w, p)}
+    for i in range(len(t)):
+        for conv in (np.float64, float):
+            ti, rhi, pi, wi = conv(t[i]), conv(rh[i]), conv(p[i]), conv(w[i])
+            one = {"p_ws": ps.p_ws_pa(ti), "w": ps.humidity_ratio(ti, rhi, pi),
+                   "rh": ps.relative_humidity(ti, wi, pi), "thi": ps.thi_nrc(ti, rhi), "wb": ps.wet_bulb_fast(ti, wi, pi)}
+            for name, v in one.items():
+                assert np.float64(v).view(np.uint64) == arrays[name][i].view(np.uint64), (name, i)

@@ -104,3 +104,22 @@ def test_persistence_climatology_beats_persistence_at_long_leads_on_a_diurnal_se
         e_pc.append(pc(W, k, H)[12, 0] - W[k + 12, 0])
         e_p.append(W[k, 0] - W[k + 12, 0])
     assert np.sqrt(np.mean(np.square(e_pc))) < 0.5 * np.sqrt(np.mean(np.square(e_p)))
+
+
+def test_persistence_climatology_rows_equal_the_formula_bit_for_bit():
+    """The forecast from the day's kept rows (one slice, rho^lead once a day) against the formula
+    on the slots (k + j) mod steps_per_day: the same bits at every step of two days, slots across
+    midnight and horizons longer than a day included."""
+    spd = 24
+    W = _series(12, spd)
+    fc = PersistenceClimatologyForecast(days=5, steps_per_day=spd)
+    for k in range(6 * spd, 8 * spd):
+        for H in (1, 12, 30, 60):
+            got = fc(W, k, H)
+            c, rho = fc.climatology(W, k // spd)
+            slots = (k + np.arange(H)) % spd
+            want = c[slots] + rho[None, :] ** np.arange(H)[:, None] * (W[k] - c[k % spd])[None, :]
+            want = np.clip(want, [-60, 0, 0, 0, 500], [60, 100, 60, 1400, 1100])
+            want[:, 3] = np.where(c[slots, 3] <= 0.0, 0.0, want[:, 3])
+            want[0] = W[k]
+            np.testing.assert_array_equal(got.view(np.uint64), want.view(np.uint64))

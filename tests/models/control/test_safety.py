@@ -83,3 +83,35 @@ def test_failsafe_on_invalid_outdoor_input():
     o = Observation(**{**o.__dict__, "w": np.array([math.nan, 50, 2, 0, 868.6])})
     out = SafetyFilter().apply(Command(0.1, 0.8, 0.0, 0.2, 1.0), o, Guidance())
     assert out.u_vent == SafetyParams().failsafe_vent and out.u_heat == 0.0
+
+
+_VALS = st.one_of(st.floats(-0.2, 1.2), st.sampled_from([0.0, 1.0, 0.1, 0.099999, 0.5, float("nan"), float("inf")]))
+
+
+@settings(max_examples=400, deadline=None)
+@given(st.lists(_VALS, min_size=5, max_size=5), st.floats(-45, 65), st.floats(150, 6000), st.floats(-30, 45),
+       st.floats(0.0, 100.0), st.floats(0.05, 1.0), st.sampled_from(["none", "nan_t", "nan_x", "bad_rh", "bad_w"]),
+       st.integers(0, 3), st.booleans())
+def test_float_path_equals_the_array_path(u, t_in, co2, t_out, rh_out, need, case, pad_on, pad_rules):
+    """SafetyFilter._checked (plain floats) against _checked_array (the numpy reference) on random
+    commands, states, outdoor air, faults and pad run states: the same command values (bit for
+    bit), the same intervention texts and the same pad counters."""
+    from models.control.safety import PAD_RULES
+
+    params = PAD_RULES if pad_rules else SafetyParams()
+    o = obs(t_in=t_in, co2=co2, t_out=t_out, rh_out=rh_out)
+    if case == "nan_t":
+        o = Observation(**{**o.__dict__, "t_in_c": float("nan")})
+    elif case == "nan_x":
+        o = Observation(**{**o.__dict__, "x": np.array([np.nan, t_in, 0.006, co2])})
+    elif case == "bad_rh":
+        o = Observation(**{**o.__dict__, "rh_in_pct": 130.0})
+    elif case == "bad_w":
+        o = Observation(**{**o.__dict__, "w": np.array([t_out, rh_out, 2.0, 0.0, 200.0])})
+    cmds = []
+    for name in ("_checked", "_checked_array"):
+        f = SafetyFilter(params, vent_need=lambda _o: need)
+        f.pad_on_steps_, f.pad_off_steps_ = pad_on, 3 - pad_on
+        out = getattr(f, name)(Command(*u, reason="r", interventions=("before",)), o, Guidance())
+        cmds.append((np.asarray(out.as_array()).view(np.uint64).tolist(), out.interventions, out.reason))
+    assert cmds[0] == cmds[1]
