@@ -100,7 +100,12 @@ def dw_sat_dt(t_c, p_pa) -> np.ndarray:
 
 def humidity_ratio(t_c, rh_pct, p_pa) -> np.ndarray:
     """W from dry bulb and relative humidity (RH = p_v / p_ws, ASHRAE 2017 ch. 1, eq. 24), kg/kg."""
-    p_v = np.minimum(np.maximum(rh_pct, 0.0), 100.0) * 0.01 * p_ws_pa(t_c)
+    if isinstance(rh_pct, float):   # one row: np.maximum/np.minimum's rules (NaN passes, ties to the bound)
+        rh = rh_pct if (rh_pct > 0.0 or rh_pct != rh_pct) else 0.0  # noqa: PLR0124
+        rh = rh if (rh < 100.0 or rh != rh) else 100.0  # noqa: PLR0124
+    else:
+        rh = np.minimum(np.maximum(rh_pct, 0.0), 100.0)
+    p_v = rh * 0.01 * p_ws_pa(t_c)
     return humidity_ratio_from_pv(p_v, p_pa)
 
 

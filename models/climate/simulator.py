@@ -369,7 +369,7 @@ def step_row(x, u, w, load: HerdLoad, spec: BarnSpec, dt_s: float = 300.0):
     (FLOW_NAMES order, the values of step()'s StepFlows)."""
     x, u, w = _check("x", x, N_X), _check("u", u, N_U), _check("w", w, N_W)
     pref = herd_prefactor_w(load)
-    if not (x.ndim == 1 and u.ndim == 1 and w.ndim == 1 and np.ndim(pref) == 0):
+    if not (x.ndim == 1 and u.ndim == 1 and w.ndim == 1 and (isinstance(pref, float) or np.ndim(pref) == 0)):
         raise ValueError(f"step_row: one barn only (x {x.shape}, u {u.shape}, w {w.shape})")
     return _kernel.step_one(x, u, w, _kernel.spec_constants(spec), float(pref), load.hp_total_w_per_head is None,
                             float(dt_s))

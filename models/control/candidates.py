@@ -19,6 +19,9 @@ import numpy as np
 from numba import njit
 
 from models.control.command import I_COOL, I_DAMPER, I_HEAT, I_LIGHT, I_VENT, N_U
+from models.control.npy_scalar import clip as _clip
+from models.control.npy_scalar import maximum as _max
+from models.control.npy_scalar import minimum as _min
 
 #: |du| above this counts as a change, fraction of range (docs/metrics.md #6: eps = 0.01)
 CHANGE_EPS = 0.01
@@ -137,29 +140,6 @@ def build_candidates(
               else np.asarray(np.asarray(steps_since_change) < cfg.dwell, np.bool_))
     return _lattice(u, cfg.ramp_down_a, cfg.ramp_up_a, shift, frozen, cfg.lattice, float(cfg.quantum),
                     float(cfg.damper_min), light is not None, 0.0 if light is None else float(light))
-
-
-@njit(cache=True)
-def _clip(x, lo, hi):
-    """np.clip of one float64: a NaN passes and x wins a tie with a bound (a signed zero kept)."""
-    t = lo if lo > x else x  # noqa: FURB136 (numpy's tie and NaN rule, explicit)
-    return hi if hi < t else t  # noqa: FURB136
-
-
-@njit(cache=True)
-def _max(a, b):
-    """np.maximum of two float64: a NaN wins, b wins a tie (a signed zero)."""
-    if math.isnan(a):
-        return a
-    return a if a > b else b  # noqa: FURB136
-
-
-@njit(cache=True)
-def _min(a, b):
-    """np.minimum of two float64: a NaN wins, b wins a tie (a signed zero)."""
-    if math.isnan(a):
-        return a
-    return a if a < b else b  # noqa: FURB136
 
 
 @njit(cache=True)

@@ -48,6 +48,8 @@ class Command:
     @classmethod
     def from_array(cls, u: np.ndarray, reason: str = "", interventions: tuple[str, ...] = ()):
         """Build a Command from a length-5 array in ACTUATORS order (no clipping here)."""
+        if type(u) is np.ndarray and u.shape == (N_U,) and u.dtype == np.float64:   # the loops' rows
+            return cls(*u.tolist(), reason=reason, interventions=tuple(interventions))
         u = np.asarray(u, dtype=float).reshape(-1)
         if u.shape[0] != N_U:
             raise ValueError(f"command array must have {N_U} entries {ACTUATORS}, got {u.shape[0]}")

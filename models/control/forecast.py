@@ -12,6 +12,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
+
+from models.control.npy_scalar import clip as _npclip
 
 #: physical bounds used to keep noisy forecasts plausible, per disturbance column
 _LO = np.array([-60.0, 0.0, 0.0, 0.0, 500.0])
@@ -103,10 +106,12 @@ class PersistenceClimatologyForecast:
         spd = self.steps_per_day
         ext, damp, dark = self._day_rows(horizon)
         s = k % spd
+        if now.shape == (5,) and ext.shape[1] == 5:
+            return _rows(ext, damp, dark, c[s], now, s, horizon)
         rows = ext[s:s + horizon]   # c at slots (k + j) mod steps_per_day, j < horizon
         out = rows + damp * (now - c[s])[None, :]
         n = out.shape[1]
-        _clip(out, _LO if n == 5 else _LO[:n], _HI if n == 5 else _HI[:n], out=out)
+        _clip(out, _LO[:n], _HI[:n], out=out)
         if n > 3:
             np.copyto(out[:, 3], 0.0, where=dark[s:s + horizon])  # no sun where none was seen
         out[0] = now
@@ -124,6 +129,20 @@ class PersistenceClimatologyForecast:
             dark = ext[:, 3] <= 0.0 if c.shape[1] > 3 else np.zeros(len(ext), bool)
             hit = per_h[horizon] = (ext, rho[None, :] ** np.arange(horizon)[:, None], dark)
         return hit
+
+
+@njit(cache=True)
+def _rows(ext, damp, dark, c_now, now, s, horizon):
+    """PersistenceClimatologyForecast's rows of the five columns, element by element in the
+    operations of its array form: c(slot) + rho^lead (now - c(now)), clipped to _LO.._HI, no sun
+    where the climatology has none, row 0 = now."""
+    out = np.empty((horizon, 5))
+    for j in range(horizon):
+        for i in range(5):
+            v = _npclip(ext[s + j, i] + damp[j, i] * (now[i] - c_now[i]), _LO[i], _HI[i])
+            out[j, i] = 0.0 if i == 3 and dark[s + j] else v
+    out[0] = now
+    return out
 
 
 class NoisyForecast:

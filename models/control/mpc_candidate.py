@@ -429,7 +429,7 @@ class CandidateMPC(ControllerBase):
         elif self.safety.pad_must_run(observation, g):
             U[:, I_COOL] = np.maximum(U[:, I_COOL], u_prev[I_COOL])  # in its minimum run
         J, terms = (self.score_compiled if self._uses_kernel() else self.score)(observation, g, U)
-        j = int(np.argmin(J))
+        j = int(J.argmin())
         reason = f"{self.name}: J={J[j]:.4g} cand {j}/{U.shape[0]}"
         cmd = Command.from_array(U[j], reason=reason)
         cmd = self.safety.apply(cmd, observation, g)
@@ -438,7 +438,7 @@ class CandidateMPC(ControllerBase):
             cmd = cmd.with_(interventions=cmd.interventions + (alarm,))
         self.memory_.update(u_prev, cmd.as_array())
         self.last_ = {k: (v[j] if isinstance(v, np.ndarray) and v.ndim == 1 else v) for k, v in terms.items()}
-        self.last_.update(n_candidates=U.shape[0], n_feasible=int(np.isfinite(J).sum()), index=j, alarm=alarm)
+        self.last_.update(n_candidates=U.shape[0], n_feasible=int(np.count_nonzero(np.isfinite(J))), index=j, alarm=alarm)
         return cmd
 
     def _event_alarm(self, obs: Observation, pred: Prediction, j: int) -> str | None:

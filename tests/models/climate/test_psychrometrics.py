@@ -138,6 +138,7 @@ def test_scalar_calls_equal_the_array_calls_bit_for_bit():
     same values, bit for bit, as the array calls element by element."""
     rng = np.random.default_rng(5)
     t, rh = rng.uniform(-30, 50, 300), rng.uniform(1, 100, 300)
+    rh[:8] = [0.0, -0.0, -5.0, 100.0, 120.0, np.nan, 1e-300, 99.99999999]   # the clip to 0..100 %
     p = rng.uniform(80e3, 101e3, 300)
     w = ps.humidity_ratio(t, rh, p)
     arrays = {"p_ws": ps.p_ws_pa(t), "w": w, "rh": ps.relative_humidity(t, w, p), "thi": ps.thi_nrc(t, rh),
@@ -148,4 +149,5 @@ def test_scalar_calls_equal_the_array_calls_bit_for_bit():
             one = {"p_ws": ps.p_ws_pa(ti), "w": ps.humidity_ratio(ti, rhi, pi),
                    "rh": ps.relative_humidity(ti, wi, pi), "thi": ps.thi_nrc(ti, rhi), "wb": ps.wet_bulb_fast(ti, wi, pi)}
             for name, v in one.items():
-                assert np.float64(v).view(np.uint64) == arrays[name][i].view(np.uint64), (name, i)
+                a = arrays[name][i]
+                assert np.float64(v).view(np.uint64) == a.view(np.uint64) or (np.isnan(v) and np.isnan(a)), (name, i)
