@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -50,6 +51,21 @@ def observe(time_s: float, x: np.ndarray, w: np.ndarray, W: np.ndarray, u_prev: 
     else:
         t, rh, co2 = (float(measured.get(k, math.nan)) for k in ("t_in_c", "rh_in_pct", "co2_ppm"))
     thi = float(psy.thi_nrc(t, rh)) if math.isfinite(t) and math.isfinite(rh) else math.nan
-    return Observation(time_s=time_s, x=x, w=w, W=W, u_prev=u_prev, load=load, t_in_c=t,
-                       rh_in_pct=rh, co2_ppm=co2, thi_in=thi, hour_local=hour_local,
-                       extra=extra if extra is not None else {}, u_max=u_max)
+    return _observation(time_s=time_s, x=x, w=w, W=W, u_prev=u_prev, load=load, t_in_c=t, rh_in_pct=rh,
+                        co2_ppm=co2, thi_in=thi, hour_local=hour_local, extra=extra if extra is not None else {},
+                        u_max=u_max)
+
+
+_FIELDS = tuple(f.name for f in dataclasses.fields(Observation))
+_PLAIN_INIT = not hasattr(Observation, "__post_init__")   # nothing but the fields to set
+
+
+def _observation(**values) -> Observation:
+    """Observation(**values) with every field given: the frozen dataclass's own __init__ sets each
+    field through object.__setattr__ (~10 us a step); this fills the instance dict directly, in
+    field order (Observation has no __post_init__ to skip)."""
+    if not _PLAIN_INIT or tuple(values) != _FIELDS:
+        return Observation(**values)
+    obs = object.__new__(Observation)
+    obs.__dict__.update(values)
+    return obs

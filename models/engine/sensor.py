@@ -65,7 +65,7 @@ class SensorStage:
         self.offset = np.array([self.bias.get(f, 0.0) for f in FIELDS])
         self.seed, self.fault, self.state_from_reading = int(seed), fault, bool(state_from_reading)
         self.dt_s, self.block = float(dt_s), int(block)
-        self._z: tuple[int, np.ndarray] = (-1, np.empty((0, len(FIELDS))))
+        self._z: tuple[int, np.ndarray, list] = (-1, np.empty((0, len(FIELDS))), [])
         self.true: dict = {}
         self.state_rh_pct = float("nan")   # the RH of the state of the last reading, before its clip
 
@@ -74,13 +74,18 @@ class SensorStage:
         b = k // self.block
         if self._z[0] != b:
             rng = np.random.default_rng([self.seed, STREAM_SENSOR_NOISE, b])
-            self._z = (b, rng.standard_normal((self.block, len(FIELDS))))
+            z = rng.standard_normal((self.block, len(FIELDS)))
+            self._z = (b, z, (self.offset + self.sigma * z).tolist())
         return self._z[1][k % self.block]
 
     def read(self, k: int, true: dict) -> dict:
         """The reading of step k from the true values (bias and noise on FIELDS; RH within 0-100 %)."""
-        err = self.offset + self.sigma * self.normals(k) if self.noise else self.offset
-        rd = {f: true[f] + e for f, e in zip(FIELDS, err.tolist(), strict=True)}
+        if self.noise:   # offset + sigma * z, drawn and added a block at a time
+            self.normals(k)
+            err = self._z[2][k % self.block]
+        else:
+            err = self.offset.tolist()
+        rd = {f: true[f] + e for f, e in zip(FIELDS, err, strict=True)}
         rd["rh_in_pct"] = min(100.0, max(0.0, rd["rh_in_pct"]))
         rd["rh_out_pct"] = min(100.0, max(0.0, rd["rh_out_pct"]))
         rd["wind_ms"] = max(0.0, rd["wind_ms"])

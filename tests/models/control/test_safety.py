@@ -115,3 +115,19 @@ def test_float_path_equals_the_array_path(u, t_in, co2, t_out, rh_out, need, cas
         out = getattr(f, name)(Command(*u, reason="r", interventions=("before",)), o, Guidance())
         cmds.append((np.asarray(out.as_array()).view(np.uint64).tolist(), out.interventions, out.reason))
     assert cmds[0] == cmds[1]
+
+
+def test_observe_builds_the_dataclass_it_names():
+    """observe() fills the Observation's fields directly: the same fields, values and behaviour
+    (equality, replace, field order) as the dataclass's own constructor."""
+    import dataclasses
+
+    from models.engine.observe import observe
+
+    x, w = np.array([15.0, 14.0, 0.006, 1500.0]), np.array([5.0, 50.0, 2.0, 0.0, 868.6])
+    o = observe(300.0, x, w, np.tile(w, (3, 1)), Command(0.2), None, 7.5, extra={"a": 1})
+    ref = Observation(**{f.name: getattr(o, f.name) for f in dataclasses.fields(Observation)})
+    assert type(o) is Observation and list(vars(o)) == list(vars(ref))
+    assert all(getattr(o, k) is getattr(ref, k) for k in vars(ref))
+    assert dataclasses.replace(o, hour_local=8.0).hour_local == 8.0 and o.hour_local == 7.5
+    assert math.isfinite(o.thi_in) and o.rh_in_pct == ref.rh_in_pct
