@@ -18,8 +18,9 @@ Cases, each in a fresh subprocess per tree (its peak RSS its own):
               config): the current tree runs the episode once to the last D, keeping the
               checkpoint of each D (untimed); then both trees resume from the same checkpoints
               and run --late-window days (7: one tuner proposal per window, the tuner's share
-              of a day grows with its history); steps/s (wall and CPU) by period, extrapolated
-              to 1000 days from the periods' mean
+              of a day grows with its history); steps/s (wall and CPU) over days 2..N of each
+              window (the set-up and the first day, printed apart, left out), extrapolated to
+              1000 days from the periods' mean
   windows     (--windows DATE:BW:UNCERTAINTY,..) B3 episodes of --window-days days from DATE with
               the herd entering at BW kg (empty: the configured entry) under the uncertainty preset
               ('uncertain': the evaluation's persistence-climatology forecast, plant mismatch and
@@ -124,9 +125,10 @@ ck = json.load(open({tmp!r} + "/late_checkpoints.json"))[str({day})]["checkpoint
 run_episode(w5, ccll, None, cfg.model_copy(update={{"n_days": 1}}))   # numba cache, imports
 class Done(Exception):
     pass
-rows = []
+rows, marks = [], []
 def on_day(day, steps, row, ck):
     rows.append(row)
+    marks.append((time.perf_counter(), time.process_time()))
     if len(rows) == {window}:
         raise Done
 t, c = time.perf_counter(), time.process_time()
@@ -134,9 +136,10 @@ try:
     run_episode(w5, ccll, None, cfg, on_day=on_day, resume=ck)
 except Done:
     pass
-wall, cpu = time.perf_counter() - t, time.process_time() - c
-n = len(rows) * cfg.steps_per_day
-print(json.dumps({{"steps_per_s": n / wall, "steps_per_cpu_s": n / cpu,
+setup_cpu = marks[0][1] - c   # the episode's set-up (SARG reference, growth tables) and the first day
+wall, cpu = marks[-1][0] - marks[0][0], marks[-1][1] - marks[0][1]
+n = (len(rows) - 1) * cfg.steps_per_day
+print(json.dumps({{"steps_per_s": n / wall, "steps_per_cpu_s": n / cpu, "setup_and_day1_cpu_s": setup_cpu,
                   "days": hashlib.sha256(pd.util.hash_pandas_object(pd.DataFrame(rows)).to_numpy().tobytes()).hexdigest()}}))
 """
 
@@ -306,12 +309,13 @@ def _late(trees: dict, tmp: str, days: list[int], window: int, repeats: int) -> 
             continue
         cell = {k: (_med(v, "steps_per_s"), _med(v, "steps_per_cpu_s")) for k, v in rs.items()}
         same = len({r["days"] for v in rs.values() for r in v}) == 1
+        setup = {k: _med(v, "setup_and_day1_cpu_s") for k, v in rs.items()}
         for k in trees:
             cpu_step[k].append(1.0 / cell[k][1])
         print(f"{d:8d} {cks[str(d)]['date']:>10s} {cks[str(d)]['bw_kg']:6.0f} "
               f"{cell['baseline'][0]:6.0f} ({cell['baseline'][1]:6.0f}) {cell['current'][0]:6.0f} "
               f"({cell['current'][1]:6.0f}) {cell['current'][1] / cell['baseline'][1]:8.2f}x "
-              f"{'equal' if same else 'DIFFER':>8s}")
+              f"{'equal' if same else 'DIFFER':>8s}  set-up + day 1 CPU s {setup['baseline']:.1f} / {setup['current']:.1f}")
     for k, v in cpu_step.items():
         if v:
             print(f"  {k}: 1000 days at the periods' mean CPU time per step: {288000 * statistics.mean(v):.0f} CPU s")
