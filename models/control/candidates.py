@@ -200,8 +200,9 @@ def build_candidates_array(
     prior_shift: np.ndarray | None = None,
     light: float | None = None,
 ) -> np.ndarray:
-    """build_candidates in numpy (the reference of the compiled lattice). Candidate commands (M, 5): row 0 holds u_prev, the rest is the lattice around
-    u_prev + prior_shift, clipped to the ramp window [u_prev - ramp_down, u_prev + ramp_up] and
+    """build_candidates in numpy (the reference of the compiled lattice).
+
+    Candidate commands (M, 5): row 0 holds u_prev, the rest is the lattice around u_prev + prior_shift, clipped to the ramp window [u_prev - ramp_down, u_prev + ramp_up] and
     to 0..1, with actuators still inside their minimum dwell frozen at u_prev.
 
     The light level is a schedule, not a searched actuator: every row (hold included) gets
