@@ -65,21 +65,27 @@ class SensorStage:
         self.offset = np.array([self.bias.get(f, 0.0) for f in FIELDS])
         self.seed, self.fault, self.state_from_reading = int(seed), fault, bool(state_from_reading)
         self.dt_s, self.block = float(dt_s), int(block)
-        self._z: tuple[int, np.ndarray] = (-1, np.empty((0, len(FIELDS))))
+        self._z: tuple[int, np.ndarray, list] = (-1, np.empty((0, len(FIELDS))), [])
         self.true: dict = {}
+        self.state_rh_pct = float("nan")   # the RH of the state of the last reading, before its clip
 
     def normals(self, k: int) -> np.ndarray:
         """Standard normal draws of step k, one per field of FIELDS."""
         b = k // self.block
         if self._z[0] != b:
             rng = np.random.default_rng([self.seed, STREAM_SENSOR_NOISE, b])
-            self._z = (b, rng.standard_normal((self.block, len(FIELDS))))
+            z = rng.standard_normal((self.block, len(FIELDS)))
+            self._z = (b, z, (self.offset + self.sigma * z).tolist())
         return self._z[1][k % self.block]
 
     def read(self, k: int, true: dict) -> dict:
         """The reading of step k from the true values (bias and noise on FIELDS; RH within 0-100 %)."""
-        err = self.offset + self.sigma * self.normals(k) if self.noise else self.offset
-        rd = {f: true[f] + float(e) for f, e in zip(FIELDS, err, strict=True)}
+        if self.noise:   # offset + sigma * z, drawn and added a block at a time
+            self.normals(k)
+            err = self._z[2][k % self.block]
+        else:
+            err = self.offset.tolist()
+        rd = {f: true[f] + e for f, e in zip(FIELDS, err, strict=True)}
         rd["rh_in_pct"] = min(100.0, max(0.0, rd["rh_in_pct"]))
         rd["rh_out_pct"] = min(100.0, max(0.0, rd["rh_out_pct"]))
         rd["wind_ms"] = max(0.0, rd["wind_ms"])
@@ -87,7 +93,8 @@ class SensorStage:
 
     def __call__(self, k: int, x, w, W, u_prev: Command, load, hour_local: float) -> Observation:
         p_pa = w[4] * 100.0
-        rh = min(100.0, float(psy.relative_humidity(x[0], x[2], p_pa)))
+        self.state_rh_pct = float(psy.relative_humidity(x[0], x[2], p_pa))
+        rh = min(100.0, self.state_rh_pct)
         true = {"t_in_c": float(x[0]), "rh_in_pct": rh, "co2_ppm": float(x[3]),
                 "t_out_c": float(w[0]), "rh_out_pct": float(w[1]), "wind_ms": float(w[2])}
         rd = self.read(k, true)
