@@ -38,6 +38,7 @@ from typing import Self
 import numpy as np
 import pandas as pd
 import psutil
+from _revs import git, revision_tree
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -239,19 +240,6 @@ def compare_stored(trees: dict, kstores: dict) -> None:
         print(f"  KStore   {table:14s} {len(a):>9,} rows: {frames_equal(a, b)}")
 
 
-def _git(*args: str) -> str:
-    return subprocess.run(["git", *args], cwd=REPO, capture_output=True, text=True, check=True).stdout.strip()
-
-
-def _tree(rev: str, tmp: str, name: str) -> Path:
-    """The files of a revision in a scratch folder."""
-    d = Path(tmp) / name
-    d.mkdir()
-    arch = subprocess.run(["git", "archive", rev], cwd=REPO, capture_output=True, check=True).stdout
-    subprocess.run(["tar", "-x", "-C", str(d)], input=arch, check=True)
-    return d
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--baseline-rev", default=None, help="default: where this branch left main (git merge-base)")
@@ -260,12 +248,12 @@ def main() -> None:
     ap.add_argument("--skip", default="", help="comma list of cases to leave out: chain,single,compare")
     args = ap.parse_args()
     skip = set(filter(None, args.skip.split(",")))
-    base_rev = args.baseline_rev or _git("merge-base", "HEAD", "main")
-    print(f"baseline {_git('rev-parse', '--short', base_rev)} vs current working tree "
-          f"(HEAD {_git('rev-parse', '--short', 'HEAD')}); {os.cpu_count()} CPUs, load {os.getloadavg()[0]:.1f}, "
+    base_rev = args.baseline_rev or git("merge-base", "HEAD", "main")
+    print(f"baseline {git('rev-parse', '--short', base_rev)} vs current working tree "
+          f"(HEAD {git('rev-parse', '--short', 'HEAD')}); {os.cpu_count()} CPUs, load {os.getloadavg()[0]:.1f}, "
           f"{psutil.virtual_memory().total / 2**30:.0f} GB RAM")
     with tempfile.TemporaryDirectory() as tmp:
-        trees = {"baseline": _tree(base_rev, tmp, "baseline"), "current": REPO}
+        trees = {"baseline": revision_tree(base_rev, tmp, "baseline"), "current": REPO}
         if "chain" not in skip:
             print("\nweather chain alone (prepare_inputs: read .. CCLL), peak RSS of the process:")
             res = {}

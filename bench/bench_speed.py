@@ -48,6 +48,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from _revs import git, revision_tree
+
 REPO = Path(__file__).resolve().parents[1]
 
 PREP = r"""
@@ -345,19 +347,6 @@ def _windows(trees: dict, tmp: str, spec: str, days: int, repeats: int) -> None:
               f" {statistics.mean(r['load'] for v in rs.values() for r in v):5.1f}")
 
 
-def _git(*args: str) -> str:
-    return subprocess.run(["git", *args], cwd=REPO, capture_output=True, text=True, check=True).stdout.strip()
-
-
-def _tree(rev: str, tmp: str, name: str) -> Path:
-    """The files of a revision in a scratch folder (its numba cache compiles on the warm-up day)."""
-    d = Path(tmp) / name
-    d.mkdir()
-    arch = subprocess.run(["git", "archive", rev], cwd=REPO, capture_output=True, check=True).stdout
-    subprocess.run(["tar", "-x", "-C", str(d)], input=arch, check=True)
-    return d
-
-
 def _med(rs: list[dict], k: str) -> float:
     v = [r[k] for r in rs if k in r]
     return statistics.median(v) if v else float("nan")
@@ -380,13 +369,13 @@ def main() -> None:
     ap.add_argument("--skip", default="", help="comma list of cases to leave out: episode,loop,breakdown,weather,single")
     a = ap.parse_args()
     skip = set(filter(None, a.skip.split(",")))
-    base_rev = a.baseline_rev or _git("merge-base", "HEAD", "main")
-    print(f"baseline {_git('rev-parse', '--short', base_rev)} vs current "
-          f"{_git('rev-parse', '--short', a.current_rev) if a.current_rev else 'working tree'} "
-          f"(HEAD {_git('rev-parse', '--short', 'HEAD')}); {os.cpu_count()} CPUs, load {os.getloadavg()[0]:.1f}")
+    base_rev = a.baseline_rev or git("merge-base", "HEAD", "main")
+    print(f"baseline {git('rev-parse', '--short', base_rev)} vs current "
+          f"{git('rev-parse', '--short', a.current_rev) if a.current_rev else 'working tree'} "
+          f"(HEAD {git('rev-parse', '--short', 'HEAD')}); {os.cpu_count()} CPUs, load {os.getloadavg()[0]:.1f}")
     with tempfile.TemporaryDirectory() as tmp:
-        trees = {"baseline": _tree(base_rev, tmp, "baseline"),
-                 "current": _tree(a.current_rev, tmp, "current") if a.current_rev else REPO}
+        trees = {"baseline": revision_tree(base_rev, tmp, "baseline"),
+                 "current": revision_tree(a.current_rev, tmp, "current") if a.current_rev else REPO}
         print("inputs:", _py(PREP.format(tree=str(REPO), tmp=tmp), REPO) or "ok")
         if "episode" not in skip:
             res = {k: [] for k in trees}

@@ -200,16 +200,8 @@ def build_candidates_array(
     prior_shift: np.ndarray | None = None,
     light: float | None = None,
 ) -> np.ndarray:
-    """build_candidates in numpy (the reference of the compiled lattice).
-
-    Candidate commands (M, 5): row 0 holds u_prev, the rest is the lattice around u_prev + prior_shift, clipped to the ramp window [u_prev - ramp_down, u_prev + ramp_up] and
-    to 0..1, with actuators still inside their minimum dwell frozen at u_prev.
-
-    The light level is a schedule, not a searched actuator: every row (hold included) gets
-    ``light`` when given.
-    u_prev: previous command (5,); prior_shift: context prior (5,) (fraction of range; only vent,
-    heat and cool are used); light: the scheduled light level (else u_prev's).
-    """
+    """build_candidates in numpy, the reference of the compiled lattice: the same arguments and
+    the same (M, 5) rows."""
     u_prev = np.clip(np.nan_to_num(np.asarray(u_prev, float), nan=0.0), 0.0, 1.0)
     lo = np.maximum(0.0, u_prev - np.asarray(cfg.ramp_down))
     hi = np.minimum(1.0, u_prev + np.asarray(cfg.ramp_up))
