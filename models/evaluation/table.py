@@ -17,7 +17,7 @@ from models.climate.spec import default_barn
 from models.control.vent_need import required_vent_frac
 from models.evaluation import metrics as m
 
-#: the issue's required columns, in order (pipelines and tests rely on them)
+#: the evaluation's required columns, in order (pipelines and tests rely on them)
 TABLE_COLUMNS = ("scenario", "comfort_pct", "violation_kh", "growth_accuracy_pct", "bw_rmse_kg",
                  "energy_kwh_head_day", "feed_performance_pct", "n_changes", "n_sudden",
                  "n_reversals", "conflict_pct", "safety_pct")
