@@ -20,11 +20,6 @@ from models.control.npy_scalar import clip as _npclip
 _LO = np.array([-60.0, 0.0, 0.0, 0.0, 500.0])
 _HI = np.array([60.0, 100.0, 60.0, 1400.0, 1100.0])
 
-try:  # the ufunc np.clip dispatches to, without its Python wrappers (same loop, same results)
-    from numpy._core.umath import clip as _clip
-except ImportError:  # pragma: no cover - other numpy layouts
-    _clip = np.clip
-
 
 def _window(weather: np.ndarray, k: int, horizon: int) -> np.ndarray:
     """Rows k..k+H-1 of the weather array, padded with the last row past its end."""
@@ -111,7 +106,7 @@ class PersistenceClimatologyForecast:
         rows = ext[s:s + horizon]   # c at slots (k + j) mod steps_per_day, j < horizon
         out = rows + damp * (now - c[s])[None, :]
         n = out.shape[1]
-        _clip(out, _LO[:n], _HI[:n], out=out)
+        np.clip(out, _LO[:n], _HI[:n], out=out)
         if n > 3:
             np.copyto(out[:, 3], 0.0, where=dark[s:s + horizon])  # no sun where none was seen
         out[0] = now

@@ -112,6 +112,7 @@ def input_faults(obs: Observation) -> list[str]:
 
 
 _X_RANGES = tuple(STATE_RANGE.values())
+#: (field, low, high) of the measured indoor values a reading may hold
 _MEASURED_RANGE = (("t_in_c", -40.0, 60.0), ("rh_in_pct", 0.0, 100.0), ("co2_ppm", 200.0, 30000.0))
 
 
@@ -139,7 +140,7 @@ def _inputs_valid(obs: Observation) -> bool:
 def _measured_faults(obs: Observation) -> list[str]:
     """Measured indoor values outside their range (None or NaN = not measured, no fault)."""
     out = []
-    for name, (lo, hi) in (("t_in_c", (-40, 60)), ("rh_in_pct", (0, 100)), ("co2_ppm", (200, 30000))):
+    for name, lo, hi in _MEASURED_RANGE:
         v = getattr(obs, name)
         if v is not None and not (isinstance(v, float) and math.isnan(v)) and not _finite_in(float(v), lo, hi):
             out.append(f"measured {name}={v!r}")
@@ -331,7 +332,6 @@ class SafetyFilter:
                                                               cmd.u_light]:
             return cmd
         return Command(*(float(v) for v in u), reason=cmd.reason, interventions=tuple(log))
-
 
 
 assert N_U == 5
