@@ -26,7 +26,8 @@ ccll:
   seed: 0
 
 evaluation:
-  # B0 thermostat, B1 climate MPC, B2 coupling without memory, B3 full, and the six B3 ablations,
+  # B0 climate computer, B1 climate MPC, B2 coupling without memory, B3 full, the seven B3
+  # ablations and the source paper's thermostat and objective (models/evaluation/scenarios.py),
   # each over the episode's horizon on the same weather, herd entry and seed
   scenarios: all
   workers: 2
