@@ -24,8 +24,9 @@ weather_ccll_job = dg.define_asset_job(
     "weather_ccll_job", selection="*ccll_daily",
     description="The weather chain (read, clean, sync, 5 min, daily) and the CCLL climate contexts."
 )
-# the study jobs keep Dagster's multiprocess executor: `barntwin sweep --executor multiprocess`
-# runs each partition's step in a process of its own (pipelines/studies.py)
+# the study jobs take either local executor from the run config (pipelines/studies.py): `barntwin
+# sweep --executor multiprocess` runs each partition's step in a process of its own, `pool` in
+# the worker process that launched the run
 site_weather_job = dg.define_asset_job(
     "site_weather_job", selection=[site_weather],
     executor_def=dg.multi_or_in_process_executor,

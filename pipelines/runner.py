@@ -167,7 +167,7 @@ def _evaluation_study(instance, config_path: str, overrides: dict, tags, preset:
     s = load_settings(config_path or None, overrides, preset)
     base = episode_config(s)
     runs = full_evaluation_runs(s, base)
-    executor = "multiprocess" if s.evaluation.workers > 1 else "in_process"
+    executor = "pool" if s.evaluation.workers > 1 else "in_process"
     study = Study(s, instance, config_path, json.dumps(overrides), executor, s.evaluation.workers, cli_tags(tags),
                   preset=preset)
     res = study.prepare_sites([default_site(s)])

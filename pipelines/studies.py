@@ -27,7 +27,10 @@ from pipelines.settings import DEFAULT_PRESET, Settings, weather_files
 from warehouse.kstore import KStore
 from warehouse.lineage import fingerprint_file
 
-EXECUTORS = ("in_process", "multiprocess", "celery")
+#: how partition runs execute (run_partitions); 'pool' is the default of sweep, evaluate and run
+EXECUTORS = ("in_process", "pool", "multiprocess", "celery")
+#: the run config's execution section per local executor (the study jobs' multi_or_in_process_executor)
+_EXECUTION = {"pool": {"in_process": {}}, "multiprocess": {"multiprocess": {"max_concurrent": 1}}}
 
 
 @dataclass(frozen=True)
@@ -116,10 +119,13 @@ def run_partitions(instance: dg.DagsterInstance, job_name: str, partitions: list
                    celery: dict | None = None) -> list[PartitionRun]:
     """Run each partition of ``job_name`` as its own Dagster run.
 
-    executor: 'in_process' (one after another, in this process), 'multiprocess' (up to
-    ``workers`` runs at a time, each run's step in its own process: the multiprocess executor),
-    'celery' (up to ``workers`` runs at a time, each step sent to the Celery workers of
-    ``celery`` = {'broker': URL, 'backend': URL}). progress(run, done, total) after each.
+    executor: 'in_process' (one after another, in this process), 'pool' (up to ``workers``
+    runs at a time in as many worker processes, kept for the whole study, each run executed in
+    its worker by the in-process executor: no process start and no imports per partition),
+    'multiprocess' (the same pool, each run's step in a process of its own: Dagster's
+    multiprocess executor), 'celery' (up to ``workers`` runs at a time, each step sent to the
+    Celery workers of ``celery`` = {'broker': URL, 'backend': URL}). progress(run, done, total)
+    after each.
     """
     if executor not in EXECUTORS:
         raise ValueError(f"executor must be one of {EXECUTORS}, got {executor!r}")
@@ -141,8 +147,8 @@ def run_partitions(instance: dg.DagsterInstance, job_name: str, partitions: list
             done(PartitionRun(p, res.run_id, res.success))
         return out
     name, cfg = job_name, dict(run_config)
-    if executor == "multiprocess":
-        cfg["execution"] = {"config": {"multiprocess": {"max_concurrent": 1}}}
+    if executor in _EXECUTION:
+        cfg["execution"] = {"config": _EXECUTION[executor]}
     else:
         if not celery_workers(celery or {}):
             raise RuntimeError(f"no Celery worker answers on {(celery or {}).get('broker')}; start workers with "
@@ -197,9 +203,9 @@ class Study:
     config_path, overrides_json : str
         What the partition runs' twin resource reads (the same settings).
     executor : str
-        'in_process', 'multiprocess' or 'celery' (EXECUTORS).
+        'in_process', 'pool', 'multiprocess' or 'celery' (EXECUTORS).
     workers : int
-        Partition runs side by side (multiprocess, celery).
+        Partition runs side by side (pool, multiprocess, celery).
     tags : dict
         Tags of every run.
     celery : dict, optional
@@ -222,7 +228,7 @@ class Study:
         """Register the sites and materialise their weather (site_weather partitions)."""
         register_sites(KStore(self.settings.resolve(self.settings.storage.kstore_path)), sources)
         add_partitions(self.instance, [s.name for s in sources], [])
-        ex = "in_process" if self.executor == "multiprocess" else self.executor
+        ex = "in_process" if self.executor in _EXECUTION else self.executor
         return run_partitions(self.instance, "site_weather_job", [s.name for s in sources], ex, self.workers,
                               self.run_config, self.tags, progress, self.celery)
 

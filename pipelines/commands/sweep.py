@@ -1,7 +1,7 @@
 """`barntwin sweep`: a parameter study, sites x scenarios x seeds, as Dagster partitions.
 
 Each site's weather is a site_weather partition, each (site, scenario, seed) a scenario_run
-partition executed in process, side by side (multiprocess) or on Celery workers; the results
+partition executed in process, side by side (pool, multiprocess) or on Celery workers; the results
 land in the KStore table sweep_result (one row per site x scenario x seed) with a summary figure.
 """
 
@@ -63,7 +63,7 @@ def sweep_command(
     seeds: Annotated[str, typer.Option(help="comma list of seeds")] = "0",
     days: Annotated[int, typer.Option(help="days per run")] = 14,
     start: Annotated[str | None, typer.Option(help="first day (local date; default the config's start_date)")] = None,
-    executor: Annotated[str, typer.Option(help="in_process, multiprocess or celery")] = "multiprocess",
+    executor: Annotated[str, typer.Option(help="in_process, pool, multiprocess or celery (docs/scale.md)")] = "pool",
     workers: Annotated[int, typer.Option(help="partition runs side by side")] = 2,
     kstore: Annotated[Path | None, typer.Option(help="KStore DuckDB file (default from config)")] = None,
     config: Annotated[Path | None, typer.Option(help="YAML config (default config/default.yaml)")] = None,

@@ -1,6 +1,7 @@
 """A sweep on a real distributed engine: Redis as the Celery broker, PostgreSQL as Dagster's run
 and event storage, two Celery workers; its results equal the in-process sweep's bit for bit, and
-every process the test started is gone at the end.
+every process the test started is gone at the end. The two local executors side by side (the
+worker pool, Dagster's multiprocess executor) give the same numbers.
 
 Kept small (two runs of one day, on a three-month weather period): what is tested is that the
 distributed engine gives the in-process numbers, which one MPC day already exercises step by step.
@@ -56,10 +57,36 @@ def _results(kstore: Path) -> pd.DataFrame:
     return pd.concat([df, extras], axis=1).drop(columns=[c for c in TIMING if c in df.columns or c in extras])
 
 
-def test_celery_workers_with_postgres_storage_give_the_in_process_results(tmp_path):
-    local = tmp_path / "local"
-    local.mkdir()
+@pytest.fixture(scope="module")
+def in_process_results(tmp_path_factory) -> pd.DataFrame:
+    """sweep_result of the sweep run partition after partition in the CLI process."""
+    local = tmp_path_factory.mktemp("local")
     _sweep(_config(local), _home(local / "home", None), "--executor", "in_process")
+    return _results(local / "kstore.duckdb")
+
+
+def _events(home: Path, event_type: str) -> int:
+    """How many events of a type the Dagster instance under ``home`` recorded."""
+    import dagster as dg
+
+    with dg.DagsterInstance.from_config(str(home)) as inst:
+        return sum(len(inst.get_records_for_run(r.run_id, of_type=dg.DagsterEventType[event_type]).records)
+                   for r in inst.get_runs())
+
+
+@pytest.mark.parametrize("executor, step_processes", [("pool", False), ("multiprocess", True)])
+def test_local_executors_give_the_in_process_results(tmp_path, in_process_results, executor, step_processes):
+    """Two partitions side by side: the pool runs each in its worker process, the multiprocess
+    executor each step in a process of its own (Dagster's STEP_WORKER_STARTED); same numbers."""
+    env = _home(tmp_path / "home", None)
+    _sweep(_config(tmp_path), env, "--executor", executor, "--workers", "2")
+    _assert_same(in_process_results, _results(tmp_path / "kstore.duckdb"))
+    started = _events(tmp_path / "home", "STEP_WORKER_STARTED")
+    assert (started > 0) == step_processes, started
+    assert _events(tmp_path / "home", "STEP_SUCCESS") >= 2
+
+
+def test_celery_workers_with_postgres_storage_give_the_in_process_results(tmp_path, in_process_results):
     dist = tmp_path / "dist"
     dist.mkdir()
     workers = []
@@ -85,7 +112,11 @@ def test_celery_workers_with_postgres_storage_give_the_in_process_results(tmp_pa
         assert w.poll() is not None
         with pytest.raises(ProcessLookupError):
             os.killpg(w.pid, 0)
-    a, b = _results(local / "kstore.duckdb"), _results(dist / "kstore.duckdb")
+    _assert_same(in_process_results, _results(dist / "kstore.duckdb"))
+
+
+def _assert_same(a: pd.DataFrame, b: pd.DataFrame) -> None:
+    """Two sweep_result tables equal run by run, numbers bit for bit."""
     assert len(a) == 2 and list(a["run"]) == list(b["run"])
     for c in a.columns:
         x, y = _numeric(a[c]), _numeric(b[c])
