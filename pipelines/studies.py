@@ -234,7 +234,8 @@ class Study:
 
     def run(self, site: str, runs: list[RunKey], base, progress=None) -> list[PartitionRun]:
         """The scenario runs of a site that have no fresh segment yet, as scenario_run partitions."""
-        todo = pending_runs(self.root / "runs", site, runs, base)
+        # longest first (LPT), stable: a 1000-day QLPV run started last would end the study alone
+        todo = sorted(pending_runs(self.root / "runs", site, runs, base), key=lambda r: -r.cost)
         add_partitions(self.instance, [site], todo)
         return run_partitions(self.instance, "scenario_run_job", study_partitions(site, todo), self.executor,
                               self.workers, self.run_config, self.tags, progress, self.celery)

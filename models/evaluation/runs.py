@@ -23,7 +23,7 @@ from models.episode.config import (
     parse_uncertainty,
     uncertainty_fields,
 )
-from models.evaluation.scenarios import SCENARIOS, run_one, scenario_configs
+from models.evaluation.scenarios import SCENARIOS, relative_cost, run_one, scenario_configs
 from models.evaluation.table import event_row, scenario_row
 from models.evaluation.windows import window_base_config
 from models.guidance.sarg import sarg_reference
@@ -82,6 +82,12 @@ class RunKey:
         if self.grid:
             k += f".g-{grid_key(self.grid) or 'none'}"
         return k
+
+    @property
+    def cost(self) -> float:
+        """Expected wall time in B3 days (days run x the scenario's relative cost): the longest
+        runs start first, so that the last one does not run alone at the end of a study."""
+        return self.days * relative_cost(self.scenario)
 
     @classmethod
     def parse(cls, key: str) -> RunKey:

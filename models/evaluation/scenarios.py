@@ -37,8 +37,10 @@ SCENARIOS: dict[str, dict] = {
     "B3-paper": {"scenario": "B3", "objective": "paper"},                  # the paper's objective
 }
 BASELINES = ("B0", "B1", "B2", "B3")
-#: wall time per step relative to an MPC scenario (bench/bench_evaluation.py), for scheduling
-_RELATIVE_COST = {"B3-qlpv_predictor": 1.5, "B0": 0.3}
+#: wall time per step relative to B3, for scheduling the longest runs first: the 1000-day runs of
+#: the evaluation at seed 0 under uncertainty, two side by side (docs/scale.md "Timed workloads":
+#: B0 87 s, B1 197 s, B2 218 s, B3 297 s, the QLPV predictor 822 s)
+_RELATIVE_COST = {"B3-qlpv_predictor": 2.8, "B0": 0.3, "B0-thermostat": 0.3, "B1": 0.7, "B2": 0.7}
 #: scenarios beside the baselines and the ablations (the source paper's B0 and objective)
 EXTRAS = ("B0-thermostat", "B3-paper")
 ABLATIONS = tuple(n for n in SCENARIOS if n.startswith("B3-") and n not in EXTRAS)
@@ -75,6 +77,11 @@ def parse_scenarios(text: str | None) -> list[str]:
         else:
             raise ValueError(f"unknown scenario {part!r}; known: {', '.join(SCENARIOS)}, baselines, ablations")
     return list(dict.fromkeys(out))
+
+
+def relative_cost(name: str) -> float:
+    """A scenario's expected wall time per step relative to B3's (1 for scenarios not measured)."""
+    return _RELATIVE_COST.get(name, 1.0)
 
 
 def scenario_configs(base_cfg: EpisodeConfig, names=None) -> dict[str, EpisodeConfig]:
@@ -164,7 +171,7 @@ def run_scenarios(weather_5min: pd.DataFrame, ccll_daily: pd.DataFrame | None,
             done(*run_one(n, w, ccll_daily, sarg_ref, c, warm))
     else:
         # longest first (LPT): the QLPV ablation costs most per decision, the thermostat least
-        order = sorted(cfgs, key=lambda n: -_RELATIVE_COST.get(n, 1.0))
+        order = sorted(cfgs, key=lambda n: -relative_cost(n))
         with worker_pool(max_workers) as ex:
             futs = [ex.submit(run_one, n, w, ccll_daily, sarg_ref, cfgs[n], warm) for n in order]
             for f in cf.as_completed(futs):
@@ -178,6 +185,7 @@ __all__ = [
     "SCENARIOS",
     "STEP_COLUMNS",
     "parse_scenarios",
+    "relative_cost",
     "run_one",
     "run_scenarios",
     "scenario_configs",

@@ -39,6 +39,16 @@ def test_old_keys_keep_their_meaning_and_new_keys_round_trip():
         RunKey("B0", 0, "2018-07-10", 3, uncertainty="wind")
 
 
+def test_studies_schedule_the_longest_runs_first():
+    """A 1000-day QLPV run costs about 2.8 B3 runs (822 against 297 s measured), the climate
+    computer about 0.3: sorted by cost, the QLPV run starts first and a 21-day window last."""
+    qlpv = RunKey("B3-qlpv_predictor", 0, "2016-03-01", 1000)
+    b3, b0 = RunKey("B3", 0, "2016-03-01", 1000), RunKey("B0", 0, "2016-03-01", 1000)
+    window = RunKey("B3-qlpv_predictor", 0, "2018-07-12", 21, 7, "mid")
+    order = sorted([window, b0, b3, qlpv], key=lambda r: -r.cost)
+    assert order == [qlpv, b3, b0, window]
+
+
 def test_the_key_sets_the_runs_uncertainty_seed_and_grid():
     base = EpisodeConfig(growth=GROWTH)
     c = RunKey("B3", 4, "2018-07-01", 3, uncertainty="uncertain", grid="shed=12-16").config(base)
