@@ -128,13 +128,16 @@ def _inputs_valid(obs: Observation) -> bool:
         if not lo <= v <= hi:
             return False
     for name, lo, hi in _MEASURED_RANGE:
-        v = getattr(obs, name)
-        if type(v) is float:
-            if not math.isnan(v) and not lo <= v <= hi:   # NaN: not measured
-                return False
-        elif v is not None and not (isinstance(v, float) and math.isnan(v)) and not _finite_in(float(v), lo, hi):
+        if _measured_fault(getattr(obs, name), lo, hi):
             return False
     return True
+
+
+def _measured_fault(v, lo: float, hi: float) -> bool:
+    """A measured value outside lo..hi (None or NaN: not measured, no fault)."""
+    if type(v) is float:
+        return not math.isnan(v) and not lo <= v <= hi
+    return v is not None and not (isinstance(v, float) and math.isnan(v)) and not _finite_in(float(v), lo, hi)
 
 
 def _measured_faults(obs: Observation) -> list[str]:
@@ -142,7 +145,7 @@ def _measured_faults(obs: Observation) -> list[str]:
     out = []
     for name, lo, hi in _MEASURED_RANGE:
         v = getattr(obs, name)
-        if v is not None and not (isinstance(v, float) and math.isnan(v)) and not _finite_in(float(v), lo, hi):
+        if _measured_fault(v, lo, hi):
             out.append(f"measured {name}={v!r}")
     return out
 
