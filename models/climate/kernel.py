@@ -46,13 +46,13 @@ _J_PER_KWH = 3.6e6
 CO2_MOL_S_PER_W = CO2_MOL_H_PER_HPU / HPU_W / S_PER_H   # herd_load.herd_co2_mol_s per W
 #: fast-math without nnan/ninf (the NaN and range checks must stay exact)
 _FM = {"nsz", "arcp", "contract", "afn", "reassoc"}
-N_FLOWS = 24   # simulator.FLOW_NAMES, in that order
+N_FLOWS = 25   # simulator.FLOW_NAMES, in that order
 
 # indices of the spec constant vector (spec_constants)
 (K_P_SITE, K_QINF0, K_QINF_WIND, K_SAT_EFF, K_BLEED, K_HEAT_W, K_HEAT_EFF, K_DIRECT_GAS, K_GAS,
  K_LIGHT_W, K_LIGHT_AIR, K_PUMP_W, K_MOTOR_AIR, K_SOL_A, K_ROOF_ABS, K_ROOF_LW, K_APERTURE,
  K_C_AIR, K_C_STRUCT, K_HA, K_GG, K_UA, K_T_GROUND, K_M_DA, K_VOL, K_CO2_OUT, K_WET, K_MIN_OPEN,
- K_CDA_MAX, K_Q_FREE, K_SHUTOFF, K_STAGED, K_A_OUT, K_ETA, K_LIN_W, N_K) = range(36)
+ K_CDA_MAX, K_Q_FREE, K_SHUTOFF, K_STAGED, K_A_OUT, K_ETA, K_LIN_W, K_Q_DIST, N_K) = range(37)
 
 _SPEC_CACHE: dict[int, tuple] = {}
 
@@ -85,6 +85,7 @@ def spec_constants(spec) -> np.ndarray:
     k[K_STAGED] = float(spec.fans.mode == "staged")
     k[K_A_OUT], k[K_ETA] = spec.fans.outlet_area_m2, spec.fan_eta
     k[K_LIN_W] = spec.fans.linear_loss_frac * spec.fan_design_w
+    k[K_Q_DIST] = 0.0   # no unmodelled heat in a barn file; an estimator's model sets it (factors.py)
     k.setflags(write=False)
     _SPEC_CACHE[id(spec)] = (spec, k)
     return k
@@ -293,7 +294,7 @@ def step_element(x, u, w, k, pref, cigr, dt, env, xo, fo):
     """Advance one state x (4,) under command u (5,) and weather w (5,) over dt seconds.
 
     env: outdoor() of w (the wet bulb is computed here if the pad runs and env has none). Writes
-    x_next into xo (4,) and the StepFlows fields (simulator.FLOW_NAMES order) into fo (24,).
+    x_next into xo (4,) and the StepFlows fields (simulator.FLOW_NAMES order) into fo (25,).
     Equations: simulator._prepare, and docs/barn-model.md section 4 for the exact step.
     """
     p, w_o = env[0], env[1]
@@ -314,7 +315,7 @@ def step_element(x, u, w, k, pref, cigr, dt, env, xo, fo):
     a12 = ha / ca
     a21 = ha / cs
     a22 = -(ha + gg) / cs
-    b1 = (q_heat + q_light + q_fan + q_sol + ua * t_o + g_vent * t_sup) / ca
+    b1 = (q_heat + q_light + q_fan + q_sol + k[K_Q_DIST] + ua * t_o + g_vent * t_sup) / ca
     b2 = gg * k[K_T_GROUND] / cs
     det = a11 * a22 - a12 * a21
     xs1 = -(a22 * b1 - a12 * b2) / det
@@ -403,11 +404,12 @@ def step_element(x, u, w, k, pref, cigr, dt, env, xo, fo):
     fo[21] = dp
     fo[22] = t_sup
     fo[23] = w_sup
+    fo[24] = k[K_Q_DIST]
 
 
 @njit(cache=True, fastmath=_FM)
 def step_one(x, u, w, k, pref, cigr, dt):
-    """One plant step: (x_next (4,), flows (24,))."""
+    """One plant step: (x_next (4,), flows (25,))."""
     xo = np.empty(4)
     fo = np.empty(N_FLOWS)
     env = np.empty(5)
@@ -418,7 +420,7 @@ def step_one(x, u, w, k, pref, cigr, dt):
 
 @njit(cache=True, fastmath=_FM)
 def step_batch(X, U, W, pref, cigr, dt, k, X1, F):
-    """M independent steps: X, U, W (M, 4|5|5), pref (M,) -> X1 (M, 4), F (M, 24)."""
+    """M independent steps: X, U, W (M, 4|5|5), pref (M,) -> X1 (M, 4), F (M, 25)."""
     env = np.empty(5)
     for i in range(X.shape[0]):
         outdoor(W[i], k, env, False)
@@ -428,7 +430,7 @@ def step_batch(X, U, W, pref, cigr, dt, k, X1, F):
 @njit(cache=True, fastmath=_FM)
 def rollout_into(x0, U, W, k, pref, cigr, dt, X, F, RH, THI):
     """Roll N command sequences U (N, H, 5) from x0 (N, 4) under weather W (NW, H, 5), NW in
-    {1, N}, herd prefactor pref (N, H): X (N, H+1, 4) with X[:, 0] = x0, flows F (N, H, 24),
+    {1, N}, herd prefactor pref (N, H): X (N, H+1, 4) with X[:, 0] = x0, flows F (N, H, 25),
     indoor RH and THI after each step (N, H). The outdoor quantities and the wet bulb are
     computed once per weather row."""
     n_c, horizon = U.shape[0], U.shape[1]

@@ -101,6 +101,7 @@ class StepFlows:
     dp_pa: np.ndarray  # static pressure difference across the inlet
     t_supply_c: np.ndarray  # mixed supply-air temperature (after the pad)
     w_supply_kgkg: np.ndarray
+    q_dist_w: np.ndarray  # unmodelled sensible heat into the air (an estimator's input disturbance)
 
     def as_dict(self) -> dict[str, np.ndarray]:
         return {f.name: getattr(self, f.name) for f in fields(self)}
@@ -364,25 +365,30 @@ def step(x, u, w, load: HerdLoad, spec: BarnSpec, dt_s: float = 300.0):
     return X1.reshape(batch + (N_X,)), StepFlows(*(F[:, j].reshape(batch) for j in range(F.shape[1])))
 
 
-def step_row(x, u, w, load: HerdLoad, spec: BarnSpec, dt_s: float = 300.0):
+def step_row(x, u, w, load: HerdLoad, spec: BarnSpec, dt_s: float = 300.0, herd_factor: float = 1.0,
+             constants: np.ndarray | None = None):
     """step() of one barn, x (4,), u (5,), w (5,): x_next (4,) and the flows as one row
-    (FLOW_NAMES order, the values of step()'s StepFlows)."""
+    (FLOW_NAMES order, the values of step()'s StepFlows). herd_factor scales the herd's heat,
+    moisture and CO2; constants: the kernel constants of a calibrated model (factors.py)
+    instead of the spec's."""
     x, u, w = _check("x", x, N_X), _check("u", u, N_U), _check("w", w, N_W)
     pref = herd_prefactor_w(load)
     if not (x.ndim == 1 and u.ndim == 1 and w.ndim == 1 and (isinstance(pref, float) or np.ndim(pref) == 0)):
         raise ValueError(f"step_row: one barn only (x {x.shape}, u {u.shape}, w {w.shape})")
-    return _kernel.step_one(x, u, w, _kernel.spec_constants(spec), float(pref), load.hp_total_w_per_head is None,
-                            float(dt_s))
+    k = _kernel.spec_constants(spec) if constants is None else constants
+    return _kernel.step_one(x, u, w, k, float(pref) * herd_factor, load.hp_total_w_per_head is None, float(dt_s))
 
 
-def rollout(x0, U, W, load: HerdLoad, spec: BarnSpec, dt_s: float = 300.0, indices: bool = False):
+def rollout(x0, U, W, load: HerdLoad, spec: BarnSpec, dt_s: float = 300.0, indices: bool = False,
+            herd_factor: float = 1.0, constants: np.ndarray | None = None):
     """Roll N candidate command sequences over H steps in one compiled call (kernel.py).
 
     x0 (N, 4) or (4,); U (N, H, 5); W (H, 5) or (N, H, 5); HerdLoad fields scalar, (N,) (one
     herd per candidate) or (N, H). Returns X (N, H+1, 4) with X[:, 0] = x0 and StepFlows with arrays
     (N, H). The outdoor state and wet bulb are computed once per weather row. indices=True
     also returns the indoor RH (%) and THI (NRC 1971) after each step, (N, H) each (the same
-    values as derived() of X[:, 1:], computed in the same loop).
+    values as derived() of X[:, 1:], computed in the same loop). herd_factor and constants: a
+    calibrated model, as in step_row.
     """
     U = _check("U", U, N_U)
     W = _check("W", W, N_W)
@@ -398,6 +404,8 @@ def rollout(x0, U, W, load: HerdLoad, spec: BarnSpec, dt_s: float = 300.0, indic
     x0 = _check("x0", x0, N_X)
     x0 = np.repeat(x0[None, :], n, axis=0) if x0.ndim == 1 else np.broadcast_to(x0, (n, N_X))
     pref = herd_prefactor_w(load)
+    if herd_factor != 1.0:
+        pref = pref * herd_factor
     if np.ndim(pref) == 0:
         pref = np.full((n, horizon), float(pref))
     else:
@@ -410,7 +418,8 @@ def rollout(x0, U, W, load: HerdLoad, spec: BarnSpec, dt_s: float = 300.0, indic
     rh = np.empty((n, horizon))
     thi = np.empty((n, horizon))
     _kernel.rollout_into(np.ascontiguousarray(x0), np.ascontiguousarray(U), np.ascontiguousarray(W),
-                         _kernel.spec_constants(spec), pref, load.hp_total_w_per_head is None,
+                         _kernel.spec_constants(spec) if constants is None else constants, pref,
+                         load.hp_total_w_per_head is None,
                          float(dt_s), X, F, rh, thi)
     flows = StepFlows(*F.transpose(2, 0, 1))
     return (X, flows, rh, thi) if indices else (X, flows)

@@ -9,7 +9,7 @@ barn.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -32,6 +32,9 @@ class Plant:
     power_limit : callable, optional
         ``power_limit(k, hour_local) -> (5,)`` the largest fraction of capacity each actuator may
         run at during step k (U_NAMES order); None: no limit.
+    herd_factor : float
+        The true herd's heat, moisture and CO2 production over what the herd load (the growth
+        model's) says (plant-model mismatch; 1: as modelled).
 
     Run state: ``actuators`` (an ActuatorBank of the spec's actuator models: positions and
     timers; reset by :meth:`initial_state`).
@@ -40,6 +43,7 @@ class Plant:
     spec: BarnSpec
     dt_s: float = 300.0
     power_limit: Callable[[int, float], np.ndarray] | None = None
+    herd_factor: float = 1.0
     actuators: ActuatorBank = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -49,7 +53,14 @@ class Plant:
         """The steady state under the first weather row, the herd and the start command, (4,);
         the actuators start at u0."""
         self.actuators.reset(u0)
-        return np.asarray(sim.initial_state(w0, self.spec, load, np.asarray(u0, float)), float)
+        return np.asarray(sim.initial_state(w0, self.spec, self.true_load(load), np.asarray(u0, float)), float)
+
+    def true_load(self, load: HerdLoad) -> HerdLoad:
+        """The herd as it loads the barn: the modelled load with its heat, moisture and CO2 times
+        the herd factor (the load's activity multiplies all three)."""
+        if self.herd_factor == 1.0:
+            return load
+        return replace(load, activity=load.activity * self.herd_factor)
 
     def applied(self, u: np.ndarray, k: int, hour_local: float, w: np.ndarray,
                 override: bool = False) -> tuple[np.ndarray, bool]:
@@ -73,8 +84,10 @@ class Plant:
 
     def step(self, x: np.ndarray, u: np.ndarray, w: np.ndarray, load: HerdLoad):
         """x_next (4,) and the StepFlows of one step (simulator.step)."""
+        if self.herd_factor != 1.0:
+            return sim.step(x, u, w, self.true_load(load), self.spec, self.dt_s)
         return sim.step(x, u, w, load, self.spec, self.dt_s)
 
     def step_row(self, x: np.ndarray, u: np.ndarray, w: np.ndarray, load: HerdLoad):
         """x_next (4,) and the flows of one step as one (len(FLOW_NAMES),) row (simulator.step_row)."""
-        return sim.step_row(x, u, w, load, self.spec, self.dt_s)
+        return sim.step_row(x, u, w, load, self.spec, self.dt_s, self.herd_factor)

@@ -6,7 +6,8 @@ depends only on the seed and never on another source being switched on or off.
 
 Plant-model mismatch: each parameter of :data:`MISMATCH_PARAMETERS` is the predictor's times a
 factor ``1 + m z`` with ``z ~ U(-1, 1)`` drawn once per seed (``m = 0.2``: uniform in
-[-20 %, +20 %]). Indoor sensors: a constant bias ``U(-b, b)`` per seed plus white Gaussian
+[-20 %, +20 %]); the herd's heat, moisture and CO2 production is the fifth (appended, so
+the first four keep their draws). Indoor sensors: a constant bias ``U(-b, b)`` per seed plus white Gaussian
 noise of standard deviation sigma per reading (T 0.3 K and +-0.5 K, RH 2 and +-3 %RH, CO2 50
 and +-100 ppm: typical specifications of barn climate sensors, including drift between
 calibrations). docs/episode.md "Uncertainty".
@@ -21,7 +22,10 @@ from models.climate.spec import BarnSpec
 #: Generator stream ids (second entry of the seed sequence) of each source
 STREAM_MISMATCH, STREAM_SENSOR_BIAS, STREAM_SENSOR_NOISE = 16_001, 16_002, 16_003
 #: the plant parameters that differ from the predictor's, in draw order
-MISMATCH_PARAMETERS: tuple[str, ...] = ("envelope_ua", "thermal_mass", "fan_capacity", "pad_efficiency")
+MISMATCH_PARAMETERS: tuple[str, ...] = ("envelope_ua", "thermal_mass", "fan_capacity", "pad_efficiency", "herd")
+#: the mismatch parameters of the barn file (``herd``, the herd's heat, moisture and CO2
+#: production, is the plant's herd factor: models.engine.plant.Plant.herd_factor)
+SPEC_PARAMETERS: tuple[str, ...] = MISMATCH_PARAMETERS[:4]
 #: indoor sensor noise, standard deviation per reading (degC, %RH, ppm)
 SENSOR_SIGMA: dict[str, float] = {"t_in_c": 0.3, "rh_in_pct": 2.0, "co2_ppm": 50.0}
 #: indoor sensor bias, half-width of the uniform draw per seed (degC, %RH, ppm)
@@ -46,12 +50,13 @@ def mismatched_spec(spec: BarnSpec, factors: dict[str, float]) -> BarnSpec:
     envelope_ua: every envelope U-value (walls, roof, doors, slab edge); thermal_mass: the fast
     air/surface capacity and the structure capacity; fan_capacity: the fan curve's flow at every
     static pressure at the same electrical power (capacity up, specific fan power down by the
-    factor); pad_efficiency: the pad's saturation efficiency, at most 1.
+    factor); pad_efficiency: the pad's saturation efficiency, at most 1. A ``herd`` factor is not the barn's: the plant applies it
+    (Plant.herd_factor).
     """
     unknown = set(factors) - set(MISMATCH_PARAMETERS)
     if unknown:
         raise ValueError(f"unknown mismatch parameter(s) {sorted(unknown)}; known: {MISMATCH_PARAMETERS}")
-    f = {n: float(factors.get(n, 1.0)) for n in MISMATCH_PARAMETERS}
+    f = {n: float(factors.get(n, 1.0)) for n in SPEC_PARAMETERS}
     if min(f.values()) <= 0.0:
         raise ValueError(f"mismatch factors must be positive, got {f}")
     tm, fans, cooler = spec.thermal_mass, spec.fans, spec.cooler

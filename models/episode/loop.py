@@ -182,6 +182,8 @@ def uncertain_loop_parts(cfg: EpisodeConfig, spec, uncertainty: dict):
     events = parse_grid(cfg.grid)
     plant = (Plant(plant_spec, cfg.dt_s) if events is None
              else grid_plant(plant_spec, cfg.dt_s, events, local_step_times(cfg))[0])
+    if cfg.plant_mismatch > 0:
+        plant = replace(plant, herd_factor=uncertainty["plant_factors"]["herd"])
     sensor = (SensorStage(noise=SENSOR_SIGMA, bias=uncertainty["sensor_bias"], seed=cfg.seed,
                           state_from_reading=True, dt_s=cfg.dt_s, block=cfg.steps_per_day)
               if cfg.sensor_noise else None)
