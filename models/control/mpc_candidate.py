@@ -187,6 +187,13 @@ def _fine(pred: Prediction, n: int) -> tuple[np.ndarray, ...]:
     return tuple(a[:, :n] if a.shape[1] > n else a for a in (pred.t_in_c, pred.co2_ppm, pred.rh_pct, pred.thi))
 
 
+def _model(obs: Observation):
+    """The estimator's calibrated model of the barn in the observation (models.estimation), or
+    None: the predictor's nominal barn."""
+    est = obs.extra.get("estimate")
+    return est if est is not None and est.valid else None
+
+
 def _horizon_weather(obs: Observation, H: int) -> np.ndarray:
     """The forecast rows of the observation, the last one held to fill an H-step horizon."""
     W = np.asarray(obs.W, float)
@@ -313,7 +320,7 @@ class CandidateMPC(ControllerBase):
         W = _horizon_weather(obs, H)
         Ufull = (np.broadcast_to(U[:, None, :], (U.shape[0], H, N_U)) if lim is None
                  else np.minimum(U[:, None, :], lim[None]))
-        pred = self.predictor.rollout(np.asarray(obs.x, float), Ufull, W[:H], obs.load)
+        pred = self.predictor.rollout(np.asarray(obs.x, float), Ufull, W[:H], obs.load, model=_model(obs))
         hours = (obs.hour_local + p.dt_s / 3600.0 * np.arange(H)) % 24.0
         need = self.safety.required_vent(obs)
         u_prev = obs.u_prev.as_array()
@@ -411,6 +418,7 @@ class CandidateMPC(ControllerBase):
         if c is None or c[0] is not p.weights or c[1] is not g or c[2] != p.use_bio:
             c = self._ew_cache = (p.weights, g, p.use_bio, effective_weights(p.weights, g, p.use_bio))
         spec = self.predictor.spec
+        model = _model(obs)
         q = self._prm_cache
         if q is None or q[0] is not p or q[1] is not c[3] or q[2] is not g or q[3] != n_head:
             q = self._prm_cache = (p, c[3], g, n_head, dk.decision_params(p, g, c[3], REFERENCE_WEIGHTS, n_head, spec))
@@ -426,8 +434,10 @@ class CandidateMPC(ControllerBase):
         else:
             grids = _NO_GRIDS
         _, X, F, RH, THI, E, AIR, J, T = dk.decide_kernel(
-            code, np.asarray(obs.x, float), np.ascontiguousarray(U), u_prev, W3, spec_constants(spec),
-            float(herd_prefactor_w(load)), load.hp_total_w_per_head is None, prm,
+            code, np.asarray(obs.x, float), np.ascontiguousarray(U), u_prev, W3,
+            spec_constants(spec) if model is None else model.constants,
+            float(herd_prefactor_w(load)) * (1.0 if model is None else model.herd_factor),
+            load.hp_total_w_per_head is None, prm,
             np.asarray(self.memory_.last_dir, float), _SWITCH_ACTS, *grids, _NO_LIMITS if lim is None else lim)
         terms = {name: T[:, i] for name, i in dk.OBJECTIVE_TERMS[code]}
         pred = Prediction(X[:, 1:, 0], RH, THI, X[:, 1:, 3], E, X, F[:, :, 6], AIR)

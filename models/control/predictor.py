@@ -60,8 +60,9 @@ class ClimatePredictor:
         self._need_cache: tuple = (None, 0.0)
         if kind == "mechanistic":
             # the compiled rollout also returns RH and THI after each step (one loop)
-            self._rollout = lambda x0, U, W, load: simulator.rollout(x0, U, W, load, spec, self.dt_s,
-                                                                     indices=True)
+            self._rollout = lambda x0, U, W, load, model=None: simulator.rollout(
+                x0, U, W, load, spec, self.dt_s, indices=True,
+                **({} if model is None else {"herd_factor": model.herd_factor, "constants": model.constants}))
         elif kind == "qlpv":
             from models.climate import qlpv
 
@@ -69,8 +70,15 @@ class ClimatePredictor:
         else:
             raise ValueError(f"ClimatePredictor: unknown kind {kind!r} (mechanistic | qlpv)")
 
-    def rollout(self, x0, U, W, load) -> Prediction:
-        out = self._rollout(np.asarray(x0, float), U, np.asarray(W, float), load)
+    def rollout(self, x0, U, W, load, model=None) -> Prediction:
+        """The Prediction of U from x0; ``model``: an estimator's calibrated barn (its kernel
+        ``constants`` and ``herd_factor``; the mechanistic model only), None: the nominal spec."""
+        if model is None:
+            out = self._rollout(np.asarray(x0, float), U, np.asarray(W, float), load)
+        else:
+            if self.kind != "mechanistic":
+                raise ValueError("a calibrated model needs the mechanistic predictor")
+            out = self._rollout(np.asarray(x0, float), U, np.asarray(W, float), load, model)
         X, flows = out[0], out[1]
         Xs = X[:, 1:, :]
         if len(out) == 4:
@@ -101,6 +109,9 @@ class ClimatePredictor:
         need = required_vent_frac(self.spec, obs.load, t_in, float(w[0]), float(w[1]),
                                   self.co2_target_ppm, self.rh_target_pct, self.u_vent_min,
                                   p_pa=float(w[4]) * 100.0)
+        est = obs.extra.get("estimate")
+        if est is not None and est.valid:   # the estimated herd's production through the estimated fans
+            need = need * est.herd_factor / float(est.factors[0])
         # CO2 feedback: at (quasi) steady state G = V (C - C_out), so when the measured CO2 is
         # above target (production under-predicted: activity, heater, sensor offset) the current
         # ventilation scaled by (C - C_out)/(C_target - C_out) is what reaches the target.

@@ -43,15 +43,19 @@ class ClosedLoop:
         Decide every k-th step and hold the command in between (move blocking); 1: every step.
     sensor : callable, optional
         ``sensor(k, x, w, W_horizon, u_prev, load, hour_local) -> Observation``: a measurement
-        or estimation stage between plant and controller; default: the exact state (observe()).
+        stage between plant and controller; default: the exact state (observe()).
+    estimator : optional
+        ``correct(obs) -> obs`` before the controller decides (the state and model it sees) and
+        ``predict(u_applied, w, load)`` once the command is applied (models.estimation).
     """
 
     def __init__(self, plant: Plant, controller, forecast: Callable, horizon_steps: int,
-                 decide_every: int = 1, sensor: Callable | None = None) -> None:
+                 decide_every: int = 1, sensor: Callable | None = None, estimator=None) -> None:
         if decide_every > 1 and getattr(controller, "safety", None) is None:
             raise ValueError("decide_every > 1 needs a controller with a safety filter")
         self.plant, self.controller, self.forecast = plant, controller, forecast
         self.horizon_steps, self.decide_every, self.sensor = int(horizon_steps), int(decide_every), sensor
+        self.estimator = estimator
 
     def decide(self, obs: Observation, guidance: Guidance | None, k: int,
                held: Command) -> tuple[Command, Command, bool]:
@@ -89,10 +93,14 @@ class ClosedLoop:
             else:
                 obs = self.sensor(k, x, w, Wf, u_prev, load, hour)
                 obs = obs if u_max is None else replace(obs, u_max=u_max)
+            if self.estimator is not None:
+                obs = self.estimator.correct(obs)
             t0 = time.perf_counter()
             cmd, held, was_held = self.decide(obs, guidance, k, held)
             dec = time.perf_counter() - t0
             u, overridden = plant.applied(cmd.as_array(), k, hour, w, cmd.safety_break)
+            if self.estimator is not None:
+                self.estimator.predict(cmd.as_array(), w, load)
             x_next, fl = plant.step_row(x, u, w, load)
             if recorder is not None:
                 if self.sensor is None:

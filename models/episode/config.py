@@ -33,7 +33,7 @@ UNCERTAINTY_SOURCES: dict[str, dict] = {
 }
 #: fields added after runs were stored, left out of the hash at these values
 _HASHED_WHEN_SET: dict = {"plant_mismatch": 0.0, "sensor_noise": False, "grid": None,
-                          "no_forecast_memory": False, "batches": None}
+                          "no_forecast_memory": False, "batches": None, "no_estimator": False}
 
 
 class BatchConfig(BaseModel):
@@ -109,6 +109,9 @@ class EpisodeConfig(BaseModel):
     qlpv_predictor: bool = False
     #: B3's CCLL forecast memory (off with no_ccll too; models/guidance/forecast_memory.py)
     no_forecast_memory: bool = False
+    #: the barn estimator (models/estimation): the MPCs (B1-B3) plan with the barn it learns
+    #: whenever the run has something to learn (a plant mismatch or sensor error); True: never
+    no_estimator: bool = False
     seed: int = 0
     #: the MPCs' objective: EUR ('bioeconomic': B2/B3 price lost growth, B1 the fixed band) or
     #: the source paper's weighted sum ('paper')
@@ -236,6 +239,12 @@ class EpisodeConfig(BaseModel):
     @property
     def use_tuner(self) -> bool:
         return self.scenario == "B3" and not self.no_tuner
+
+    @property
+    def use_estimator(self) -> bool:
+        """The MPCs (B1-B3) learn the barn when there is something to learn: the plant is not
+        the model or the sensors err."""
+        return self.scenario != "B0" and not self.no_estimator and (self.plant_mismatch > 0.0 or self.sensor_noise)
 
     @property
     def uncertain(self) -> bool:

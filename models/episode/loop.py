@@ -27,6 +27,7 @@ import pandas as pd
 
 from models.climate import simulator as sim
 from models.climate.axes import STATE_NAMES, U_NAMES, W_NAMES
+from models.climate.factors import FACTOR_NAMES
 from models.climate.herd_load import HerdLoad, activity_factor, cigr_total_heat_w, diurnal_loads
 from models.climate.spec import default_barn
 from models.control.bioeconomic import realised_cost_eur_head
@@ -45,6 +46,7 @@ from models.episode.inputs import ccll_map, ref_map, weather_array
 from models.episode.records import IDX, new_buffer, steps_frame
 from models.episode.state import EpisodeState
 from models.episode.steer import bounded_action, bounded_multipliers
+from models.estimation.estimator import BarnEstimator, estimator_params
 from models.guidance.bio_features import clean_bio_row, context_sarg_row, feature_bio_row
 from models.guidance.forecast_memory import ForecastMemory
 from models.guidance.growth_port import herd_outputs, indoor_day
@@ -220,8 +222,12 @@ class Episode:
         if cfg.use_forecast_memory:
             lead = max(cfg.horizon_steps, int(getattr(self.ctrl, "forecast_steps", 0)))
             forecast = self.memory = ForecastMemory(forecast, lead)
+        self.estimator = (BarnEstimator(self.spec, cfg.dt_s, estimator_params())
+                          if cfg.use_estimator and self.has_cost else None)
+        self.plant_factors = {f"plant_f_{n}": float(self.uncertainty["plant_factors"].get(n, 1.0))
+                              for n in FACTOR_NAMES}
         self.loop = ClosedLoop(plant, self.ctrl, forecast, cfg.horizon_steps, cfg.decide_every_steps,
-                               sensor=sensor)
+                               sensor=sensor, estimator=self.estimator)
         self.dates = pd.date_range(cfg.start_date, periods=cfg.n_days, freq="D").strftime("%Y-%m-%d").tolist()
         self.hours = (np.arange(cfg.steps_per_day) * cfg.dt_s / 3600.0) % 24.0
         self.act = np.asarray(activity_factor(self.hours), float)
@@ -248,6 +254,8 @@ class Episode:
         self.ctrl.reset()
         if self.memory is not None:
             self.memory.reset()
+        if self.estimator is not None:
+            self.estimator.reset()
         return EpisodeState(day=0, x=x, u_prev=u0, growth_state=g_state, rec_prev=rec, guidance=guidance,
                             controller=self.ctrl.get_state(), rl=rl, tuner=tuner,
                             tuner_m=dict.fromkeys(tuner.names, 1.0), rng=np.random.default_rng(cfg.seed),
@@ -259,6 +267,8 @@ class Episode:
         self.ctrl.reset()
         self.ctrl.set_state(st.controller)
         self.loop.plant.actuators.set_state(st.actuators)
+        if self.estimator is not None:
+            self.estimator.set_state(st.estimator)
         if self.memory is not None:
             self.memory.set_state(st.forecast_memory)
         return st
@@ -390,13 +400,27 @@ class Episode:
         row = _day_row(plan, hrec, g_next, feat, ctx_sarg, ref_d, agg, buf, r_d, bio_ok, bio_flags,
                        float(self.obs_backed[k0:k0 + spd].mean()), rec.interventions)
         row.update(batch_fields(plan.pen, out))
+        row.update(self.estimate_record())
         st.rec_prev, st.guidance, st.day = rec_next, g_next, day
         st.controller = self.ctrl.get_state()
         st.actuators = self.loop.plant.actuators.get_state()
+        if self.estimator is not None:
+            st.estimator = self.estimator.get_state()
         if self.memory is not None:
             self.memory.learn_day(self.W, k0, spd, ctx_id)
             st.forecast_memory = self.memory.to_dict()
         return steps_df, row
+
+    def estimate_record(self) -> dict:
+        """The day row's estimates (est_f_*, est_sd_f_*, NaN without an estimator) beside the
+        plant's true factors (plant_f_*: written for the evaluation, never read by a controller)."""
+        est = None if self.estimator is None else self.estimator.estimate_
+        if est is None:
+            names = [f"est_{p}f_{n}" for p in ("", "sd_") for n in FACTOR_NAMES]
+            rec = dict.fromkeys(names, math.nan) | {"est_valid": False}
+        else:
+            rec = est.as_record() | {"est_valid": bool(est.valid)}
+        return rec | self.plant_factors
 
     def day_reward(self, buf: np.ndarray, herd: dict, g: Guidance, adg_ref_kg: float,
                    occupied: bool = True) -> float:

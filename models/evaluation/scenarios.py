@@ -33,6 +33,7 @@ SCENARIOS: dict[str, dict] = {
     "B3-no_tuner": {"scenario": "B3", "no_tuner": True},
     "B3-no_switching_penalty": {"scenario": "B3", "no_switching_penalty": True},
     "B3-qlpv_predictor": {"scenario": "B3", "qlpv_predictor": True},
+    "B3-no_estimator": {"scenario": "B3", "no_estimator": True},
     "B0-thermostat": {"scenario": "B0", "b0_controller": "thermostat"},   # the source paper's B0
     "B3-paper": {"scenario": "B3", "objective": "paper"},                  # the paper's objective
 }
@@ -46,7 +47,7 @@ EXTRAS = ("B0-thermostat", "B3-paper")
 ABLATIONS = tuple(n for n in SCENARIOS if n.startswith("B3-") and n not in EXTRAS)
 #: ablation flags a scenario name may carry; the scenario fields reset them all first
 _FLAGS = ("no_ccll", "no_forecast_memory", "no_sarg", "no_rl", "no_tuner", "no_switching_penalty",
-          "qlpv_predictor")
+          "qlpv_predictor", "no_estimator")
 
 #: step columns the evaluation keeps (metrics, figures); the rest of the record is not needed
 STEP_COLUMNS = ("actuator_override", "safety_break",
