@@ -15,8 +15,10 @@ import numpy as np
 
 from models.climate import simulator as sim
 from models.climate.actuators import ActuatorBank
+from models.climate.factors import scaled_constants
 from models.climate.herd_load import HerdLoad
 from models.climate.spec import BarnSpec
+from models.engine.faults import Fault, faulty_command
 
 
 @dataclass(frozen=True)
@@ -35,6 +37,9 @@ class Plant:
     herd_factor : float
         The true herd's heat, moisture and CO2 production over what the herd load (the growth
         model's) says (plant-model mismatch; 1: as modelled).
+    fault : Fault, optional
+        An actuator fault from its step on (models.engine.faults: fans delivering a fraction of
+        their capacity, the damper stuck, the pad pump failed).
 
     Run state: ``actuators`` (an ActuatorBank of the spec's actuator models: positions and
     timers; reset by :meth:`initial_state`).
@@ -44,10 +49,14 @@ class Plant:
     dt_s: float = 300.0
     power_limit: Callable[[int, float], np.ndarray] | None = None
     herd_factor: float = 1.0
+    fault: Fault | None = None
     actuators: ActuatorBank = field(init=False, repr=False, compare=False)
+    _run: dict = field(init=False, repr=False, compare=False, default_factory=dict)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "actuators", ActuatorBank(self.spec.actuators, self.dt_s))
+        if self.fault is not None and self.fault.kind == "fan":
+            self._run["fan_constants"] = scaled_constants(self.spec, {"fan_capacity": self.fault.value})
 
     def initial_state(self, w0: np.ndarray, load: HerdLoad, u0: np.ndarray) -> np.ndarray:
         """The steady state under the first weather row, the herd and the start command, (4,);
@@ -69,7 +78,12 @@ class Plant:
         capped by the power limit of step k (the actuators restart from the cap when the power
         returns)."""
         cap = None if self.power_limit is None else self.power_limit(k, hour_local)
-        return self.actuators.follow(u, w, override, cap)
+        out = self.actuators.follow(u, w, override, cap)
+        if self.fault is None:
+            return out
+        u_in = faulty_command(self.fault, k, out[0], self._run.get("u", out[0]))
+        self._run.update(k=k, u=u_in)
+        return u_in, out[1]
 
     def limits_ahead(self, k: int, hour_local: float, n: int, k_last: int | None = None) -> np.ndarray | None:
         """(n, 5) the power limit of steps k .. k+n-1 (the schedule of grid events, known in
@@ -90,4 +104,6 @@ class Plant:
 
     def step_row(self, x: np.ndarray, u: np.ndarray, w: np.ndarray, load: HerdLoad):
         """x_next (4,) and the flows of one step as one (len(FLOW_NAMES),) row (simulator.step_row)."""
-        return sim.step_row(x, u, w, load, self.spec, self.dt_s, self.herd_factor)
+        faulty = self.fault is not None and self.fault.active(self._run.get("k", -1))
+        return sim.step_row(x, u, w, load, self.spec, self.dt_s, self.herd_factor,
+                            self._run.get("fan_constants") if faulty else None)

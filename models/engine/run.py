@@ -20,7 +20,7 @@ def run_closed_loop(controller, weather: np.ndarray, load: HerdLoad, spec, guida
                     x0: np.ndarray | None = None, u0: Command | None = None, forecast=None,
                     horizon_steps: int = 12, dt_s: float = 300.0, start_hour_local: float = 0.0,
                     hours_local: np.ndarray | None = None, flows: tuple[str, ...] = ENERGY_FLOWS,
-                    plant: Plant | None = None) -> dict[str, np.ndarray]:
+                    plant: Plant | None = None, sensor=None, estimator=None) -> dict[str, np.ndarray]:
     """Run ``controller`` on weather (K, 5) with the barn simulator as plant.
 
     Parameters
@@ -43,6 +43,8 @@ def run_closed_loop(controller, weather: np.ndarray, load: HerdLoad, spec, guida
         Local hour of each step (real weather in local time); default from start_hour_local.
     flows : tuple of str
         StepFlows fields to record.
+    sensor, estimator : optional
+        The closed loop's sensor stage and barn estimator (ClosedLoop).
 
     Returns
     -------
@@ -64,7 +66,8 @@ def run_closed_loop(controller, weather: np.ndarray, load: HerdLoad, spec, guida
         x = np.asarray(x0, float)
         plant.actuators.reset(u_prev.as_array())   # the actuators start at u0 as from the steady state
     controller.reset()
-    loop = ClosedLoop(plant, controller, forecast or PerfectForecast(), horizon_steps)
+    loop = ClosedLoop(plant, controller, forecast or PerfectForecast(), horizon_steps, sensor=sensor,
+                      estimator=estimator)
     rec = Recorder(K, flows=tuple(dict.fromkeys((*ENERGY_FLOWS, *flows))))
     x_end, _ = loop.run(x, u_prev, weather, 0, loads, guidance or Guidance(), hrs, rec)
     cols = rec.columns()

@@ -49,11 +49,15 @@ class SensorStage:
         Step length, s.
     block : int
         Steps per noise draw (the Generator of step k is that of block ``k // block``).
+    drift : callable, optional
+        ``drift(k) -> {field: offset}``: a sensor fault's growing offset at step k
+        (models.engine.faults.sensor_drift).
     """
 
     def __init__(self, times_utc=None, noise: dict[str, float] | None = None, seed: int = 0,
                  fault: Callable | None = None, bias: dict[str, float] | None = None,
-                 state_from_reading: bool = False, dt_s: float = 300.0, block: int = 288) -> None:
+                 state_from_reading: bool = False, dt_s: float = 300.0, block: int = 288,
+                 drift: Callable | None = None) -> None:
         bad = (set(noise or {}) | set(bias or {})) - set(FIELDS)
         if bad:
             raise ValueError(f"SensorStage: unknown field(s) {sorted(bad)}; known: {', '.join(FIELDS)}")
@@ -64,7 +68,7 @@ class SensorStage:
         self.sigma = np.array([self.noise.get(f, 0.0) for f in FIELDS])
         self.offset = np.array([self.bias.get(f, 0.0) for f in FIELDS])
         self.seed, self.fault, self.state_from_reading = int(seed), fault, bool(state_from_reading)
-        self.dt_s, self.block = float(dt_s), int(block)
+        self.dt_s, self.block, self.drift = float(dt_s), int(block), drift
         self._z: tuple[int, np.ndarray, list] = (-1, np.empty((0, len(FIELDS))), [])
         self.true: dict = {}
         self.state_rh_pct = float("nan")   # the RH of the state of the last reading, before its clip
@@ -86,6 +90,9 @@ class SensorStage:
         else:
             err = self.offset.tolist()
         rd = {f: true[f] + e for f, e in zip(FIELDS, err, strict=True)}
+        if self.drift is not None:
+            for f, off in self.drift(k).items():
+                rd[f] += off
         rd["rh_in_pct"] = min(100.0, max(0.0, rd["rh_in_pct"]))
         rd["rh_out_pct"] = min(100.0, max(0.0, rd["rh_out_pct"]))
         rd["wind_ms"] = max(0.0, rd["wind_ms"])

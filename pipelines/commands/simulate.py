@@ -80,6 +80,9 @@ def simulate_command(
     objective: Annotated[str, typer.Option(help="the controllers' objective: bioeconomic (EUR, the barn's pad rules) or paper (the source paper's)")] = "bioeconomic",
     grid: Annotated[str | None, typer.Option(help="grid events: shed=12-16 (local hours without grid power for fans, pads and lights, June-September; months=5-9 to change), outage=2018-07-12T13:00/3h (local), generator_kw=30 (a back-up generator); comma list")] = None,
     tail_hours: Annotated[int | None, typer.Option(help="the MPCs' look-ahead beyond their 1-h horizon while a grid event is ahead, hours (0: none; default MPCParams')")] = None,
+    uncertainty: Annotated[str, typer.Option(help="'none' or 'seed=N': the evaluation's plant mismatch, sensor bias and noise and forecast drawn at seed N")] = "none",
+    estimator: Annotated[str, typer.Option(help="on|off: the barn estimator (the MPCs plan with the barn it learns; the trace carries est_f_* beside the plant's plant_f_*)")] = "on",
+    fault: Annotated[str | None, typer.Option(help="a fault from a time on: fan=0.5@2018-07-11T12:00, damper=stuck@..., pad=off@..., t_in_c=0.5@... (K a day), co2_ppm=50@... (ppm a day)")] = None,
 ) -> pd.DataFrame:
     """Run the barn climate model on real weather under a controller; write the 5-minute trace."""
     from assets.outputs import (
@@ -97,6 +100,7 @@ def simulate_command(
     from models.engine.run import run_closed_loop
     from models.guidance.sarg import herd_guidance
     from pipelines.commands.dates import parse_day
+    from pipelines.commands.simulate_twin import twin_parts
 
     if days < 1:
         raise typer.BadParameter("--days must be at least 1")
@@ -145,8 +149,14 @@ def simulate_command(
         raise typer.BadParameter(f"--controller: {e}") from None
     guidance = herd_guidance(load.mass_kg, load.gain_kg_d)
     plant, off = grid_plant(spec, 300.0, events, pd.DatetimeIndex(local.dt.tz_localize(None)))
-    res = run_closed_loop(ctrl, W, load, spec, guidance, hours_local=hours, flows=FLOW_NAMES, plant=plant)
+    try:
+        twin = twin_parts(spec, plant, uncertainty, estimator, fault, pd.DatetimeIndex(w5["time_utc"]))
+    except ValueError as e:
+        raise typer.BadParameter(str(e)) from None
+    res = run_closed_loop(ctrl, W, load, spec, guidance, hours_local=hours, flows=FLOW_NAMES, plant=twin.plant,
+                          sensor=twin.sensor, estimator=twin.estimator, forecast=twin.forecast)
     df = trace_frame(w5, W, res, spec)
+    df = pd.concat([df, twin.trace_columns(len(df))], axis=1)
     df["off_grid"] = off
     if events is not None:
         notes = res["recorder"].interventions
