@@ -98,16 +98,12 @@ def measure(z, p_pa):
 
 @njit(cache=True)
 def predict(z, P, Q, u, w, k0, aux, pref, cigr, dt, lo, hi):
-    """The prior (z (N_Z,), P, and the propagated sigma points (2n+1, N_Z)) one step on."""
+    """The prior (z (N_Z,), P, and its sigma points (2n+1, N_Z), drawn again from the prior so
+    that the process noise reaches the measurement update, as filterpy does) one step on."""
     n = z.shape[0]
     wm, wc, c = _weights(n)
-    S = _sqrt_psd(P)
     m = 2 * n + 1
-    chi = np.empty((m, n))
-    chi[0] = z
-    for i in range(n):
-        chi[1 + i] = z + c * S[:, i]
-        chi[1 + n + i] = z - c * S[:, i]
+    chi = _sigma_points(z, P, c)
     kbuf, env = np.empty(kn.N_K), np.empty(5)
     xi, xo, fo = np.empty(4), np.empty(4), np.empty(kn.N_FLOWS)
     Y = np.empty((m, n))
@@ -120,7 +116,21 @@ def predict(z, P, Q, u, w, k0, aux, pref, cigr, dt, lo, hi):
     for i in range(m):
         d = Y[i] - zm
         Pm += wc[i] * np.outer(d, d)
-    return zm, 0.5 * (Pm + Pm.T), Y
+    Pm = 0.5 * (Pm + Pm.T)
+    return zm, Pm, _sigma_points(zm, Pm, c)
+
+
+@njit(cache=True)
+def _sigma_points(z, P, c):
+    """The 2n + 1 sigma points of (z, P) at spread c (rows)."""
+    n = z.shape[0]
+    S = _sqrt_psd(P)
+    chi = np.empty((2 * n + 1, n))
+    chi[0] = z
+    for i in range(n):
+        chi[1 + i] = z + c * S[:, i]
+        chi[1 + n + i] = z - c * S[:, i]
+    return chi
 
 
 @njit(cache=True)
