@@ -138,7 +138,8 @@ class BarnEstimator:
         if self.estimate_ is None:
             self.estimate_ = self._estimate(np.full(3, np.nan), np.full((3, 3), np.nan))
         est = self.estimate_
-        return replace(obs, x=est.x, extra={**obs.extra, "estimate": est})
+        extra = {k: v for k, v in obs.extra.items() if k != "true"}   # the plant's truth stays out
+        return replace(obs, x=est.x, extra=extra | {"estimate": est})
 
     def predict(self, u: np.ndarray, w: np.ndarray, load: HerdLoad) -> None:
         """The prior of the next step: the command u (5,) applied under the outdoor air w (5,)

@@ -28,15 +28,17 @@ SENSORS: tuple[str, ...] = ("t_in_c", "rh_in_pct", "co2_ppm")
 
 @dataclass(frozen=True)
 class FaultParams:
-    """threshold: the CUSUM level of an alarm (log-likelihood ratio); fan_factor: the fan bank's
+    """threshold: the CUSUM level of an alarm (log-likelihood ratio); warmup_steps: readings the
+    estimator learns from before its residuals are tested; fan_factor: the fan bank's
     capacity under the fan hypothesis, of the estimate; bias_sigmas: a sensor offset beyond this
     many of its prior standard deviations is a drifting sensor; min_du: a command change that
     tests the damper (fraction of travel)."""
 
-    threshold: float = 25.0
+    threshold: float = 50.0
     fan_factor: float = 0.5
     bias_sigmas: float = 3.5
     min_du: float = 0.05
+    warmup_steps: int = 288
 
 
 @njit(cache=True)
@@ -92,7 +94,7 @@ class FaultDetector:
         The prior standard deviation of each sensor's offset (degC, %RH, ppm).
 
     Learned state: ``g_`` the CUSUM of each hypothesis, ``u_stuck_`` the damper position the
-    damper hypothesis holds, ``alarm_`` the current alarm ('' none).
+    damper hypothesis holds, ``alarm_`` the current alarm ('' none), ``n_`` the readings seen.
     """
 
     def __init__(self, params: FaultParams | None = None, bias_sd=(0.29, 1.73, 57.7)) -> None:
@@ -103,6 +105,7 @@ class FaultDetector:
         self.g_ = np.zeros(len(HYPOTHESES))
         self.u_stuck_ = math.nan
         self.alarm_ = ""
+        self.n_ = 0
 
     def update(self, y: np.ndarray, S: np.ndarray, Y_h: np.ndarray, y0: np.ndarray, u: np.ndarray,
                bias: np.ndarray) -> str:
@@ -110,6 +113,9 @@ class FaultDetector:
         each hypothesis predicted (Y_h, y0; hypothesis_readings) for the command u of the step
         (''; or the suspected actuator or sensor, with the evidence)."""
         p = self.params
+        self.n_ += 1
+        if self.n_ <= p.warmup_steps:
+            return ""
         active = np.array([u[0] > 0.05, abs(u[3] - self.u_stuck_) > p.min_du if math.isfinite(self.u_stuck_)
                            else False, u[2] > 0.05])
         for i in range(len(HYPOTHESES)):
@@ -125,11 +131,12 @@ class FaultDetector:
         return self.alarm_
 
     def get_state(self) -> dict:
-        return {"g": self.g_.tolist(), "u_stuck": self.u_stuck_, "alarm": self.alarm_}
+        return {"g": self.g_.tolist(), "u_stuck": self.u_stuck_, "alarm": self.alarm_, "n": self.n_}
 
     def set_state(self, state: dict) -> None:
         self.g_ = np.asarray(state.get("g", np.zeros(len(HYPOTHESES))), float)
         self.u_stuck_ = float(state.get("u_stuck", math.nan))
         self.alarm_ = str(state.get("alarm", ""))
+        self.n_ = int(state.get("n", 0))
 
 
