@@ -417,9 +417,11 @@ class Episode:
         est = None if self.estimator is None else self.estimator.estimate_
         if est is None:
             names = [f"est_{p}f_{n}" for p in ("", "sd_") for n in FACTOR_NAMES]
-            rec = dict.fromkeys(names, math.nan) | {"est_valid": False}
+            rec = dict.fromkeys(names, math.nan) | {"est_valid": False, "fault_alarm_steps": 0, "fault_reason": ""}
         else:
-            rec = est.as_record() | {"est_valid": bool(est.valid)}
+            n, first = self.estimator.take_alarms()
+            rec = est.as_record() | {"est_valid": bool(est.valid), "fault_alarm_steps": n, "fault_reason": first}
+            rec.pop("fault_alarm")
         return rec | self.plant_factors
 
     def day_reward(self, buf: np.ndarray, herd: dict, g: Guidance, adg_ref_kg: float,

@@ -98,7 +98,8 @@ class BarnEstimator:
     params : EstimatorParams
 
     Learned state (``get_state``/``set_state``): ``z_`` (N_Z,) the augmented state, ``P_`` its
-    covariance, ``prior_`` whether a predicted prior waits for the next readings, ``estimate_``.
+    covariance, ``prior_`` whether a predicted prior waits for the next readings, ``estimate_``,
+    ``alarms_`` (steps with a fault alarm, the first alarm) since :meth:`take_alarms`.
     """
 
     def __init__(self, spec, dt_s: float = 300.0, params: EstimatorParams | None = None,
@@ -119,6 +120,7 @@ class BarnEstimator:
         self.estimate_: Estimate | None = None
         self._Y: np.ndarray | None = None
         self._hyp: tuple | None = None
+        self.alarms_: list = [0, ""]
         self.faults.reset()
 
     def correct(self, obs):
@@ -135,6 +137,9 @@ class BarnEstimator:
             self.prior_ = False
             alarm = self._detect(y, S)
             self.estimate_ = self._estimate(nu, S, alarm)
+            if self.estimate_.fault:
+                self.alarms_[0] += 1
+                self.alarms_[1] = self.alarms_[1] or self.estimate_.fault
         if self.estimate_ is None:
             self.estimate_ = self._estimate(np.full(3, np.nan), np.full((3, 3), np.nan))
         est = self.estimate_
@@ -198,12 +203,18 @@ class BarnEstimator:
             self.P_[i, i] = self._P0[i, i]
             self.z_[i] = 1.0
 
+    def take_alarms(self) -> tuple[int, str]:
+        """(steps with an alarm, the first alarm) since the last call, and start counting again."""
+        n, first = self.alarms_
+        self.alarms_ = [0, ""]
+        return int(n), str(first)
+
     def get_state(self) -> dict:
         """The filter as plain data (checkpoints, the edge journal)."""
         hyp = None if self._hyp is None else [np.asarray(a).tolist() for a in self._hyp]
         return {"z": None if self.z_ is None else self.z_.tolist(), "P": self.P_.tolist(),
                 "prior": bool(self.prior_), "Y": None if self._Y is None else self._Y.tolist(),
-                "hyp": hyp, "faults": self.faults.get_state()}
+                "hyp": hyp, "faults": self.faults.get_state(), "alarms": list(self.alarms_)}
 
     def set_state(self, state: dict) -> None:
         """Restore what get_state returned."""
@@ -213,6 +224,7 @@ class BarnEstimator:
         self._Y = None if state.get("Y") is None else np.asarray(state["Y"], float)
         self._hyp = None if state.get("hyp") is None else tuple(np.asarray(a, float) for a in state["hyp"])
         self.faults.set_state(state.get("faults", {}))
+        self.alarms_ = list(state.get("alarms", [0, ""]))
         self.estimate_ = None
 
 

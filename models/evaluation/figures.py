@@ -331,6 +331,33 @@ def pareto_energy_growth(table: pd.DataFrame, path: Path, focus: str = "B3") -> 
     return _save(fig, path)
 
 
+def estimate_errors(days_by_seed: dict, path: Path, title: str = "") -> Path:
+    """Each model factor's estimate minus the plant's true factor, day by day, one line per seed,
+    with the estimate's +-2 sd as a band (the day rows' est_f_*, est_sd_f_*, plant_f_*)."""
+    from models.climate.factors import FACTOR_NAMES
+
+    fig, axes = _new(1, len(FACTOR_NAMES), sharex=True, squeeze=False)
+    cmap = plt.get_cmap("tab10")
+    for j, name in enumerate(FACTOR_NAMES):
+        ax = axes[0, j]
+        for i, (seed, d) in enumerate(sorted(days_by_seed.items())):
+            if f"est_f_{name}" not in d:
+                continue
+            day = d["day"].to_numpy(float)
+            err = d[f"est_f_{name}"].to_numpy(float) - d[f"plant_f_{name}"].to_numpy(float)
+            sd = d[f"est_sd_f_{name}"].to_numpy(float)
+            ax.plot(day, err, color=cmap(i % 10), lw=1.0, label=f"seed {seed}")
+            ax.fill_between(day, err - 2 * sd, err + 2 * sd, color=cmap(i % 10), alpha=0.12, lw=0)
+        ax.axhline(0.0, color="k", lw=0.6)
+        ax.set_title(name.replace("_", " "), fontsize=9)
+        ax.set_xlabel("day")
+    axes[0, 0].set_ylabel("estimate - truth (factor)")
+    axes[0, 0].legend(fontsize=7)
+    fig.suptitle(f"Barn estimator: parameter error against time, +-2 sd {title}")
+    fig.tight_layout()
+    return _save(fig, path)
+
+
 def make_figures(results: dict, table: pd.DataFrame, sarg_ref: pd.DataFrame | None, out_dir: Path,
                  weather_daily: pd.DataFrame | None = None, ccll_daily: pd.DataFrame | None = None,
                  focus: str = "B3", n_head: int = 120, money: pd.DataFrame | None = None) -> dict[str, Path]:

@@ -16,6 +16,7 @@ from models.climate.herd_load import HerdLoad
 from models.climate.spec import default_barn
 from models.control.vent_need import required_vent_frac
 from models.evaluation import metrics as m
+from models.evaluation.estimation import estimation_columns
 
 #: the evaluation's required columns, in order (pipelines and tests rely on them)
 TABLE_COLUMNS = ("scenario", "comfort_pct", "violation_kh", "growth_accuracy_pct", "bw_rmse_kg",
@@ -169,6 +170,8 @@ def scenario_row(name: str, steps: pd.DataFrame, days: pd.DataFrame, sarg_ref: p
 
     off = off_grid_steps(steps, grid, start_date) if grid else None
     row.update(_money_and_animals(steps, days, n_head, prices, slaughter_kg, off))
+
+    row.update(estimation_columns(days))
 
     # reward (formula: metrics.REWARD_FORMULA)
     row["reward_mean"] = m.reward_mean(_col(steps, "reward"))

@@ -147,6 +147,23 @@ def _period_tables(study, periods: dict) -> pd.DataFrame:
     return pd.concat(parts, ignore_index=True)
 
 
+def _estimate_figures(study, periods: dict, prices: str, focus: str, out: Path) -> dict:
+    """{name: path} of the focus scenario's parameter errors per seed in each period with an
+    estimator (no grid events, the main price scenario)."""
+    from models.evaluation.figures import estimate_errors
+    from warehouse import segments
+
+    figs = {}
+    for name, runs in periods.items():
+        mine = [r for r in runs if r.scenario == focus and r.prices == prices and r.grid in ("", "none")]
+        days = {r.seed: segments.read_part(study.root / "runs", "default", r.key, "days") for r in mine}
+        days = {s: d for s, d in days.items() if "est_f_fan_capacity" in d and d["est_f_fan_capacity"].notna().any()}
+        if days:
+            figs[f"estimate_errors_{name}"] = estimate_errors(days, out / f"estimate_errors_{name}.png",
+                                                             f"({focus}, {name})")
+    return figs
+
+
 def _reference_rows(allrows: pd.DataFrame, period: str, prices: str | None, seed: int) -> pd.DataFrame:
     """One row per scenario of a period (first seed, no grid events; one price scenario or all)."""
     sel = (allrows["period"] == period) & (allrows["seed"] == seed) & (allrows["grid"].fillna("none") == "none")
@@ -284,6 +301,7 @@ def evaluate_command(
     shown = first_money[first_money["price_scenario"] == cfg.prices].reset_index(drop=True)
     figures = make_figures(results, shown, ref, out / "figures", wd, ccll, focus=focus, n_head=cfg.n_head,
                            money=first_money)
+    figures.update(_estimate_figures(study, periods, cfg.prices, focus, out / "figures"))
     notes.append(f"prices: the main table at '{cfg.prices}' (config/prices.yaml); the baselines also at "
                  f"{', '.join(p for p in price_names if p != cfg.prices) or 'no other scenario'}")
     report = write_report(shown, figures, out, notes=notes, windows=wtab, window_tables=wtables, focus=focus,
