@@ -1,4 +1,5 @@
-"""The common controller interface: Command, Observation, Guidance and the Controller protocol.
+"""The common controller interface: Command, Observation and Guidance (the Controller protocol is
+models/control/base.py).
 
 Every controller (B0 thermostat, candidate-set MPC, casadi MPC, the edge runtime) answers
 ``decide(observation, guidance) -> Command`` (docs/controllers.md).
@@ -11,7 +12,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
-from typing import Any, Protocol, runtime_checkable
+from typing import Any
 
 import numpy as np
 
@@ -189,14 +190,3 @@ class Observation:
     hour_local: float = 12.0
     extra: dict = field(default_factory=dict)
     u_max: np.ndarray | None = None
-
-
-@runtime_checkable
-class Controller(Protocol):
-    """The one call every controller answers. ``reset()`` clears internal memory (dwell timers)."""
-
-    name: str
-
-    def decide(self, observation: Observation, guidance: Guidance) -> Command: ...
-
-    def reset(self) -> None: ...

@@ -220,6 +220,7 @@ class CandidateMPC(ControllerBase):
     """
 
     name = "mpc"
+    has_cost = True
 
     def __init__(self, predictor, params: MPCParams | None = None,
                  safety: SafetyFilter | None = None, name: str | None = None, compiled: bool = True) -> None:

@@ -111,8 +111,8 @@ class EdgePolicy:
         self.prices = prices if prices is not None else price_scenario(cfg.prices)
         self.summary = summary or {}
         self.mpc = build_controller(cfg, spec)
-        if not hasattr(self.mpc, "effective_weights"):
-            raise PackageMismatch(f"package trained with controller {getattr(self.mpc, 'name', '?')!r} "
+        if not self.mpc.has_cost:
+            raise PackageMismatch(f"package trained with controller {self.mpc.name!r} "
                                   f"(scenario {cfg.scenario}); the edge runs the candidate MPC (B1-B3)")
         self.safety = self.mpc.safety
         self.rl_dict = rl

@@ -15,6 +15,7 @@ from models.control.command import Command, Guidance
 from models.control.forecast import make_forecast
 from models.edge.policy import EdgePolicy
 from models.engine import observe
+from models.engine.step import ControlStep
 from models.vocabulary import RECORDED_GUIDANCE, START_COMMAND
 
 
@@ -91,7 +92,8 @@ def replay_day(policy: EdgePolicy, steps: pd.DataFrame, day: int, pressure_hpa=N
     first = int(np.flatnonzero(s["day"].to_numpy() == day)[0])
     mem, u_prev = _memory_before(s, first, memory, ke)
     U_rec = s[list(U_NAMES)].to_numpy(float)
-    held = u_prev.copy()
+    step = ControlStep(mpc, ke)
+    held = Command.from_array(u_prev)
     recs = s.iloc[first:][s["day"].iloc[first:] == day].to_dict("records")
     agree, max_diff, first_diff = 0, 0.0, None
     for j, r in enumerate(recs):
@@ -102,14 +104,12 @@ def replay_day(policy: EdgePolicy, steps: pd.DataFrame, day: int, pressure_hpa=N
                       float((int(r["step"]) * dt / 3600.0) % 24.0),
                       measured={"t_in_c": x[0], "rh_in_pct": r["rh_in_pct"], "co2_ppm": x[3]})
         g = Guidance(**{f: float(r[f]) for f in RECORDED_GUIDANCE})
-        mult = multipliers or _weights_to_multipliers(r, mpc.params.weights, mpc.params.use_bio)
+        mpc.set_weight_multipliers(multipliers or _weights_to_multipliers(r, mpc.params.weights, mpc.params.use_bio))
         mpc.set_state({"memory": mem.to_dict()})
-        if int(r["step"]) % ke == 0:
-            cmd = policy.decide(obs, g, mult)
-            held = cmd.as_array()
+        out = step(obs, g, int(r["step"]), held)
+        cmd, held = out.cmd, out.held
+        if not out.was_held:
             mem.update(u_prev, U_rec[i])
-        else:   # move blocking in time (EpisodeConfig.decide_every_steps): the decision held
-            cmd = mpc.hold(Command.from_array(held), obs, g)
         d = float(np.max(np.abs(cmd.as_array() - U_rec[i])))
         max_diff = max(max_diff, d)
         if d <= tol:

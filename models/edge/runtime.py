@@ -30,6 +30,7 @@ from models.edge.policy import EDGE_DT_S, EdgeHerd, EdgePolicy
 from models.edge.sensors import Reading, SensorValidator, ValidationParams, ValidatorState
 from models.edge.state import DayAccumulator, EdgeState
 from models.engine import observe
+from models.engine.step import ControlStep, Estimator
 from models.guidance.sarg import FEED_GAIN_DEFAULT, guidance_for_day
 from models.vocabulary import EVAL_BAND, SAFETY_LIMITS, in_band, step_reward, unsafe
 
@@ -60,7 +61,7 @@ class EdgeController:
 
     def __init__(self, policy: EdgePolicy, herd: EdgeHerd, state: EdgeState | None = None,
                  fallback: FallbackParams | None = None, validation: ValidationParams | None = None,
-                 adapt: bool = True) -> None:
+                 adapt: bool = True, estimator: Estimator | None = None) -> None:
         self.policy, self.herd = policy, herd
         self.fb = fallback or FallbackParams()
         self.st = state or EdgeState(package_sha256=policy.package_sha256)
@@ -78,7 +79,7 @@ class EdgeController:
         self.herd_rec: dict | None = None
         self.utc_offset_h = float(policy.cfg.utc_offset_h)
         self.H = policy.cfg.horizon_steps
-        self.ke = int(getattr(policy.cfg, "decide_every_steps", 1))
+        self.control = ControlStep(policy.mpc, policy.cfg.decide_every_steps, estimator)
         if self.day is not None and self.day.date:
             self.herd_rec = policy.herd_day(herd, self.day.date, self.st.first_date or self.day.date)
 
@@ -176,6 +177,7 @@ class EdgeController:
             x, w, cmd, reason = self._fallback(rd, g, load, hour, p_hpa, np.asarray(self.st.u_prev, float))
             u = cmd.as_array()
             kwh = self._advance_estimate(x, u, w, load, cmd, False)
+            self.control.applied(u, w, load)
             self.st.u_prev = [float(a) for a in u]
             out = {"time_utc": text, **dict(zip(U_COLS, map(float, u), strict=True)), "fallback": True,
                    "alarm": True, "reason": reason, "flags": why}
@@ -227,6 +229,7 @@ class EdgeController:
             decided = False
         u = cmd.as_array()
         kwh = self._advance_estimate(x, u, w, load, cmd, decided)
+        self.control.applied(u, w, load)
         alarm = (not good) or bool(mismatch) or float(x[3]) > SAFETY_LIMITS.co2_hard_ppm \
             or any("co2" in i or "failsafe" in i for i in cmd.interventions)
         flags = ";".join((*rd.flags, *mismatch))
@@ -255,13 +258,15 @@ class EdgeController:
         obs = observe(rd.time_s, x, w, np.repeat(w[None, :], self.H, axis=0), Command.from_array(u_prev), load,
                       hour, measured={k: v[k] for k in ("t_in_c", "rh_in_pct", "co2_ppm")})
         slot = int(((rd.time_s + 3600.0 * self.utc_offset_h) % 86400.0) // EDGE_DT_S)
-        decided = not (self.ke > 1 and slot % self.ke != 0 and st.u_held is not None and not st.in_fallback)
+        held = None if st.u_held is None or st.in_fallback else Command.from_array(np.asarray(st.u_held, float),
+                                                                                   reason="held")
+        if st.multipliers is not None:
+            pol.mpc.set_weight_multipliers(st.multipliers)
+        out = self.control(obs, g, slot, held)   # held: move blocking in time, as trained
+        cmd, decided, x = out.cmd, not out.was_held, out.obs.x
         if decided:
-            cmd = pol.decide(obs, g, st.multipliers)
-            st.u_held = [float(a) for a in cmd.as_array()]
-        else:   # move blocking in time, as trained (EpisodeConfig.decide_every_steps)
-            cmd = pol.mpc.hold(Command.from_array(np.asarray(st.u_held, float), reason="held"), obs, g)
-        L = pol.mpc.last_ or {}
+            st.u_held = [float(a) for a in out.held.as_array()]
+        L = pol.mpc.diagnostics()
         terms = " ".join(f"{k}={float(L[k]):.3g}" for k in ("J", "comfort", "energy", "switching", "bio")
                          if k in L and np.ndim(L[k]) == 0)
         reason = (f"ctx {st.context or '-'} q={st.context_confidence:.2f} phase {st.phase or '-'} | "
@@ -293,7 +298,7 @@ class EdgeController:
         """The structure-temperature estimate one step on and the command's energy, kWh: from the
         MPC's own prediction of the chosen candidate when the safety filter kept it as is (a
         rollout is the step repeated), else from one simulator step."""
-        L = self.policy.mpc.last_ or {}
+        L = self.policy.mpc.diagnostics()
         pred, j = L.get("prediction"), L.get("index")
         if decided and not cmd.interventions and pred is not None and j is not None:
             x_next = np.asarray(pred.X[j, 1], float)

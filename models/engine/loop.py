@@ -3,8 +3,9 @@ the edge replay and the simulated barn):
 
     for each step k:
         obs_k          = sensor(k, x_k, ...)  or observe(x_k, ...)      (what the controller sees)
-        u_k            = controller.decide(obs_k, guidance)               (every ``decide_every``-th
-                         step; in between the last decision, re-checked by the safety filter)
+        u_k            = ControlStep(obs_k, guidance)   (models/engine/step.py: estimate, decide on
+                         every ``decide_every``-th step of the local day, in between the last
+                         decision re-checked by the safety filter)
         x_k+1, flows_k = plant.step(x_k, plant.applied(u_k, ..., w_k), w_k, load_k)   (the actuators
                          follow u_k as their models allow)
         recorder.record(k, ...)
@@ -12,17 +13,19 @@ the edge replay and the simulated barn):
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable, Sequence
 from dataclasses import replace
 
 import numpy as np
 
 from models.climate import psychrometrics as psy
-from models.control.command import Command, Guidance, Observation
+from models.control.base import Controller
+from models.control.command import Command, Guidance
 from models.engine.observe import observe
 from models.engine.plant import Plant
 from models.engine.recorder import Recorder
+from models.engine.sensor import SensorStage
+from models.engine.step import ControlStep, Estimator
 
 
 class ClosedLoop:
@@ -31,8 +34,8 @@ class ClosedLoop:
     Parameters
     ----------
     plant : Plant
-    controller : ControllerBase
-        Answers ``decide(observation, guidance) -> Command``.
+    controller : Controller
+        Answers ``decide(observation, guidance) -> Command`` (models/control/base.py).
     forecast : callable
         ``forecast(W, k, horizon) -> (horizon, 5)`` outdoor rows the controller is given.
     horizon_steps : int
@@ -40,28 +43,29 @@ class ClosedLoop:
         controller's ``forecast_steps`` asks for, and the observation carries the schedule
         over them.
     decide_every : int
-        Decide every k-th step and hold the command in between (move blocking); 1: every step.
-    sensor : callable, optional
-        ``sensor(k, x, w, W_horizon, u_prev, load, hour_local) -> Observation``: a measurement
-        or estimation stage between plant and controller; default: the exact state (observe()).
+        Decide every k-th step of the local day and hold the command in between (move
+        blocking); 1: every step.
+    sensor : SensorStage, optional
+        A measurement stage between plant and controller; default: the exact state (observe()).
+    estimator : Estimator, optional
+        The estimate stage of the control step (models/engine/step.py); default none.
     """
 
-    def __init__(self, plant: Plant, controller, forecast: Callable, horizon_steps: int,
-                 decide_every: int = 1, sensor: Callable | None = None) -> None:
-        if decide_every > 1 and getattr(controller, "safety", None) is None:
-            raise ValueError("decide_every > 1 needs a controller with a safety filter")
+    def __init__(self, plant: Plant, controller: Controller, forecast: Callable, horizon_steps: int,
+                 decide_every: int = 1, sensor: SensorStage | None = None,
+                 estimator: Estimator | None = None) -> None:
+        self.step = ControlStep(controller, decide_every, estimator)
         self.plant, self.controller, self.forecast = plant, controller, forecast
         self.horizon_steps, self.decide_every, self.sensor = int(horizon_steps), int(decide_every), sensor
 
-    def decide(self, obs: Observation, guidance: Guidance | None, k: int,
-               held: Command) -> tuple[Command, Command, bool]:
-        """(command, the command to hold from now on, whether this step held) at step k."""
-        if self.decide_every > 1 and k % self.decide_every != 0:
-            return self.controller.hold(held, obs, guidance), held, True
-        cmd = self.controller.decide(obs, guidance)
-        if self.decide_every == 1:   # nothing is ever held
-            return cmd, cmd, False
-        return cmd, Command.from_array(cmd.as_array(), reason=cmd.reason + " | held"), False
+    def observation(self, k: int, x: np.ndarray, W: np.ndarray, u_prev: Command, load, hour: float, H: int):
+        """What the controller is shown at step k (before the estimate stage)."""
+        w, Wf = W[k], self.forecast(W, k, H)
+        u_max = self.plant.limits_ahead(k, hour, H, len(W) - 1)
+        if self.sensor is None:
+            return observe(k * self.plant.dt_s, x, w, Wf, u_prev, load, hour, u_max=u_max)
+        obs = self.sensor(k, x, w, Wf, u_prev, load, hour)
+        return obs if u_max is None else replace(obs, u_max=u_max)
 
     def run(self, x: np.ndarray, u_prev: Command, W: np.ndarray, k0: int, loads: Sequence,
             guidance: Guidance | None, hours_local: np.ndarray,
@@ -71,39 +75,35 @@ class ClosedLoop:
         loads[i] and hours_local[i] belong to step k0 + i; the recorder (if given) gets row i.
         Returns the state after the last step and the last command.
         """
-        plant, dt = self.plant, self.plant.dt_s
+        plant, step = self.plant, self.step
         if not plant.actuators.started:   # a run from a given state: the actuators at u_prev
             plant.actuators.reset(u_prev.as_array())
         H = self.horizon_steps   # a controller's look-ahead tail only serves scheduled power limits
         if plant.power_limit is not None:
-            H = max(H, int(getattr(self.controller, "forecast_steps", 0)))
-        diag_of = (lambda: getattr(self.controller, "last_", None))
+            H = max(H, int(self.controller.forecast_steps))
+        per_hour = 3600.0 / plant.dt_s
         held = u_prev
         for i, load in enumerate(loads):
-            k = k0 + i
-            w, hour = W[k], float(hours_local[i])
-            Wf = self.forecast(W, k, H)
-            u_max = plant.limits_ahead(k, hour, H, len(W) - 1)
-            if self.sensor is None:
-                obs = observe(k * dt, x, w, Wf, u_prev, load, hour, u_max=u_max)
-            else:
-                obs = self.sensor(k, x, w, Wf, u_prev, load, hour)
-                obs = obs if u_max is None else replace(obs, u_max=u_max)
-            t0 = time.perf_counter()
-            cmd, held, was_held = self.decide(obs, guidance, k, held)
-            dec = time.perf_counter() - t0
+            k, hour = k0 + i, float(hours_local[i])
+            w = W[k]
+            obs = self.observation(k, x, W, u_prev, load, hour, H)
+            out = step(obs, guidance, round(hour * per_hour), held)
+            cmd, held = out.cmd, out.held
             u, overridden = plant.applied(cmd.as_array(), k, hour, w, cmd.safety_break)
+            step.applied(u, w, load)
             x_next, fl = plant.step_row(x, u, w, load)
             if recorder is not None:
-                if self.sensor is None:
-                    rh, thi = obs.rh_in_pct, obs.thi_in
-                else:
-                    rh = getattr(self.sensor, "state_rh_pct", None)   # the sensor stage has it
-                    if rh is None:
-                        rh = float(psy.relative_humidity(x[0], x[2], w[4] * 100.0))
-                    thi = float(psy.thi_nrc(x[0], rh))
-                recorder.record(i, x, rh, thi, u, cmd, fl, None if was_held else diag_of(), was_held, dec,
-                                overridden)
+                rh, thi = self.recorded_rh_thi(obs, x)
+                recorder.record(i, x, rh, thi, u, cmd, fl, out.diagnostics, out.was_held, out.decide_s, overridden)
             x = np.asarray(x_next, float)
             u_prev = cmd
         return x, u_prev
+
+    def recorded_rh_thi(self, obs, x: np.ndarray) -> tuple[float, float]:
+        """RH (%) and THI of the plant state x for the step record: those of the observation built
+        from the exact state without a sensor stage, else of the true state the sensor stage
+        read (RH before its clip)."""
+        if self.sensor is None:
+            return obs.rh_in_pct, obs.thi_in
+        rh = self.sensor.state_rh_pct
+        return rh, float(psy.thi_nrc(x[0], rh))

@@ -210,13 +210,13 @@ class Episode:
             sarg_ref = sarg_reference(one_batch(self.growth), cfg.n_days)
         self.ref = ref_map(sarg_ref) if cfg.use_sarg else {}
         self.ctrl = controller if controller is not None else build_controller(cfg, self.spec)
-        self.has_cost = hasattr(self.ctrl, "effective_weights")
+        self.has_cost = self.ctrl.has_cost
         self.uncertainty = episode_uncertainty(cfg)
         plant, sensor, forecast = uncertain_loop_parts(cfg, self.spec, self.uncertainty)
         self.plant_spec = plant.spec
         self.memory = None
         if cfg.use_forecast_memory:
-            lead = max(cfg.horizon_steps, int(getattr(self.ctrl, "forecast_steps", 0)))
+            lead = max(cfg.horizon_steps, int(self.ctrl.forecast_steps))
             forecast = self.memory = ForecastMemory(forecast, lead)
         self.loop = ClosedLoop(plant, self.ctrl, forecast, cfg.horizon_steps, cfg.decide_every_steps,
                                sensor=sensor)

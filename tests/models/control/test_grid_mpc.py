@@ -6,6 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from models.control.base import ControllerBase
 from models.control.command import Guidance
 from models.control.factory import make_controller
 from models.control.forecast import PersistenceForecast
@@ -37,15 +38,16 @@ def _mpc(spec, tail: int, objective: str = "bioeconomic", compiled: bool = True)
     return ctrl
 
 
-class _Spy:
+class _Spy(ControllerBase):
     """A controller that records what it is shown and keeps the previous command."""
 
-    name, safety, forecast_steps = "spy", None, 60
+    name, forecast_steps = "spy", 60
 
     def __init__(self):
-        self.seen = []
+        self.reset()
 
     def reset(self):
+        super().reset()
         self.seen = []
 
     def decide(self, obs, guidance):
