@@ -85,6 +85,15 @@ class EdgeAdapter:
                         "reward": math.nan})
         return action, dict(self.tuner_m), log
 
+    def propose(self, context: str, phase: str, day: int, tune: bool):
+        """The day cycle's start (models/engine/day.py Learners): :meth:`start_day`."""
+        return self.start_day(context, phase)
+
+    def learn(self, reward: float, day: int, context: str, phase: str, above_frac: float,
+              below_frac: float, tune: bool) -> list[dict]:
+        """The day cycle's end (models/engine/day.py Learners): :meth:`end_day`."""
+        return self.end_day(context, phase, reward, above_frac, below_frac)
+
     def prior_offset(self, context: str) -> tuple[float, float]:
         v = self.offsets.get(context, [0.0, 0.0])
         return float(v[0]), float(v[1])

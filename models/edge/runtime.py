@@ -28,11 +28,12 @@ from models.control.command import Command, Guidance
 from models.edge.adapt import EdgeAdapter
 from models.edge.policy import EDGE_DT_S, EdgeHerd, EdgePolicy
 from models.edge.sensors import Reading, SensorValidator, ValidationParams, ValidatorState
-from models.edge.state import DayAccumulator, EdgeState
+from models.edge.state import EdgeState
 from models.engine import observe
+from models.engine.day import DayCycle, DayTally
 from models.engine.step import ControlStep, Estimator
 from models.guidance.sarg import FEED_GAIN_DEFAULT, guidance_for_day
-from models.vocabulary import EVAL_BAND, SAFETY_LIMITS, in_band, step_reward, unsafe
+from models.vocabulary import SAFETY_LIMITS
 
 #: reported actuator position further than this from the command of the last step -> alarm
 #: (a quarter of the range: a stuck or overridden actuator, not a slow one)
@@ -74,12 +75,13 @@ class EdgeController:
         if self.st.memory:
             policy.mpc.set_state({"memory": self.st.memory})
         self.g = Guidance.from_dict(self.st.guidance) if self.st.guidance else None
-        self.day = DayAccumulator(**self.st.day) if self.st.day else None
-        self.yesterday = DayAccumulator(**self.st.yesterday) if self.st.yesterday else None
+        self.day = DayTally(**self.st.day) if self.st.day else None
+        self.yesterday = DayTally(**self.st.yesterday) if self.st.yesterday else None
         self.herd_rec: dict | None = None
         self.utc_offset_h = float(policy.cfg.utc_offset_h)
         self.H = policy.cfg.horizon_steps
         self.control = ControlStep(policy.mpc, policy.cfg.decide_every_steps, estimator)
+        self.cycle = DayCycle(policy.mpc)
         if self.day is not None and self.day.date:
             self.herd_rec = policy.herd_day(herd, self.day.date, self.st.first_date or self.day.date)
 
@@ -101,11 +103,27 @@ class EdgeController:
         return datetime.fromtimestamp(t_s + 3600.0 * self.utc_offset_h, UTC).date().isoformat()
 
     def _start_day(self, date: str, v: dict) -> list[dict]:
-        st, pol = self.st, self.policy
+        """The day cycle's start (models/engine/day.py) on the first reading of a local day:
+        the guidance of the day from the herd and yesterday's outdoor climate, shaped by the
+        learners. v: the reading that opens the day."""
+        st = self.st
         self._adapter_dict = None
         st.day_index += 1
         st.first_date = st.first_date or date
-        y = self.yesterday
+        ctx, conf, g = self._guidance_of_day(date, v)
+        start = self.cycle.start(self.adapter, g, ctx, self.herd_rec["phase"], st.day_index)
+        self.g, st.multipliers = start.guidance, start.multipliers
+        st.context, st.context_confidence, st.phase = ctx, conf, self.herd_rec["phase"]
+        self.day = DayTally(date=date)
+        for e in start.log:
+            e["date"] = date
+        return start.log
+
+    def _guidance_of_day(self, date: str, v: dict) -> tuple[str, float, Guidance]:
+        """(context, its confidence, guidance) of the day before the learners: SARG's rules at
+        the herd's reference day, yesterday's heat and cold shares and context prior, plus the
+        learned prior offsets of the context; the default band in an empty barn."""
+        pol, y = self.policy, self.yesterday
         if y is not None and y.n > 0:
             means = y.means()
             heat_frac, cold_frac = y.thi_over / y.n, y.below_lct / y.n
@@ -116,36 +134,30 @@ class EdgeController:
         if math.isfinite(means.get("tmean_c", math.nan)) and math.isfinite(means.get("rh_mean_pct", math.nan)):
             means["thi_mean"] = float(psy.thi_nrc(means["tmean_c"], means["rh_mean_pct"]))
         ctx, conf, prior = pol.context_of(means)
-        self.herd_rec = rec = pol.herd_day(self.herd, date, st.first_date)
+        self.herd_rec = rec = pol.herd_day(self.herd, date, self.st.first_date)
         if self.herd.n_head == 0:    # an empty barn: the default band, nothing to guide by (as the episode)
-            g = Guidance(prices=pol.prices)
-        else:
-            g = guidance_for_day({"bw_kg": rec["bw_kg"], "lct_c": rec["lct_c"], "uct_c": rec["uct_c"],
-                                  "adg_tn_kg_d": rec["adg_kg"], "dmi_tn_kg_d": FEED_GAIN_DEFAULT * rec["adg_kg"],
-                                  "limiting_factor": ""}, None, rec["phase"] or None,
-                                 {"heat_frac": heat_frac, "cold_frac": cold_frac}, prior,
-                                 base=Guidance(prices=pol.prices.at_weight(rec["bw_kg"])))
+            return ctx, conf, Guidance(prices=pol.prices)
+        g = guidance_for_day({"bw_kg": rec["bw_kg"], "lct_c": rec["lct_c"], "uct_c": rec["uct_c"],
+                              "adg_tn_kg_d": rec["adg_kg"], "dmi_tn_kg_d": FEED_GAIN_DEFAULT * rec["adg_kg"],
+                              "limiting_factor": ""}, None, rec["phase"] or None,
+                             {"heat_frac": heat_frac, "cold_frac": cold_frac}, prior,
+                             base=Guidance(prices=pol.prices.at_weight(rec["bw_kg"])))
         ov, oh = self.adapter.prior_offset(ctx)
         if ov or oh:
             g = g.with_(vent_bias=float(np.clip(g.vent_bias + ov, -1, 1)),
                         heat_bias=float(np.clip(g.heat_bias + oh, -1, 1)))
-        action, mult, log = self.adapter.start_day(ctx, rec["phase"])
-        self.g = action.apply(g)
-        st.multipliers = mult
-        st.context, st.context_confidence, st.phase = ctx, conf, rec["phase"]
-        self.day = DayAccumulator(date=date)
-        for e in log:
-            e["date"] = date
-        return log
+        return ctx, conf, g
 
     def _end_day(self) -> list[dict]:
+        """The day cycle's end on the first reading of the next local day: the day's reward (no
+        measured ADG on the barn: no growth term) to the learners, the day kept as yesterday."""
         d = self.day
         self._adapter_dict = None
         if d is None:
             return []
-        reward = d.reward_sum / d.n if d.n > 0 else math.nan   # no measured ADG on the barn: no growth term
+        reward, (above, below) = d.reward(), d.band_shares()
+        log = self.cycle.end(self.adapter, reward, self.st.day_index, self.st.context, self.st.phase, above, below)
         n = max(1, d.n)
-        log = self.adapter.end_day(self.st.context, self.st.phase, reward, d.above_band / n, d.below_band / n)
         self.st.day_rewards.append({"date": d.date, "reward": reward, "readings": d.n, "fallback": d.n_fallback,
                                     "comfort_fixed_pct": 100.0 * d.comfort_fixed / n if d.n else math.nan,
                                     "energy_kwh": d.energy_kwh, "context": self.st.context,
@@ -235,8 +247,12 @@ class EdgeController:
         flags = ";".join((*rd.flags, *mismatch))
         if mismatch:
             reason += " | " + "; ".join(mismatch)
-        if self.day is not None:
-            self._accumulate(good, v, g, kwh)
+        if self.day is not None and good:
+            self.day.add(v, kwh, g, (self.herd_rec or {}).get("lct_c", -math.inf),
+                         self.herd.n_head or self.policy.cfg.n_head,   # an empty barn: its places
+                         round(86400.0 / EDGE_DT_S))
+        elif self.day is not None:
+            self.day.n_fallback += 1
         st.u_prev = [float(a) for a in u]
         out = {"time_utc": rd.time_text, **dict(zip(U_COLS, map(float, u), strict=True)), "fallback": not good,
                "alarm": bool(alarm), "reason": reason, "flags": flags}
@@ -322,28 +338,3 @@ class EdgeController:
     def _last_outdoor_w(self, p_hpa: float) -> np.ndarray:
         lg = self.validator.state.last_good
         return np.array([lg.get("t_out_c", 10.0), lg.get("rh_out_pct", 60.0), lg.get("wind_ms", 2.0), 0.0, p_hpa])
-
-    def _accumulate(self, good: bool, v: dict, g: Guidance, kwh: float) -> None:
-        d = self.day
-        if not good:
-            d.n_fallback += 1
-            return
-        d.n += 1
-        t, rh, co2 = v["t_in_c"], v["rh_in_pct"], v["co2_ppm"]
-        thi = float(psy.thi_nrc(t, rh))
-        d.t_out_sum += v["t_out_c"]
-        d.rh_out_sum += v["rh_out_pct"]
-        d.wind_sum += v["wind_ms"]
-        d.t_out_min, d.t_out_max = min(d.t_out_min, v["t_out_c"]), max(d.t_out_max, v["t_out_c"])
-        d.thi_over += int(thi > 74.0)
-        d.below_lct += int(t < (self.herd_rec or {}).get("lct_c", -math.inf))
-        band = bool(in_band(t, thi, rh, g))
-        d.above_band += int(t > g.t_high_c or thi > g.thi_max)
-        d.below_band += int(t < g.t_low_c)
-        d.comfort_fixed += int(bool(in_band(t, thi, rh, EVAL_BAND)))
-        bad = bool(unsafe(t, rh, thi, co2))
-        e = kwh if math.isfinite(kwh) else 0.0
-        d.energy_kwh += e
-        d.reward_sum += float(step_reward(np.array([band]), np.array([bad]), np.array([e]),
-                                          self.herd.n_head or self.policy.cfg.n_head,   # an empty barn: its places
-                                          round(86400.0 / EDGE_DT_S))[0])

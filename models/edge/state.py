@@ -20,32 +20,6 @@ class StateError(ValueError):
 
 
 @dataclass
-class DayAccumulator:
-    """Sums over the valid readings of the local day in progress."""
-
-    date: str = ""
-    n: int = 0
-    n_fallback: int = 0
-    t_out_sum: float = 0.0
-    rh_out_sum: float = 0.0
-    wind_sum: float = 0.0
-    t_out_min: float = float("inf")
-    t_out_max: float = float("-inf")
-    thi_over: int = 0           # readings with THI above the guidance's thi_max
-    below_lct: int = 0          # readings with t_in below the herd's LCT
-    above_band: int = 0
-    below_band: int = 0
-    comfort_fixed: int = 0      # readings inside the fixed evaluation band (EVAL_BAND)
-    reward_sum: float = 0.0
-    energy_kwh: float = 0.0
-
-    def means(self) -> dict:
-        n = max(1, self.n)
-        return {"tmean_c": self.t_out_sum / n, "rh_mean_pct": self.rh_out_sum / n,
-                "wind_mean_ms": self.wind_sum / n, "tmin_c": self.t_out_min, "tmax_c": self.t_out_max}
-
-
-@dataclass
 class EdgeState:
     package_sha256: str = ""
     readings: int = 0
@@ -55,8 +29,8 @@ class EdgeState:
     memory: dict | None = None
     u_held: list | None = None                         # last MPC decision (decide_every_steps > 1)
     in_fallback: bool = False
-    day: dict = field(default_factory=dict)            # DayAccumulator of the day in progress
-    yesterday: dict = field(default_factory=dict)      # DayAccumulator of the last finished day
+    day: dict = field(default_factory=dict)            # DayTally (models/engine/day.py) of the day in progress
+    yesterday: dict = field(default_factory=dict)      # DayTally (models/engine/day.py) of the last finished day
     day_index: int = 0                                 # local days seen on the barn
     first_date: str = ""
     guidance: dict | None = None                       # Guidance of the day in force

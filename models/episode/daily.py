@@ -9,6 +9,7 @@ import numpy as np
 from models.climate import psychrometrics as psy
 from models.control.command import Guidance
 from models.control.prices import price_scenario
+from models.engine.day import THI_HEAT
 from models.episode.config import EpisodeConfig
 from models.episode.records import IDX
 from models.growth.response import growth_response
@@ -46,7 +47,7 @@ def day_aggregate(buf: np.ndarray, w_day: np.ndarray, p_pa: np.ndarray) -> dict:
         co2_mean_ppm=float(buf[:, IDX["co2_ppm"]].mean()), co2_max_ppm=float(buf[:, IDX["co2_ppm"]].max()),
         t_out_mean_c=float(w_day[:, 0].mean()), t_out_min_c=float(w_day[:, 0].min()),
         t_out_max_c=float(w_day[:, 0].max()), pressure_kpa=float(p_pa.mean() / 1000.0),
-        heat_frac=float(np.mean(buf[:, IDX["thi_in"]] > 74.0)),
+        heat_frac=float(np.mean(buf[:, IDX["thi_in"]] > THI_HEAT)),
         cold_frac=float(np.mean(t < buf[:, IDX["tnz_low_c"]])),
         energy_kwh=e["e_fan_kwh"] + e["fuel_kwh"] + e["e_cool_kwh"] + e["e_light_kwh"], **e,
     )

@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import pandas as pd
@@ -36,6 +36,7 @@ from models.control.prices import price_scenario
 from models.control.rl_bias import RLBias
 from models.control.tuner import BayesTuner
 from models.engine import ClosedLoop, Plant, Recorder
+from models.engine.day import WEIGHT_NAMES, DayCycle, step_indicators
 from models.engine.grid import grid_plant, parse_grid
 from models.engine.sensor import SensorStage
 from models.engine.uncertainty import SENSOR_SIGMA, mismatched_spec, uncertainty_record
@@ -44,19 +45,15 @@ from models.episode.daily import day_aggregate, make_guidance, phase_of, thermon
 from models.episode.inputs import ccll_map, ref_map, weather_array
 from models.episode.records import IDX, new_buffer, steps_frame
 from models.episode.state import EpisodeState
-from models.episode.steer import bounded_action, bounded_multipliers
+from models.episode.steer import EpisodeLearners
 from models.guidance.bio_features import clean_bio_row, context_sarg_row, feature_bio_row
 from models.guidance.forecast_memory import ForecastMemory
 from models.guidance.growth_port import herd_outputs, indoor_day
 from models.guidance.sarg import FEED_GAIN_DEFAULT, feasible_t_high_c, sarg_reference
 from models.vocabulary import (
-    EVAL_BAND,
     RECORDED_GUIDANCE,
     START_COMMAND,
     daily_reward,
-    in_band,
-    step_reward,
-    unsafe,
 )
 
 #: entry-day gain used for the herd load of day 1 (before any growth output exists), kg/d;
@@ -64,7 +61,6 @@ from models.vocabulary import (
 ENTRY_ADG_KG = 1.0
 #: the gain the herd-load heat equation accepts, kg/d (CIGR 2002 beef form is defined below 3.33)
 LOAD_ADG_MAX_KG = 3.0
-WEIGHT_NAMES = ("a_c", "a_e", "a_sw", "b_bio")
 
 
 @dataclass
@@ -210,7 +206,7 @@ class Episode:
             sarg_ref = sarg_reference(one_batch(self.growth), cfg.n_days)
         self.ref = ref_map(sarg_ref) if cfg.use_sarg else {}
         self.ctrl = controller if controller is not None else build_controller(cfg, self.spec)
-        self.has_cost = self.ctrl.has_cost
+        self.cycle = DayCycle(self.ctrl)
         self.uncertainty = episode_uncertainty(cfg)
         plant, sensor, forecast = uncertain_loop_parts(cfg, self.spec, self.uncertainty)
         self.plant_spec = plant.spec
@@ -268,25 +264,14 @@ class Episode:
         ctx = self.ccll.get(date, {})
         pen = self.pen(st, day)
         phase = phase_of(self.ref, pen["day_on_feed"])
-        g_day = st.guidance
         if self.memory is not None:
             self.memory.context = str(ctx.get("context_id", ""))
-        if cfg.use_rl:
-            action = bounded_action(st.steer.get("rl"), st.rl.propose(str(ctx.get("context_id", "")), phase))
-            st.steer["rl"] = asdict(action)
-            g_day = action.apply(g_day)
-        weights = (math.nan,) * 4
-        if self.has_cost:
-            if cfg.use_tuner and (day - 1) % cfg.tuner_period_days == 0:
-                st.tuner_m = st.tuner.propose()
-            st.steer["tuner"] = bounded_multipliers(st.steer.get("tuner"), st.tuner_m)
-            self.ctrl.set_weight_multipliers(st.steer["tuner"])
-            ew = self.ctrl.effective_weights(g_day)
-            weights = tuple(getattr(ew, n) for n in WEIGHT_NAMES)
+        day_start = self.cycle.start(EpisodeLearners(cfg, st), st.guidance, str(ctx.get("context_id", "")), phase, day)
         hp, bw, adg = self.load_record(st, pen)
         load = HerdLoad(float(pen["heads"]), bw if math.isfinite(bw) else 1.0, adg, hp)
         loads = diurnal_loads(load, self.hours)
-        return DayPlan(day, date, (day - 1) * cfg.steps_per_day, ctx, phase, g_day, weights, loads, hp, bw, pen)
+        return DayPlan(day, date, (day - 1) * cfg.steps_per_day, ctx, phase, day_start.guidance, day_start.weights,
+                       loads, hp, bw, pen)
 
     def pen(self, st: EpisodeState, day: int) -> dict:
         """The pen during ``day``: heads present, day on feed (the SARG reference's day) and batch
@@ -338,10 +323,9 @@ class Episode:
         buf[:, IDX["air_speed_ms"]] = sim.derived(X, self.W[k0:k0 + spd], self.plant_spec, U)["air_speed_ms"]
         t, rh, thi, co2 = X[:, 0], buf[:, IDX["rh_in_pct"]], buf[:, IDX["thi_in"]], X[:, 3]
         kwh = sum(buf[:, IDX[n]] for n in ("e_fan_kwh", "fuel_kwh", "e_cool_kwh", "e_light_kwh"))
-        buf[:, IDX["comfort"]] = band = in_band(t, thi, rh, plan.guidance)
-        buf[:, IDX["comfort_fixed"]] = in_band(t, thi, rh, EVAL_BAND)
-        buf[:, IDX["unsafe"]] = bad = unsafe(t, rh, thi, co2)
-        buf[:, IDX["reward"]] = step_reward(band, bad, kwh, cfg.n_head, spd)
+        ind = step_indicators(t, rh, thi, co2, kwh, plan.guidance, cfg.n_head, spd)
+        for c, v in zip(("comfort", "comfort_fixed", "unsafe", "reward"), ind, strict=True):
+            buf[:, IDX[c]] = v
         return buf
 
     def end_day(self, st: EpisodeState, plan: DayPlan, rec: Recorder) -> tuple[pd.DataFrame, dict]:
@@ -378,7 +362,7 @@ class Episode:
             g_next = make_guidance(cfg, hrec, feat, phase_of(self.ref, pen_next["day_on_feed"]),
                                    {**agg, **floor}, prior)
         r_d = self.day_reward(buf, hrec, plan.guidance, float(ref_d.get("adg_ref_kg", math.nan)), occupied)
-        self._learn(st, day, r_d)
+        self.cycle.end(EpisodeLearners(cfg, st), r_d, day, str(plan.context.get("context_id", "")), plan.phase)
         fixed = buf[:, IDX["comfort_fixed"]] > 0.5
         st.totals["steps"] += spd
         st.totals["comfort_fixed"] += int(fixed.sum())
@@ -409,17 +393,6 @@ class Episode:
         return -realised_cost_eur_head(energy, self.hours, buf[:, IDX["water_l"]], thi, herd,
                                        g.prices or price_scenario(self.cfg.prices), self.cfg.n_head,
                                        self.cfg.dt_s)
-
-    def _learn(self, st: EpisodeState, day: int, r_d: float) -> None:
-        """The RL bias learns from the day's reward; the tuner from its period's mean."""
-        cfg = self.cfg
-        if cfg.use_rl:
-            st.rl.update(r_d)
-        if self.has_cost and cfg.use_tuner:
-            st.tuner_acc.append(r_d)
-            if day % cfg.tuner_period_days == 0 or day == cfg.n_days:
-                st.tuner.update(float(np.mean(st.tuner_acc)))
-                st.tuner_acc = []
 
 
 def _day_row(plan: DayPlan, rec: dict, g_next: Guidance, feat: dict, ctx_sarg: dict, ref_d: dict,
