@@ -176,12 +176,8 @@ def compare(n_days: int, edge_days: int = 3) -> None:
     (10-candidate MPC, real growth) on weather whose daily mean swings 0..10 degC; the herd on the
     barn continues where the episode's herd stopped. Prints per-day comfort, energy, reward."""
     import numpy as np
-    import pandas as pd
     import yaml
 
-    from models.climate import psychrometrics as psy
-    from models.climate import simulator as sim
-    from models.climate.herd_load import HerdLoad, activity_factor
     from models.climate.spec import default_barn
     from models.edge.package_content import build_setd_parts
     from models.edge.policy import EdgeHerd, EdgePolicy
@@ -212,41 +208,59 @@ def compare(n_days: int, edge_days: int = 3) -> None:
                              spec.model_dump(mode="json"), {"run_id": "compare"})
     k0 = n_days * 288
     trace = w.iloc[k0:k0 + edge_days * 288].reset_index(drop=True)
-    entry = str((pd.Timestamp(start) - pd.Timedelta(days=0)).date())
-    herd_cfg = EdgeHerd(n_head=cfg.n_head, entry_date=entry, entry_weight_kg=float(ref["bw_ref_kg"].iloc[0]))
-    Wt = trace[["temp_c", "rh_pct", "wind_ms", "ghi_wm2", "pressure_hpa"]].to_numpy(float)
-    hours = ((np.arange(len(trace)) * 300 / 3600.0) % 24.0)
-    rows = {}
+    herd_cfg = EdgeHerd(n_head=cfg.n_head, entry_date=start, entry_weight_kg=float(ref["bw_ref_kg"].iloc[0]))
     for name, pol in (("package", EdgePolicy.from_parts(*parts)), ("cold", EdgePolicy.cold_start(spec, cfg.n_head, **size))):
         ctrl = EdgeController(pol, herd_cfg)
-        x = np.asarray(res.final_state["x"], float)
-        out = []
-        for k in range(len(trace)):
-            d = n_days + 1 + k // 288
-            r = ref[ref["day"] == d].iloc[0]
-            load = HerdLoad(cfg.n_head, float(r["bw_ref_kg"]), float(r["adg_ref_kg"]), float(r["hp_ref_w_head"]),
-                            float(activity_factor(hours[k])))
-            rh = float(psy.relative_humidity(x[0], x[2], Wt[k, 4] * 100))
-            o, _, _ = ctrl.step({"time_utc": trace["time_utc"].iloc[k].isoformat(), "t_in_c": x[0] + 0.1 * rng.standard_normal(),
-                                 "rh_in_pct": min(100.0, rh + rng.standard_normal()), "co2_ppm": x[3] + 20 * rng.standard_normal(),
-                                 "t_out_c": Wt[k, 0], "rh_out_pct": Wt[k, 1], "wind_ms": Wt[k, 2], "ghi_wm2": Wt[k, 3]})
-            u = np.array([o[c] for c in ("u_vent", "u_heat", "u_cool", "u_damper", "u_light")])
-            g = ctrl.g
-            thi = float(psy.thi_nrc(x[0], rh))
-            x, fl = sim.step(x, u, Wt[k], load, spec, 300.0)
-            x = np.asarray(x, float)
-            out.append({"day": k // 288 + 1, "band": g.t_low_c <= x[0] <= g.t_high_c and thi <= g.thi_max,
-                        "fixed": 10 <= x[0] <= 20 and thi <= 74 and 40 <= rh <= 80,
-                        "kwh": float(fl.e_fan_kwh + fl.fuel_kwh + fl.e_cool_kwh + fl.e_light_kwh)})
-        df = pd.DataFrame(out).groupby("day").agg(band_pct=("band", "mean"), fixed_pct=("fixed", "mean"),
-                                                  kwh=("kwh", "sum"))
-        df[["band_pct", "fixed_pct"]] *= 100
-        df["reward"] = [r["reward"] for r in ctrl.state().day_rewards] + [np.nan] * (len(df) - len(ctrl.state().day_rewards))
-        rows[name] = df
+        df = _edge_days(ctrl, trace, ref, n_days, cfg.n_head, np.asarray(res.final_state["x"], float), spec, rng)
         g = ctrl.g
         print(f"   band of the last day: {g.t_low_c:.1f}..{g.t_high_c:.1f} degC, THI <= {g.thi_max:.0f}, phase {g.phase or '-'}, "
               f"day rewards {[round(r['reward'], 3) for r in ctrl.state().day_rewards]}")
         print(f"-- {name} start (context {ctrl.state().context or '-'}, days logged {len(ctrl.state().day_rewards)}):\n{df.round(2).to_string()}")
+
+
+def _edge_days(ctrl, trace, ref, day0: int, n_head: int, x0, spec, rng):
+    """The edge controller on the simulated barn through the one closed loop (models.engine with
+    a noisy sensor stage, models.edge.barn_loop.ReadingController), the herd of the reference;
+    per day: share of steps in the band in force and in the fixed evaluation band (%), energy
+    (kWh) and the edge's daily reward."""
+    import numpy as np
+    import pandas as pd
+
+    from models.climate.herd_load import HerdLoad, activity_factor
+    from models.control.forecast import PerfectForecast
+    from models.edge.barn_loop import ReadingController
+    from models.engine import ClosedLoop, Plant, Recorder, SensorStage
+    from models.vocabulary import EVAL_BAND, in_band, start_command
+
+    bands = []
+
+    class _Banded(ReadingController):
+        def decide(self, observation, guidance=None):
+            cmd = super().decide(observation, guidance)
+            bands.append(ctrl.g)
+            return cmd
+
+    W = trace[["temp_c", "rh_pct", "wind_ms", "ghi_wm2", "pressure_hpa"]].to_numpy(float)
+    hours = (np.arange(len(trace)) * 300 / 3600.0) % 24.0
+    day = day0 + 1 + np.arange(len(trace)) // 288
+    r = ref.set_index("day")
+    loads = [HerdLoad(n_head, float(r.at[d, "bw_ref_kg"]), float(r.at[d, "adg_ref_kg"]), float(r.at[d, "hp_ref_w_head"]),
+                      float(activity_factor(h))) for d, h in zip(day, hours, strict=True)]
+    sensor = SensorStage(trace["time_utc"], {"t_in_c": 0.1, "rh_in_pct": 1.0, "co2_ppm": 20.0}, int(rng.integers(1 << 30)))
+    loop = ClosedLoop(Plant(spec, 300.0), _Banded(ctrl), PerfectForecast(), 1, sensor=sensor)
+    rec = Recorder(len(trace))
+    loop.run(x0, start_command(), W, 0, loads, None, hours, rec)
+    c = rec.columns()
+    t, rh, thi = c["t_in_c"], c["rh_in_pct"], c["thi_in"]
+    df = pd.DataFrame({"day": np.arange(len(trace)) // 288 + 1,
+                       "band": [bool(in_band(a, b, e, g)) for a, b, e, g in zip(t, thi, rh, bands, strict=True)],
+                       "fixed": in_band(t, thi, rh, EVAL_BAND),
+                       "kwh": sum(c[n] for n in ("e_fan_kwh", "fuel_kwh", "e_cool_kwh", "e_light_kwh"))})
+    df = df.groupby("day").agg(band_pct=("band", "mean"), fixed_pct=("fixed", "mean"), kwh=("kwh", "sum"))
+    df[["band_pct", "fixed_pct"]] *= 100
+    rewards = [d["reward"] for d in ctrl.state().day_rewards]
+    df["reward"] = rewards[:len(df)] + [np.nan] * (len(df) - len(rewards))
+    return df
 
 
 def _run_child(args, pin: bool) -> dict:

@@ -102,6 +102,15 @@ class EdgeController:
     def _local_date(self, t_s: float) -> str:
         return datetime.fromtimestamp(t_s + 3600.0 * self.utc_offset_h, UTC).date().isoformat()
 
+    def _local_seconds(self, t_s: float) -> float:
+        """Seconds since local midnight of the Unix time t_s (s)."""
+        return (t_s + 3600.0 * self.utc_offset_h) % 86400.0
+
+    def _local_hour(self, t_s: float) -> float:
+        """Local hour of day, 0..24, of the Unix time t_s (s): the seconds since local midnight
+        over 3600, as the episode's step hours are."""
+        return self._local_seconds(t_s) / 3600.0
+
     def _start_day(self, date: str, v: dict) -> list[dict]:
         """The day cycle's start (models/engine/day.py) on the first reading of a local day:
         the guidance of the day from the herd and yesterday's outdoor climate, shaped by the
@@ -183,7 +192,7 @@ class EdgeController:
         try:
             text = datetime.fromtimestamp(time_s, UTC).isoformat().replace("+00:00", "Z")
             rd = Reading(time_s, text, {}, (why,), True)
-            hour = (time_s / 3600.0 + self.utc_offset_h) % 24.0
+            hour = self._local_hour(time_s)
             g = self.g if self.g is not None else Guidance()
             load, p_hpa = self._load(hour), self.policy.spec.p_site_pa / 100.0
             x, w, cmd, reason = self._fallback(rd, g, load, hour, p_hpa, np.asarray(self.st.u_prev, float))
@@ -227,7 +236,7 @@ class EdgeController:
                 adapt_log += self._end_day() if self.day is not None else []
                 adapt_log += self._start_day(date, v if good else self._last_outdoor())
         g = self.g if self.g is not None else Guidance()
-        hour = ((rd.time_s or 0.0) / 3600.0 + self.utc_offset_h) % 24.0
+        hour = self._local_hour(rd.time_s or 0.0)
         load = self._load(hour)
         p_hpa = v["pressure_hpa"] if math.isfinite(v["pressure_hpa"]) else pol.spec.p_site_pa / 100.0
         u_prev = np.asarray(st.u_prev, float)
@@ -273,7 +282,7 @@ class EdgeController:
                       v["co2_ppm"]])
         obs = observe(rd.time_s, x, w, np.repeat(w[None, :], self.H, axis=0), Command.from_array(u_prev), load,
                       hour, measured={k: v[k] for k in ("t_in_c", "rh_in_pct", "co2_ppm")})
-        slot = int(((rd.time_s + 3600.0 * self.utc_offset_h) % 86400.0) // EDGE_DT_S)
+        slot = int(self._local_seconds(rd.time_s) // EDGE_DT_S)
         held = None if st.u_held is None or st.in_fallback else Command.from_array(np.asarray(st.u_held, float),
                                                                                    reason="held")
         if st.multipliers is not None:
