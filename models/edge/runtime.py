@@ -28,10 +28,12 @@ from models.control.command import Command, Guidance
 from models.edge.adapt import EdgeAdapter
 from models.edge.policy import EDGE_DT_S, EdgeHerd, EdgePolicy
 from models.edge.sensors import Reading, SensorValidator, ValidationParams, ValidatorState
-from models.edge.state import DayAccumulator, EdgeState
+from models.edge.state import EdgeState
 from models.engine import observe
+from models.engine.day import DayCycle, DayTally
+from models.engine.step import ControlStep, Estimator
 from models.guidance.sarg import FEED_GAIN_DEFAULT, guidance_for_day
-from models.vocabulary import EVAL_BAND, SAFETY_LIMITS, in_band, step_reward, unsafe
+from models.vocabulary import SAFETY_LIMITS
 
 #: reported actuator position further than this from the command of the last step -> alarm
 #: (a quarter of the range: a stuck or overridden actuator, not a slow one)
@@ -60,7 +62,7 @@ class EdgeController:
 
     def __init__(self, policy: EdgePolicy, herd: EdgeHerd, state: EdgeState | None = None,
                  fallback: FallbackParams | None = None, validation: ValidationParams | None = None,
-                 adapt: bool = True) -> None:
+                 adapt: bool = True, estimator: Estimator | None = None) -> None:
         self.policy, self.herd = policy, herd
         self.fb = fallback or FallbackParams()
         self.st = state or EdgeState(package_sha256=policy.package_sha256)
@@ -73,12 +75,13 @@ class EdgeController:
         if self.st.memory:
             policy.mpc.set_state({"memory": self.st.memory})
         self.g = Guidance.from_dict(self.st.guidance) if self.st.guidance else None
-        self.day = DayAccumulator(**self.st.day) if self.st.day else None
-        self.yesterday = DayAccumulator(**self.st.yesterday) if self.st.yesterday else None
+        self.day = DayTally(**self.st.day) if self.st.day else None
+        self.yesterday = DayTally(**self.st.yesterday) if self.st.yesterday else None
         self.herd_rec: dict | None = None
         self.utc_offset_h = float(policy.cfg.utc_offset_h)
         self.H = policy.cfg.horizon_steps
-        self.ke = int(getattr(policy.cfg, "decide_every_steps", 1))
+        self.control = ControlStep(policy.mpc, policy.cfg.decide_every_steps, estimator)
+        self.cycle = DayCycle(policy.mpc)
         if self.day is not None and self.day.date:
             self.herd_rec = policy.herd_day(herd, self.day.date, self.st.first_date or self.day.date)
 
@@ -99,12 +102,37 @@ class EdgeController:
     def _local_date(self, t_s: float) -> str:
         return datetime.fromtimestamp(t_s + 3600.0 * self.utc_offset_h, UTC).date().isoformat()
 
+    def _local_seconds(self, t_s: float) -> float:
+        """Seconds since local midnight of the Unix time t_s (s)."""
+        return (t_s + 3600.0 * self.utc_offset_h) % 86400.0
+
+    def _local_hour(self, t_s: float) -> float:
+        """Local hour of day, 0..24, of the Unix time t_s (s): the seconds since local midnight
+        over 3600, as the episode's step hours are."""
+        return self._local_seconds(t_s) / 3600.0
+
     def _start_day(self, date: str, v: dict) -> list[dict]:
-        st, pol = self.st, self.policy
+        """The day cycle's start (models/engine/day.py) on the first reading of a local day:
+        the guidance of the day from the herd and yesterday's outdoor climate, shaped by the
+        learners. v: the reading that opens the day."""
+        st = self.st
         self._adapter_dict = None
         st.day_index += 1
         st.first_date = st.first_date or date
-        y = self.yesterday
+        ctx, conf, g = self._guidance_of_day(date, v)
+        start = self.cycle.start(self.adapter, g, ctx, self.herd_rec["phase"], st.day_index)
+        self.g, st.multipliers = start.guidance, start.multipliers
+        st.context, st.context_confidence, st.phase = ctx, conf, self.herd_rec["phase"]
+        self.day = DayTally(date=date)
+        for e in start.log:
+            e["date"] = date
+        return start.log
+
+    def _guidance_of_day(self, date: str, v: dict) -> tuple[str, float, Guidance]:
+        """(context, its confidence, guidance) of the day before the learners: SARG's rules at
+        the herd's reference day, yesterday's heat and cold shares and context prior, plus the
+        learned prior offsets of the context; the default band in an empty barn."""
+        pol, y = self.policy, self.yesterday
         if y is not None and y.n > 0:
             means = y.means()
             heat_frac, cold_frac = y.thi_over / y.n, y.below_lct / y.n
@@ -115,36 +143,30 @@ class EdgeController:
         if math.isfinite(means.get("tmean_c", math.nan)) and math.isfinite(means.get("rh_mean_pct", math.nan)):
             means["thi_mean"] = float(psy.thi_nrc(means["tmean_c"], means["rh_mean_pct"]))
         ctx, conf, prior = pol.context_of(means)
-        self.herd_rec = rec = pol.herd_day(self.herd, date, st.first_date)
+        self.herd_rec = rec = pol.herd_day(self.herd, date, self.st.first_date)
         if self.herd.n_head == 0:    # an empty barn: the default band, nothing to guide by (as the episode)
-            g = Guidance(prices=pol.prices)
-        else:
-            g = guidance_for_day({"bw_kg": rec["bw_kg"], "lct_c": rec["lct_c"], "uct_c": rec["uct_c"],
-                                  "adg_tn_kg_d": rec["adg_kg"], "dmi_tn_kg_d": FEED_GAIN_DEFAULT * rec["adg_kg"],
-                                  "limiting_factor": ""}, None, rec["phase"] or None,
-                                 {"heat_frac": heat_frac, "cold_frac": cold_frac}, prior,
-                                 base=Guidance(prices=pol.prices.at_weight(rec["bw_kg"])))
+            return ctx, conf, Guidance(prices=pol.prices)
+        g = guidance_for_day({"bw_kg": rec["bw_kg"], "lct_c": rec["lct_c"], "uct_c": rec["uct_c"],
+                              "adg_tn_kg_d": rec["adg_kg"], "dmi_tn_kg_d": FEED_GAIN_DEFAULT * rec["adg_kg"],
+                              "limiting_factor": ""}, None, rec["phase"] or None,
+                             {"heat_frac": heat_frac, "cold_frac": cold_frac}, prior,
+                             base=Guidance(prices=pol.prices.at_weight(rec["bw_kg"])))
         ov, oh = self.adapter.prior_offset(ctx)
         if ov or oh:
             g = g.with_(vent_bias=float(np.clip(g.vent_bias + ov, -1, 1)),
                         heat_bias=float(np.clip(g.heat_bias + oh, -1, 1)))
-        action, mult, log = self.adapter.start_day(ctx, rec["phase"])
-        self.g = action.apply(g)
-        st.multipliers = mult
-        st.context, st.context_confidence, st.phase = ctx, conf, rec["phase"]
-        self.day = DayAccumulator(date=date)
-        for e in log:
-            e["date"] = date
-        return log
+        return ctx, conf, g
 
     def _end_day(self) -> list[dict]:
+        """The day cycle's end on the first reading of the next local day: the day's reward (no
+        measured ADG on the barn: no growth term) to the learners, the day kept as yesterday."""
         d = self.day
         self._adapter_dict = None
         if d is None:
             return []
-        reward = d.reward_sum / d.n if d.n > 0 else math.nan   # no measured ADG on the barn: no growth term
+        reward, (above, below) = d.reward(), d.band_shares()
+        log = self.cycle.end(self.adapter, reward, self.st.day_index, self.st.context, self.st.phase, above, below)
         n = max(1, d.n)
-        log = self.adapter.end_day(self.st.context, self.st.phase, reward, d.above_band / n, d.below_band / n)
         self.st.day_rewards.append({"date": d.date, "reward": reward, "readings": d.n, "fallback": d.n_fallback,
                                     "comfort_fixed_pct": 100.0 * d.comfort_fixed / n if d.n else math.nan,
                                     "energy_kwh": d.energy_kwh, "context": self.st.context,
@@ -170,12 +192,13 @@ class EdgeController:
         try:
             text = datetime.fromtimestamp(time_s, UTC).isoformat().replace("+00:00", "Z")
             rd = Reading(time_s, text, {}, (why,), True)
-            hour = (time_s / 3600.0 + self.utc_offset_h) % 24.0
+            hour = self._local_hour(time_s)
             g = self.g if self.g is not None else Guidance()
             load, p_hpa = self._load(hour), self.policy.spec.p_site_pa / 100.0
             x, w, cmd, reason = self._fallback(rd, g, load, hour, p_hpa, np.asarray(self.st.u_prev, float))
             u = cmd.as_array()
             kwh = self._advance_estimate(x, u, w, load, cmd, False)
+            self.control.applied(u, w, load)
             self.st.u_prev = [float(a) for a in u]
             out = {"time_utc": text, **dict(zip(U_COLS, map(float, u), strict=True)), "fallback": True,
                    "alarm": True, "reason": reason, "flags": why}
@@ -213,7 +236,7 @@ class EdgeController:
                 adapt_log += self._end_day() if self.day is not None else []
                 adapt_log += self._start_day(date, v if good else self._last_outdoor())
         g = self.g if self.g is not None else Guidance()
-        hour = ((rd.time_s or 0.0) / 3600.0 + self.utc_offset_h) % 24.0
+        hour = self._local_hour(rd.time_s or 0.0)
         load = self._load(hour)
         p_hpa = v["pressure_hpa"] if math.isfinite(v["pressure_hpa"]) else pol.spec.p_site_pa / 100.0
         u_prev = np.asarray(st.u_prev, float)
@@ -227,13 +250,18 @@ class EdgeController:
             decided = False
         u = cmd.as_array()
         kwh = self._advance_estimate(x, u, w, load, cmd, decided)
+        self.control.applied(u, w, load)
         alarm = (not good) or bool(mismatch) or float(x[3]) > SAFETY_LIMITS.co2_hard_ppm \
             or any("co2" in i or "failsafe" in i for i in cmd.interventions)
         flags = ";".join((*rd.flags, *mismatch))
         if mismatch:
             reason += " | " + "; ".join(mismatch)
-        if self.day is not None:
-            self._accumulate(good, v, g, kwh)
+        if self.day is not None and good:
+            self.day.add(v, kwh, g, (self.herd_rec or {}).get("lct_c", -math.inf),
+                         self.herd.n_head or self.policy.cfg.n_head,   # an empty barn: its places
+                         round(86400.0 / EDGE_DT_S))
+        elif self.day is not None:
+            self.day.n_fallback += 1
         st.u_prev = [float(a) for a in u]
         out = {"time_utc": rd.time_text, **dict(zip(U_COLS, map(float, u), strict=True)), "fallback": not good,
                "alarm": bool(alarm), "reason": reason, "flags": flags}
@@ -254,14 +282,16 @@ class EdgeController:
                       v["co2_ppm"]])
         obs = observe(rd.time_s, x, w, np.repeat(w[None, :], self.H, axis=0), Command.from_array(u_prev), load,
                       hour, measured={k: v[k] for k in ("t_in_c", "rh_in_pct", "co2_ppm")})
-        slot = int(((rd.time_s + 3600.0 * self.utc_offset_h) % 86400.0) // EDGE_DT_S)
-        decided = not (self.ke > 1 and slot % self.ke != 0 and st.u_held is not None and not st.in_fallback)
+        slot = int(self._local_seconds(rd.time_s) // EDGE_DT_S)
+        held = None if st.u_held is None or st.in_fallback else Command.from_array(np.asarray(st.u_held, float),
+                                                                                   reason="held")
+        if st.multipliers is not None:
+            pol.mpc.set_weight_multipliers(st.multipliers)
+        out = self.control(obs, g, slot, held)   # held: move blocking in time, as trained
+        cmd, decided, x = out.cmd, not out.was_held, out.obs.x
         if decided:
-            cmd = pol.decide(obs, g, st.multipliers)
-            st.u_held = [float(a) for a in cmd.as_array()]
-        else:   # move blocking in time, as trained (EpisodeConfig.decide_every_steps)
-            cmd = pol.mpc.hold(Command.from_array(np.asarray(st.u_held, float), reason="held"), obs, g)
-        L = pol.mpc.last_ or {}
+            st.u_held = [float(a) for a in out.held.as_array()]
+        L = pol.mpc.diagnostics()
         terms = " ".join(f"{k}={float(L[k]):.3g}" for k in ("J", "comfort", "energy", "switching", "bio")
                          if k in L and np.ndim(L[k]) == 0)
         reason = (f"ctx {st.context or '-'} q={st.context_confidence:.2f} phase {st.phase or '-'} | "
@@ -293,7 +323,7 @@ class EdgeController:
         """The structure-temperature estimate one step on and the command's energy, kWh: from the
         MPC's own prediction of the chosen candidate when the safety filter kept it as is (a
         rollout is the step repeated), else from one simulator step."""
-        L = self.policy.mpc.last_ or {}
+        L = self.policy.mpc.diagnostics()
         pred, j = L.get("prediction"), L.get("index")
         if decided and not cmd.interventions and pred is not None and j is not None:
             x_next = np.asarray(pred.X[j, 1], float)
@@ -317,28 +347,3 @@ class EdgeController:
     def _last_outdoor_w(self, p_hpa: float) -> np.ndarray:
         lg = self.validator.state.last_good
         return np.array([lg.get("t_out_c", 10.0), lg.get("rh_out_pct", 60.0), lg.get("wind_ms", 2.0), 0.0, p_hpa])
-
-    def _accumulate(self, good: bool, v: dict, g: Guidance, kwh: float) -> None:
-        d = self.day
-        if not good:
-            d.n_fallback += 1
-            return
-        d.n += 1
-        t, rh, co2 = v["t_in_c"], v["rh_in_pct"], v["co2_ppm"]
-        thi = float(psy.thi_nrc(t, rh))
-        d.t_out_sum += v["t_out_c"]
-        d.rh_out_sum += v["rh_out_pct"]
-        d.wind_sum += v["wind_ms"]
-        d.t_out_min, d.t_out_max = min(d.t_out_min, v["t_out_c"]), max(d.t_out_max, v["t_out_c"])
-        d.thi_over += int(thi > 74.0)
-        d.below_lct += int(t < (self.herd_rec or {}).get("lct_c", -math.inf))
-        band = bool(in_band(t, thi, rh, g))
-        d.above_band += int(t > g.t_high_c or thi > g.thi_max)
-        d.below_band += int(t < g.t_low_c)
-        d.comfort_fixed += int(bool(in_band(t, thi, rh, EVAL_BAND)))
-        bad = bool(unsafe(t, rh, thi, co2))
-        e = kwh if math.isfinite(kwh) else 0.0
-        d.energy_kwh += e
-        d.reward_sum += float(step_reward(np.array([band]), np.array([bad]), np.array([e]),
-                                          self.herd.n_head or self.policy.cfg.n_head,   # an empty barn: its places
-                                          round(86400.0 / EDGE_DT_S))[0])
