@@ -43,7 +43,7 @@ from models.vocabulary import RECORDED_GUIDANCE
 
 #: version of the package CONTENT (tables/docs and their columns); the file format has its own
 #: version in warehouse/package.py. The edge runtime refuses other content versions.
-SETD_CONTENT_VERSION = 1
+SETD_CONTENT_VERSION = 2
 SETD_KIND = "barntwin.setd_content"
 U_COLS = U_NAMES
 COST_COLS = tuple(COST_COLUMNS)
@@ -338,8 +338,25 @@ def build_setd_parts(steps: pd.DataFrame, days: pd.DataFrame, ccll_model: dict, 
                     "dt_s": 86400.0 / spd, "n_head": int(episode_cfg.get("n_head", 120)),
                     "utc_offset_h": float(episode_cfg.get("utc_offset_h", 3.5))},
         "training_summary": summary,
+        "estimator": estimator_doc(checkpoint.get("estimator") or {}),
     }
     return tables, docs
+
+
+def estimator_doc(state: dict) -> dict:
+    """What the package carries of the barn the episode learned: the estimator's filter (state and
+    covariance, for the edge to go on from) and each factor's estimate with its standard
+    deviation (empty without an estimator)."""
+    if not state or state.get("z") is None:
+        return {}
+    from models.climate.factors import FACTOR_NAMES
+    from models.estimation.ukf import Z_F0
+
+    z, P = np.asarray(state["z"], float), np.asarray(state["P"], float)
+    i = slice(Z_F0, Z_F0 + len(FACTOR_NAMES))
+    return {"state": _jsonable(state),
+            "factors": dict(zip(FACTOR_NAMES, z[i].tolist(), strict=True)),
+            "sd": dict(zip(FACTOR_NAMES, np.sqrt(np.diag(P)[i]).tolist(), strict=True))}
 
 
 def _scenario_prices(prices: dict | None) -> dict | None:

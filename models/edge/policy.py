@@ -103,8 +103,11 @@ class EdgePolicy:
     def __init__(self, cfg: EpisodeConfig, spec: BarnSpec, ccll: CcllModel | None = None,
                  sarg_ref: pd.DataFrame | None = None, rl: dict | None = None, tuner: dict | None = None,
                  tuner_best: dict | None = None, package_sha256: str = "", cold: bool = False,
-                 summary: dict | None = None, prices: Prices | None = None) -> None:
+                 summary: dict | None = None, prices: Prices | None = None,
+                 estimator: dict | None = None) -> None:
         self.cfg, self.spec, self.ccll, self.cold = cfg, spec, ccll, cold
+        #: the barn estimator's filter as training left it (models.estimation; None: none)
+        self.estimator_state = _checked_estimator(estimator) if estimator else None
         self.package_sha256 = package_sha256
         #: the price scenario the day's guidance carries: the package's (as trained), else the
         #: configuration's named scenario
@@ -161,7 +164,8 @@ class EdgePolicy:
             raise PackageMismatch(f"package runtime doc unusable: {e}") from None
         pol = docs["policy"]
         return cls(cfg, spec, ccll, tables["sarg_reference"], pol["rl"], pol["tuner"], pol.get("tuner_best"),
-                   package_sha256, cold=False, summary=docs.get("training_summary"), prices=prices)
+                   package_sha256, cold=False, summary=docs.get("training_summary"), prices=prices,
+                   estimator=(docs.get("estimator") or {}).get("state"))
 
     @classmethod
     def cold_start(cls, spec: BarnSpec | None = None, n_head: int = 120, **mpc_size) -> EdgePolicy:
@@ -169,6 +173,18 @@ class EdgePolicy:
         mpc_size: EpisodeConfig MPC keys (horizon_steps, n_vent_levels, ...) to match a package."""
         cfg = EpisodeConfig(n_head=n_head, scenario="B3", **mpc_size)
         return cls(cfg, spec or default_barn(), cold=True)
+
+    def make_estimator(self):
+        """The barn estimator the edge goes on learning with: the package's as training left it,
+        else a fresh one when the training controller learned the barn, else None."""
+        from models.estimation.estimator import BarnEstimator, estimator_params
+
+        if self.estimator_state is None and not self.cfg.use_estimator:
+            return None
+        est = BarnEstimator(self.spec, EDGE_DT_S, estimator_params())
+        if self.estimator_state is not None:
+            est.set_state(self.estimator_state)
+        return est
 
     def make_adapter(self) -> EdgeAdapter:
         seed = int(self.cfg.seed)
@@ -238,3 +254,17 @@ class EdgePolicy:
                  "vent_bias": float(a["vent_bias"]), "heat_bias": float(a["heat_bias"]),
                  "comfort_weight_adj": float(a["comfort_weight_adj"])}
         return prior["context_id"], prior["confidence"], prior
+
+
+def _checked_estimator(state: dict) -> dict:
+    """A package's estimator state, its shapes and values checked (PackageMismatch otherwise)."""
+    from models.estimation.ukf import N_Z
+
+    try:
+        z, P = np.asarray(state["z"], float), np.asarray(state["P"], float)
+    except (KeyError, TypeError, ValueError) as e:
+        raise PackageMismatch(f"package estimator state unusable: {e}") from None
+    if z.shape != (N_Z,) or P.shape != (N_Z, N_Z) or not (np.isfinite(z).all() and np.isfinite(P).all()):
+        raise PackageMismatch(f"package estimator state has z {z.shape}, P {P.shape} (finite {N_Z} and "
+                              f"{N_Z}x{N_Z} expected)")
+    return state

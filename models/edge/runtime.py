@@ -32,6 +32,7 @@ from models.edge.state import EdgeState
 from models.engine import observe
 from models.engine.day import DayCycle, DayTally
 from models.engine.step import ControlStep, Estimator
+from models.estimation.estimator import BarnEstimator
 from models.guidance.sarg import FEED_GAIN_DEFAULT, guidance_for_day
 from models.vocabulary import SAFETY_LIMITS
 
@@ -80,6 +81,11 @@ class EdgeController:
         self.herd_rec: dict | None = None
         self.utc_offset_h = float(policy.cfg.utc_offset_h)
         self.H = policy.cfg.horizon_steps
+        if estimator is None:
+            estimator = policy.make_estimator()
+            if estimator is not None and self.st.estimator:
+                estimator.set_state(self.st.estimator)
+        self.estimator = estimator
         self.control = ControlStep(policy.mpc, policy.cfg.decide_every_steps, estimator)
         self.cycle = DayCycle(policy.mpc)
         if self.day is not None and self.day.date:
@@ -96,6 +102,8 @@ class EdgeController:
         st.day = vars(self.day).copy() if self.day else {}
         st.yesterday = vars(self.yesterday).copy() if self.yesterday else {}
         st.guidance = self.g.to_dict() if self.g else None
+        if isinstance(self.estimator, BarnEstimator):
+            st.estimator = self.estimator.get_state()
         return st
 
     # -- day boundaries ----------------------------------------------------------------------
@@ -251,8 +259,11 @@ class EdgeController:
         u = cmd.as_array()
         kwh = self._advance_estimate(x, u, w, load, cmd, decided)
         self.control.applied(u, w, load)
-        alarm = (not good) or bool(mismatch) or float(x[3]) > SAFETY_LIMITS.co2_hard_ppm \
+        fault = self._fault() if good else ""
+        alarm = (not good) or bool(mismatch) or bool(fault) or float(x[3]) > SAFETY_LIMITS.co2_hard_ppm \
             or any("co2" in i or "failsafe" in i for i in cmd.interventions)
+        if fault:
+            reason += f" | fault: {fault}"
         flags = ";".join((*rd.flags, *mismatch))
         if mismatch:
             reason += " | " + "; ".join(mismatch)
@@ -338,6 +349,11 @@ class EdgeController:
         if np.all(np.isfinite(x_next)):
             self.st.x_est = [float(a) for a in x_next]
         return kwh
+
+    def _fault(self) -> str:
+        """The barn estimator's fault alarm of this reading ('' none or without an estimator)."""
+        est = self.estimator.estimate_ if isinstance(self.estimator, BarnEstimator) else None
+        return est.fault if est is not None else ""
 
     def _last_outdoor(self) -> dict:
         lg = self.validator.state.last_good
