@@ -84,12 +84,15 @@ def test_an_unexcited_factor_grows_uncertain_within_its_cap():
     Q, cap, P0 = _noise(p, 300.0)
     i = ukf.Z_F0 + fac.FACTOR_NAMES.index("pad_efficiency")
     P = P0.copy()
-    P[i, i] = 0.25 * P0[i, i]
+    P[i, i] = cap[i] - 20 * 288 * Q[i, i]      # 20 days of random walk below the cap
     z = _initial_z(np.array([10.0, 60.0, 2000.0]), 88000.0)
     w = np.array([5.0, 70.0, 2.0, 0.0, 880.0])
     u = np.array([0.2, 0.0, 0.0, 0.3, 0.0])
+    grown = []
     for _ in range(288 * 40):
         z, P, _Y = ukf.predict(z, P, Q, u, w, k0, aux, pref, False, 300.0, LO, HI)
         P = ukf.bound_covariance(P, cap)
+        grown.append(P[i, i])
+    assert grown[288 * 10] > grown[0]            # it grows while below the cap
     assert abs(z[i] - 1.0) < 1e-9
     assert P[i, i] == np.float64(cap[i]) or abs(P[i, i] - cap[i]) < 1e-12
