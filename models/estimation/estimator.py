@@ -110,6 +110,7 @@ class BarnEstimator:
         self._aux = fac.nominal_aux(spec)
         self._Q, self._var_max, self._P0 = _noise(self.params, self.dt_s)
         self._R = np.diag(np.square(self.params.sensor_sd))
+        self._steps_per_day = max(1, round(_S_PER_DAY / self.dt_s))
         self.reset()
 
     def reset(self) -> None:
@@ -168,6 +169,8 @@ class BarnEstimator:
         if self._hyp is None:
             return ""
         Y_h, y0, u = self._hyp
+        if self.faults.n_ % self._steps_per_day == self._steps_per_day - 1:   # the day's last reading
+            self.faults.daily(float(self.z_[ukf.Z_F0]), float(self.z_[ukf.Z_QD]), self.params.q_dist_sd_kw)
         alarm = self.faults.update(y, S, Y_h, y0, u, self.z_[ukf.Z_B0:])
         if self.faults.g_[0] > self.faults.params.threshold:
             i = ukf.Z_F0

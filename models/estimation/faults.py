@@ -32,13 +32,18 @@ class FaultParams:
     estimator learns from before its residuals are tested; fan_factor: the fan bank's
     capacity under the fan hypothesis, of the estimate; bias_sigmas: a sensor offset beyond this
     many of its prior standard deviations is a drifting sensor; min_du: a command change that
-    tests the damper (fraction of travel)."""
+    tests the damper (fraction of travel); q_dist_sigmas: an unmodelled heat beyond this many
+    prior standard deviations is a temperature sensor drifting (or a heat source the model lacks);
+    fan_jump: a day's change of the fan factor that is no slow change of the barn (20 of its
+    daily random-walk standard deviations)."""
 
     threshold: float = 50.0
     fan_factor: float = 0.5
     bias_sigmas: float = 3.5
     min_du: float = 0.05
     warmup_steps: int = 288
+    q_dist_sigmas: float = 3.5
+    fan_jump: float = 0.1
 
 
 @njit(cache=True)
@@ -94,7 +99,8 @@ class FaultDetector:
         The prior standard deviation of each sensor's offset (degC, %RH, ppm).
 
     Learned state: ``g_`` the CUSUM of each hypothesis, ``u_stuck_`` the damper position the
-    damper hypothesis holds, ``alarm_`` the current alarm ('' none), ``n_`` the readings seen.
+    damper hypothesis holds, ``alarm_`` the current alarm ('' none), ``n_`` the readings seen,
+    ``fan_prev_`` the fan factor at the last daily check, ``daily_`` that check's alarm.
     """
 
     def __init__(self, params: FaultParams | None = None, bias_sd=(0.29, 1.73, 57.7)) -> None:
@@ -106,6 +112,8 @@ class FaultDetector:
         self.u_stuck_ = math.nan
         self.alarm_ = ""
         self.n_ = 0
+        self.fan_prev_ = math.nan
+        self.daily_ = ""
 
     def update(self, y: np.ndarray, S: np.ndarray, Y_h: np.ndarray, y0: np.ndarray, u: np.ndarray,
                bias: np.ndarray) -> str:
@@ -127,16 +135,38 @@ class FaultDetector:
                   if self.g_[i] > p.threshold]
         off = np.abs(bias) > p.bias_sigmas * self.bias_sd
         alarms += [f"sensor {SENSORS[j]} offset {bias[j]:+.3g}" for j in range(len(SENSORS)) if off[j]]
+        if self.daily_:
+            alarms.append(self.daily_)
         self.alarm_ = "; ".join(alarms)
         return self.alarm_
 
+    def daily(self, f_fan: float, q_dist_kw: float, q_dist_sd_kw: float) -> str:
+        """The once-a-day check of what the estimator has absorbed (''; or the suspect): a heat
+        the barn cannot have (the indoor temperature sensor drifting, or a heat source the model
+        lacks) or the fans' capacity jumping (fans losing capacity if the heat balance agrees, the
+        CO2 sensor drifting up if the heat balance needs a heat sink to agree; either, when the heat
+        balance cannot tell yet)."""
+        p, prev = self.params, self.fan_prev_
+        self.fan_prev_ = float(f_fan)
+        out = []
+        if abs(q_dist_kw) > p.q_dist_sigmas * q_dist_sd_kw:
+            out.append(f"sensor t_in_c drifting (or unmodelled heat {q_dist_kw:+.1f} kW)")
+        if math.isfinite(prev) and prev - f_fan > p.fan_jump:
+            out.append("sensor co2_ppm drifting up (fans seem to lose capacity against the heat balance)"
+                       if q_dist_kw < -q_dist_sd_kw else
+                       f"fans losing capacity or sensor co2_ppm drifting up ({prev:.2f} -> {f_fan:.2f} in a day)")
+        self.daily_ = "; ".join(out)
+        return self.daily_
+
     def get_state(self) -> dict:
-        return {"g": self.g_.tolist(), "u_stuck": self.u_stuck_, "alarm": self.alarm_, "n": self.n_}
+        return {"fan_prev": self.fan_prev_, "daily": self.daily_, "g": self.g_.tolist(), "u_stuck": self.u_stuck_, "alarm": self.alarm_, "n": self.n_}
 
     def set_state(self, state: dict) -> None:
         self.g_ = np.asarray(state.get("g", np.zeros(len(HYPOTHESES))), float)
         self.u_stuck_ = float(state.get("u_stuck", math.nan))
         self.alarm_ = str(state.get("alarm", ""))
+        self.fan_prev_ = float(state.get("fan_prev", math.nan))
+        self.daily_ = str(state.get("daily", ""))
         self.n_ = int(state.get("n", 0))
 
 

@@ -10,7 +10,7 @@ from models.climate.actuators import ActuatorBank
 from models.climate.herd_load import HerdLoad
 from models.climate.spec import load_barn_spec
 from models.control.command import Command
-from models.engine.faults import Fault
+from models.engine.faults import Fault, sensor_drift
 from models.engine.observe import observe
 from models.engine.plant import Plant
 from models.engine.sensor import SensorStage
@@ -36,12 +36,12 @@ def _command(k):
 
 
 def run(plant: Plant, days: float, seed: int = 1, est: BarnEstimator | None = None, k0: int = 0,
-        x0=None):
+        x0=None, sensor: SensorStage | None = None):
     """(estimator, its estimates per step, the plant state after) over ``days`` of the hot-day
     weather and commands; the commands as the actuators follow them (a controller's copy of the
     actuator models), as every controller that uses the estimator plans."""
     est = est or BarnEstimator(SPEC, 300.0, estimator_params())
-    sensor = SensorStage(noise=SENSOR_SIGMA, seed=seed, state_from_reading=True)
+    sensor = sensor or SensorStage(noise=SENSOR_SIGMA, seed=seed, state_from_reading=True)
     bank = ActuatorBank(SPEC.actuators, 300.0)
     u = _command(k0)
     bank.reset(u)
@@ -125,3 +125,18 @@ def test_the_filter_state_round_trips(weak_fans):
     _, a, _ = run(Plant(mismatched_spec(SPEC, truth)), 0.1, seed=3, est=one, k0=4 * 288, x0=x)
     _, b, _ = run(Plant(mismatched_spec(SPEC, truth)), 0.1, seed=3, est=two, k0=4 * 288, x0=x)
     np.testing.assert_array_equal(np.array([e.factors for e in a]), np.array([e.factors for e in b]))
+
+
+def test_a_drifting_temperature_sensor_is_named_within_two_days(weak_fans):
+    """The indoor temperature sensor reads 0.5 K more each day: the estimator absorbs it as a heat
+    the barn cannot have, and the daily check names the sensor within two days of the drift."""
+    truth, (est, _, x) = weak_fans
+    twin = BarnEstimator(SPEC, 300.0, estimator_params())
+    twin.set_state(est.get_state())
+    k0 = 4 * 288
+    sensor = SensorStage(noise=SENSOR_SIGMA, seed=4, state_from_reading=True,
+                         drift=lambda k: sensor_drift(Fault("t_in_c", 0.5, k0), k, 300.0))
+    _, out, _ = run(Plant(mismatched_spec(SPEC, truth)), 3.0, seed=4, est=twin, k0=k0, x0=x, sensor=sensor)
+    named = [i for i, e in enumerate(out) if "sensor t_in_c" in e.fault]
+    assert named and named[0] <= 2 * 288 + 1
+    assert not any(e.fault for e in out[:288])       # none on the first day of the drift (0-0.5 K)
