@@ -87,3 +87,28 @@ def test_simulate_from_the_console_exits_0_and_prices_the_mpc(tmp_path):
     assert out.exists() and "simulated 1 d" in res.stdout
     bad = _cli("simulate", "--days", "1", "--prices", "cheap", home=tmp_path, check=False)
     assert bad.returncode == 2 and all(n in bad.stderr for n in ("eu", "cost", "subsidised"))
+
+
+def test_simulate_learns_the_barn_and_finds_a_fan_fault(tmp_path):
+    """`simulate --uncertainty seed=0 --fault fan=0.5@...`: the trace carries the estimates with
+    their sd beside the plant's true factors (the fan factor halved from the fault on), and the
+    fault alarm names the fans within 2 hours of it; a malformed fault or uncertainty is refused
+    with rc 2 naming the option."""
+    import pandas as pd
+
+    out = tmp_path / "trace.csv"
+    _cli("simulate", "--start", "2018-07-10", "--days", "2", "--controller", "mpc", "--uncertainty", "seed=0",
+         "--fault", "fan=0.5@2018-07-11T08:00", "--out", str(out), home=tmp_path)
+    d = pd.read_csv(out, parse_dates=["time_utc"])
+    for c in ("est_f_fan_capacity", "est_sd_f_fan_capacity", "est_f_herd", "plant_f_fan_capacity", "plant_f_herd",
+              "fault_alarm", "fault_reason"):
+        assert c in d.columns, c
+    t_fault = pd.Timestamp("2018-07-11T08:00", tz="UTC")
+    before, after = d[d.time_utc < t_fault], d[d.time_utc >= t_fault]
+    assert before.fault_alarm.sum() == 0
+    assert after.plant_f_fan_capacity.iloc[0] == pytest.approx(0.5 * before.plant_f_fan_capacity.iloc[-1], rel=1e-5)
+    first = after[after.fault_alarm == 1].time_utc.min()
+    assert first - t_fault <= pd.Timedelta(hours=2) and "fans" in after[after.fault_alarm == 1].fault_reason.iloc[0]
+    for opt, bad in (("--fault", "fan=2@2018-07-11T08:00"), ("--uncertainty", "seed=x"), ("--estimator", "maybe")):
+        res = _cli("simulate", "--days", "1", opt, bad, home=tmp_path, check=False)
+        assert res.returncode == 2 and opt in res.stderr, (opt, bad, res.stderr)
