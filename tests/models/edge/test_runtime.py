@@ -210,7 +210,7 @@ def test_mismatched_packages_are_refused(parts):
         EdgePolicy.from_parts(tables, docs, barn_spec=other)
     EdgePolicy.from_parts(tables, docs, barn_spec=default_barn().model_dump(mode="json"))   # same barn: ok
     with pytest.raises(PackageMismatch, match="content"):
-        EdgePolicy.from_parts(tables, {**docs, "setd": {**docs["setd"], "content_version": 2}})
+        EdgePolicy.from_parts(tables, {**docs, "setd": {**docs["setd"], "content_version": 1}})
     with pytest.raises(PackageMismatch, match="every 300"):
         EdgePolicy.from_parts(tables, {**docs, "runtime": {**docs["runtime"], "dt_s": 600.0}})
     with pytest.raises(PackageMismatch, match="lacks tables"):

@@ -58,7 +58,8 @@ def run(base, ref):
 def test_scenario_list_and_configs(base):
     assert parse_scenarios(None) == list(SCENARIOS)
     assert parse_scenarios("baselines") == ["B0", "B1", "B2", "B3"]
-    assert len(parse_scenarios("ablations")) == 7
+    assert len(parse_scenarios("ablations")) == 8      # B3 without each of its 8 components
+    assert "B3-no_estimator" in parse_scenarios("ablations")
     with pytest.raises(ValueError, match="unknown scenario"):
         parse_scenarios("B9")
     cfgs = scenario_configs(base.model_copy(update={"no_rl": True}))
@@ -68,6 +69,7 @@ def test_scenario_list_and_configs(base):
     assert cfgs["B3"].no_rl is False and cfgs["B3-no_rl"].no_rl is True
     assert cfgs["B3-qlpv_predictor"].qlpv_predictor and not cfgs["B3-qlpv_predictor"].no_ccll
     assert cfgs["B0"].scenario == "B0" and cfgs["B3-no_sarg"].use_sarg is False
+    assert cfgs["B3-no_estimator"].no_estimator and not cfgs["B3"].no_estimator
 
 
 def test_table_has_the_required_columns_one_row_per_scenario(run):
