@@ -44,7 +44,7 @@ class EstimatorParams:
     sensor_sd: tuple[float, float, float] = (0.3, 2.0, 50.0)
     bias_half_width: tuple[float, float, float] = (0.5, 3.0, 100.0)
     factor_sd: float = 0.2 / math.sqrt(3.0)
-    factor_walk_sd_day: tuple[float, ...] = (0.005, 0.005, 0.005, 0.0025, 0.005)
+    factor_walk_sd_day: tuple[float, ...] = (0.005, 0.005, 0.005, 0.01, 0.005)
     q_dist_sd_kw: float = 3.0
     q_dist_walk_kw_day: float = 3.0
     bias_walk_day: tuple[float, float, float] = (0.02, 0.2, 5.0)
