@@ -170,7 +170,9 @@ class BarnEstimator:
             return ""
         Y_h, y0, u = self._hyp
         if self.faults.n_ % self._steps_per_day == self._steps_per_day - 1:   # the day's last reading
-            self.faults.daily(float(self.z_[ukf.Z_F0]), float(self.z_[ukf.Z_QD]), self.params.q_dist_sd_kw)
+            i = ukf.Z_F0
+            self.faults.daily(float(self.z_[i]), float(self.z_[ukf.Z_QD]), self.params.q_dist_sd_kw,
+                              math.sqrt(max(self.P_[i, i], 0.0)))
         alarm = self.faults.update(y, S, Y_h, y0, u, self.z_[ukf.Z_B0:])
         if self.faults.g_[0] > self.faults.params.threshold:
             i = ukf.Z_F0

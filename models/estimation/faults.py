@@ -140,18 +140,19 @@ class FaultDetector:
         self.alarm_ = "; ".join(alarms)
         return self.alarm_
 
-    def daily(self, f_fan: float, q_dist_kw: float, q_dist_sd_kw: float) -> str:
+    def daily(self, f_fan: float, q_dist_kw: float, q_dist_sd_kw: float, fan_sd: float = 0.0) -> str:
         """The once-a-day check of what the estimator has absorbed (''; or the suspect): a heat
         the barn cannot have (the indoor temperature sensor drifting, or a heat source the model
         lacks) or the fans' capacity jumping (fans losing capacity if the heat balance agrees, the
         CO2 sensor drifting up if the heat balance needs a heat sink to agree; either, when the heat
-        balance cannot tell yet)."""
+        balance cannot tell yet). fan_sd: the fan factor's standard deviation: an estimate still
+        learning moves by more than the jump, by less than three of its sd."""
         p, prev = self.params, self.fan_prev_
         self.fan_prev_ = float(f_fan)
         out = []
         if abs(q_dist_kw) > p.q_dist_sigmas * q_dist_sd_kw:
             out.append(f"sensor t_in_c drifting (or unmodelled heat {q_dist_kw:+.1f} kW)")
-        if math.isfinite(prev) and prev - f_fan > p.fan_jump:
+        if math.isfinite(prev) and prev - f_fan > max(p.fan_jump, 3.0 * fan_sd):   # a learning estimate moves
             out.append("sensor co2_ppm drifting up (fans seem to lose capacity against the heat balance)"
                        if q_dist_kw < -q_dist_sd_kw else
                        f"fans losing capacity or sensor co2_ppm drifting up ({prev:.2f} -> {f_fan:.2f} in a day)")
