@@ -12,7 +12,8 @@
 # Shared assumptions (not market prices; this project's choices, docs/metrics.md):
 #   fixed_eur_head_day   housing, labour and capital per head and day, so that slower growth
 #                        costs days
-#   welfare_eur_head_h   a shadow price per head-hour at THI >= 72 (welfare, not a market price)
+#   welfare_eur_head_h   a shadow price per head-hour at THI >= 72 and per head and THI unit-hour
+#                        above 72 (welfare, not a market price; models/control/bioeconomic.py)
 #   band_eur_head_h      value of an hour outside the fixed band per head for B1 (the climate MPC
 #                        without biology)
 #   milk_replacer_eur_kg not priced (null) in every scenario: the default herd is bought weaned

@@ -9,7 +9,11 @@ growth, from the growth response (models/growth/response.py) at the day's body w
 so intake and gain come from the same response (an intake drop under heat stress is never a
 saving by itself: it comes with the larger loss of gain), and a day at a fraction f of
 thermoneutral gain wastes (1 - f) of that day's fixed cost; welfare: a shadow price per
-head-hour at THI >= 72 (on top of the growth response); wear: actuator switching points at the
+head-hour at THI >= 72 and per head and THI unit-hour above it, p_w sum over THI >= 72 of
+(1 + THI - 72) dt (the hour at the threshold, and the heat load accumulated above it as in
+the accumulated heat load units of Gaughan, J. B., Mader, T. L., Holt, S. M., Lisle, A. (2008).
+A new heat load index for feedlot cattle. J. Anim. Sci. 86(1), 226-234.
+doi:10.2527/jas.2007-0305; on top of the growth response); wear: actuator switching points at the
 wear price; band (the climate MPC without biology only): head-hours outside the fixed band at
 its value. The multipliers m are the guidance's and the tuner's (1 = the prices as they are).
 Hard limits (THI 79, CO2 3000 ppm less a margin for the plant-model gap, RH 85 %, T above the
@@ -135,7 +139,7 @@ def _growth_welfare_core(t, rh, air, thi, t0, dt, rh0, drh, air_nodes, A, D, c_g
             fd = _trilinear(D, i, fi, j, fj, k, fk)
             g_acc += c_gain * (1.0 - fa) - c_feed * (1.0 - fd)
             if thi[p, q] >= thi_welfare:
-                w_acc += 1.0
+                w_acc += 1.0 + (thi[p, q] - thi_welfare)
         growth[p] = dt_day * g_acc
         welfare[p] = dt_h * c_welfare * w_acc
     return growth, welfare
@@ -157,6 +161,13 @@ def growth_and_welfare_eur(pred, pricer: GrowthPricer, g, prices: Prices, n_head
                                 dt_s / 3600.0)
 
 
+def welfare_units_h(thi, dt_s: float) -> float:
+    """The welfare term's head-hours of a record: sum over THI >= 72 of (1 + THI - 72) dt, h."""
+    t = np.asarray(thi, float)
+    hot = t >= THI_WELFARE
+    return float(np.sum(1.0 + t[hot] - THI_WELFARE)) * dt_s / 3600.0
+
+
 def water_eur(pred, prices: Prices) -> np.ndarray:
     """Pad water cost per candidate over the horizon, EUR (N,)."""
     return np.asarray(pred.water_l, float).sum(axis=1) * prices.water_eur_l
@@ -174,7 +185,7 @@ def realised_cost_eur_head(energy_kwh, hour_local, water_l, thi, herd: dict, pri
     the day's records instead of a prediction (no wear term).
 
     energy at the tariff + pad water + (p_lw ADG_tn + p_fixed)(1 - ADG/ADG_tn)
-    - p_feed (DMI_tn - DMI) + p_welfare x hours at THI >= 72, the growth term at the day's
+    - p_feed (DMI_tn - DMI) + p_welfare x welfare_units_h, the growth term at the day's
     thermoneutral gain and intake (zero without a positive ADG_tn).
 
     energy_kwh: (steps, 4) final energy by ENERGY_KINDS, kWh for the herd; hour_local: (steps,)
@@ -190,5 +201,5 @@ def realised_cost_eur_head(energy_kwh, hour_local, water_l, thi, herd: dict, pri
     if np.isfinite(adg_tn) and adg_tn > 0 and np.isfinite(adg) and np.isfinite(dmi):
         growth = ((prices.live_weight_eur_kg * adg_tn + prices.fixed_eur_head_day) * (1.0 - adg / adg_tn)
                   - prices.feed_eur_kg_dm * (dmi_tn - dmi))
-    welfare_h = float(np.sum(np.asarray(thi, float) >= THI_WELFARE)) * dt_s / 3600.0
+    welfare_h = welfare_units_h(thi, dt_s)
     return (energy + water) / n_head + growth + prices.welfare_eur_head_h * welfare_h

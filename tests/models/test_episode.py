@@ -367,7 +367,7 @@ def test_with_the_eur_objective_the_learners_reward_is_minus_the_days_realised_c
     assert g.herd_bw_kg < 350 and feed == pytest.approx(eu.ration_eur_kg_dm("grower"))
     want = (48 * (0.2 * eu.electricity_eur_kwh + 2.0 * eu.water_eur_m3 / 1000) / 40
             + (eu.live_weight_eur_kg * 1.0 + eu.fixed_eur_head_day) * 0.2 - feed * 0.5
-            + 6.0 * eu.welfare_eur_head_h)
+            + 6.0 * (1.0 + 75.0 - 72.0) * eu.welfare_eur_head_h)   # 6 h at THI 75: 4 welfare units an hour
     assert ep.day_reward(buf, herd, g, 1.1) == pytest.approx(-want, rel=1e-12)
     paper = Episode(synthetic_weather(START, 1, steps_per_day=48), None, None,
                     cfg.model_copy(update={"objective": "paper"}), growth=StandinGrowth(40))

@@ -64,12 +64,14 @@ def test_cold_below_the_lower_critical_temperature_costs_feed():
     assert np.all(cold > 0.0)
 
 
-def test_welfare_counts_head_hours_at_thi_72_and_water_its_litres():
+def test_welfare_counts_head_hours_at_thi_72_and_the_thi_units_above_and_water_its_litres():
+    """An hour at THI 73 is 1 + (73 - 72) = 2 welfare units a head; at 72 one; below none."""
     pr = price_scenario("eu")
     p = _pred(24.0, thi=73.0, h=12, water_l=10.0)
     p.thi[1, 6:] = 71.0   # candidate 1: half the horizon below 72
+    p.thi[2, :] = 72.0    # candidate 2: at the threshold
     _, welfare = growth_and_welfare_eur(p, GrowthPricer(G.herd_bw_kg), G, pr, 120.0, DT_S)
-    np.testing.assert_allclose(welfare, 120 * pr.welfare_eur_head_h * np.array([1.0, 0.5, 1.0]))
+    np.testing.assert_allclose(welfare, 120 * pr.welfare_eur_head_h * np.array([2.0, 1.0, 1.0]))
     np.testing.assert_allclose(water_eur(p, pr), 120.0 * pr.water_eur_m3 / 1000.0)
 
 

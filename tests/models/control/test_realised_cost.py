@@ -40,6 +40,8 @@ def test_half_the_thermoneutral_gain_loses_half_the_days_gain_value_and_fixed_co
 def test_every_hour_at_thi_72_or_above_costs_the_welfare_price():
     assert _cost(TN, thi=72.0) == pytest.approx(24.0 * EU.welfare_eur_head_h, rel=1e-12)
     assert _cost(TN, thi=71.99) == 0.0
+    # and every THI unit above 72 another welfare price per hour: 24 h at 74.5 = 24 x 3.5
+    assert _cost(TN, thi=74.5) == pytest.approx(24.0 * 3.5 * EU.welfare_eur_head_h, rel=1e-12)
 
 
 def test_no_growth_term_without_a_thermoneutral_gain():
