@@ -31,6 +31,29 @@ def pytest_configure(config):
     if _on_ci() and not SHARED.is_dir():
         raise pytest.UsageError(f"CI=true but the shared test data is missing: {SHARED} "
                                 "(../shared beside the checkout)")
+    _temp_root_in_memory(config)
+
+
+#: a RAM file system for the run's temporary folders (tmp_path, the workers' DAGSTER_HOME)
+RAM_TEMP_ROOT = Path("/dev/shm")
+#: the free space it must have to be used, bytes (a run writes a few hundred MB)
+RAM_TEMP_MIN_FREE = 4 << 30
+
+
+def _temp_root_in_memory(config) -> None:
+    """The run's temporary folders go to :data:`RAM_TEMP_ROOT` when it has room: the CLI and
+    Dagster tests commit to SQLite and DuckDB files hundreds of times, and on a disk each commit
+    waits for its fsync (a one-day ``barntwin run`` 22 s on ext4, 13 s in RAM). The files and the
+    code that writes them are the same; no test asserts survival of a power cut. ``--basetemp``
+    or ``PYTEST_DEBUG_TEMPROOT`` set by hand win; xdist workers use the controller's choice."""
+    if config.option.basetemp or os.environ.get("PYTEST_DEBUG_TEMPROOT") or _xdist_worker(config):
+        return
+    try:
+        vfs = os.statvfs(RAM_TEMP_ROOT)
+    except OSError:
+        return
+    if vfs.f_bavail * vfs.f_frsize >= RAM_TEMP_MIN_FREE and os.access(RAM_TEMP_ROOT, os.W_OK):
+        os.environ["PYTEST_DEBUG_TEMPROOT"] = str(RAM_TEMP_ROOT)
 
 
 def _missing_shared_file(exc: BaseException | None) -> Path | None:
