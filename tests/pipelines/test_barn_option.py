@@ -9,7 +9,6 @@ heat on a cold day and its thermostat heats more.
 """
 
 import hashlib
-import io
 import json
 import os
 import subprocess
@@ -33,6 +32,7 @@ from assets.settings import (
 )
 from models.barn_ifc import load_barn
 from models.climate.spec import default_barn, default_barn_path, load_barn_spec
+from warehouse.kstore import KStore
 
 REPO = Path(__file__).resolve().parents[2]
 EXE = Path(sys.executable).with_name("barntwin")
@@ -186,10 +186,12 @@ def test_every_command_refuses_a_missing_or_invalid_barn_in_one_line(tmp_path, c
             assert "geometry.volume_m3" in lines[0]
 
 
-def _lineage(kstore: Path, home: Path, asset: str) -> list[dict]:
-    csv = _cli("sql", "--kstore", kstore, "--csv", f"SELECT details_json FROM lineage WHERE asset = '{asset}' "
-               "ORDER BY materialized_at", home=home).stdout
-    return [json.loads(r) for r in pd.read_csv(io.StringIO(csv))["details_json"]]
+def _lineage(kstore: Path, asset: str) -> list[dict]:
+    """The lineage details of ``asset`` in the KStore's published snapshot, oldest first (read
+    here, not through `barntwin sql`: what is tested is what the runs recorded)."""
+    df = KStore(kstore).read_df("SELECT details_json FROM lineage WHERE asset = ? ORDER BY materialized_at",
+                                [asset])
+    return [json.loads(r) for r in df["details_json"]]
 
 
 @pytest.mark.slow
@@ -205,20 +207,19 @@ def test_run_records_the_barn_reuses_its_episode_and_recomputes_for_another(tmp_
     short_config.write_text(yaml.safe_dump(cfg))
     run = ("run", "--config", short_config, "--days", "1", "--select", "*single_episode")
     _cli(*run, "--barn", half, home=home)
-    [barn_row] = _lineage(kstore, home, "barn_spec")
+    [barn_row] = _lineage(kstore, "barn_spec")
     assert barn_row["barn_sha256"] == sha and barn_row["ua_w_k"] == pytest.approx(846.0)
     assert barn_row["fan_capacity_m3_s"] == pytest.approx(42000.0 / 3600.0)
-    [ep] = _lineage(kstore, home, "single_episode")
+    [ep] = _lineage(kstore, "single_episode")
     assert ep["barn_sha256"] == sha and ep["resumed_after_day"] == 0
     _cli(*run, "--barn", half, home=home)                       # the same barn: the stored day
     _cli(*run, home=home)                                       # the default barn: computed
-    eps = _lineage(kstore, home, "single_episode")
+    eps = _lineage(kstore, "single_episode")
     assert eps[1]["episode_run_id"] == ep["episode_run_id"] and eps[1]["resumed_after_day"] == 1
     assert eps[2]["episode_run_id"] != ep["episode_run_id"] and eps[2]["resumed_after_day"] == 0
     assert eps[2]["barn_sha256"] == hashlib.sha256(default_barn_path().read_bytes()).hexdigest()
-    t = _cli("sql", "--kstore", kstore, "--csv", "SELECT run_id, avg(t_in_c) AS t FROM ss_step GROUP BY run_id",
-             home=home).stdout
-    mean_t = pd.read_csv(io.StringIO(t)).set_index("run_id")["t"]
+    t = KStore(kstore).read_df("SELECT run_id, avg(t_in_c) AS t FROM ss_step GROUP BY run_id")
+    mean_t = t.set_index("run_id")["t"]
     # 2019-07-10 is a hot day at Qazvin: half the fan capacity holds the barn warmer
     assert mean_t[ep["episode_run_id"]] > mean_t[eps[2]["episode_run_id"]]
 
