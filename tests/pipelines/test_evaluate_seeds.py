@@ -26,7 +26,7 @@ def test_seeds_give_a_row_each_and_the_summary_is_their_mean_and_sd(tmp_path):
     assert set(rows["uncertainty"]) == {"uncertain"} and set(rows["forecast"]) == {"persistence_climatology"}
     # each seed draws its own plant: the factors differ, and so does the barn's energy
     f = rows.set_index("seed")[[c for c in rows.columns if c.startswith("plant_f_")]]
-    assert f.shape[1] == 4 and not np.allclose(f.loc[0], f.loc[1])
+    assert f.shape[1] == 5 and not np.allclose(f.loc[0], f.loc[1])   # fans, envelope, pads, mass, herd
     assert rows["energy_kwh_head_day"].nunique() == 2
     summ = pd.read_csv(out / "evaluation_summary.csv")
     one = summ[(summ["scenario"] == "B0") & (summ["price_scenario"] == "eu") & (summ["grid"] == "none")]

@@ -190,13 +190,14 @@ def test_dearer_growth_buys_more_cooling(spec, load, weather_of):
     """A live-weight price ten times higher makes the bio-economic MPC spend more on cooling a
     hot day and keeps the herd cooler: fewer THI degree-hours above 72, the severity of the heat
     stress (a count of steps at THI >= 72 flips with the phase of the hysteresis band's held
-    moves on a single day, and the welfare price per head-hour is the same in both runs)."""
+    moves on a single day). The welfare shadow price is off in both runs, so that only the growth
+    price differs (with it, the heat load's price alone already buys full cooling on this day)."""
     from dataclasses import replace
 
     from models.control.mpc_candidate import MPCParams
 
     W, hours = weather_of("summer", days=1.0)
-    base = price_scenario("eu")
+    base = price_scenario("eu").model_copy(update={"welfare_eur_head_h": 0.0})
     res = {}
     for k, pr in (("eu", base), ("dear", base.model_copy(update={"live_weight_eur_kg": 10 * base.live_weight_eur_kg}))):
         ctrl = make_controller("mpc", spec, mpc_params=replace(MPCParams(), prices=pr))
