@@ -92,8 +92,8 @@ def test_simulate_from_the_console_exits_0_and_prices_the_mpc(tmp_path):
 def test_simulate_learns_the_barn_and_finds_a_fan_fault(tmp_path):
     """`simulate --uncertainty seed=0 --fault fan=0.5@...`: the trace carries the estimates with
     their sd beside the plant's true factors (the fan factor halved from the fault on), and the
-    fault alarm names the fans within 2 hours of it; a malformed fault or uncertainty is refused
-    with rc 2 naming the option."""
+    fault alarm names the fans within 2 hours of it; a malformed fault is refused with rc 2
+    naming the option (the other options' refusals: tests/pipelines/test_simulate_twin.py)."""
     import pandas as pd
 
     out = tmp_path / "trace.csv"
@@ -109,6 +109,5 @@ def test_simulate_learns_the_barn_and_finds_a_fan_fault(tmp_path):
     assert after.plant_f_fan_capacity.iloc[0] == pytest.approx(0.5 * before.plant_f_fan_capacity.iloc[-1], rel=1e-5)
     first = after[after.fault_alarm == 1].time_utc.min()
     assert first - t_fault <= pd.Timedelta(hours=2) and "fans" in after[after.fault_alarm == 1].fault_reason.iloc[0]
-    for opt, bad in (("--fault", "fan=2@2018-07-11T08:00"), ("--uncertainty", "seed=x"), ("--estimator", "maybe")):
-        res = _cli("simulate", "--days", "1", opt, bad, home=tmp_path, check=False)
-        assert res.returncode == 2 and opt in res.stderr, (opt, bad, res.stderr)
+    res = _cli("simulate", "--days", "1", "--fault", "fan=2@2018-07-11T08:00", home=tmp_path, check=False)
+    assert res.returncode == 2 and "--fault" in res.stderr and "fraction" in res.stderr, res.stderr
