@@ -6,7 +6,7 @@ B3's margin at least B0's and B1's as a paired mean over the seeds (with its 95 
 Student's t); no more heat-limited days than B0; the estimates consistent (the truth within 2 sd
 on >= 90 % of the days, every factor); the fan-capacity error at the end at most half its
 nominal error; no fault alarm without a fault. Prints a Markdown table of each goal with its
-figures.
+figures, and what each of B3's layers buys (B3 minus each B3-no_* ablation, paired by seed).
 
     .venv/bin/python bench/estimator_goals.py RUNS [--write runs.csv]
 
@@ -87,6 +87,24 @@ def goals(runs: pd.DataFrame, period: str, prices: str) -> list[tuple[str, str, 
     return out
 
 
+def layer_pairs(runs: pd.DataFrame, period: str, prices: str) -> list[tuple[str, str, str, str]]:
+    """What each of B3's layers buys: B3 minus each ablation (B3-no_*) paired by seed, with 95 %
+    intervals: (ablation, margin EUR/head-d, hours at THI >= 72, HVAC kWh/head-d)."""
+    sel = runs[(runs["period"] == period) & (runs["price_scenario"] == prices)]
+    by = {s: g.set_index("seed") for s, g in sel.groupby("scenario")}
+    if "B3" not in by:
+        return []
+    out = []
+    for name in sorted(s for s in by if s.startswith("B3-no_")):
+        cells = []
+        for col, fmt in (("margin_per_head_day", "{:+.4f}"), ("welfare_thi72_h", "{:+.0f}"),
+                         ("energy_kwh_head_day", "{:+.3f}")):
+            m, lo, hi, n = _paired(by["B3"][col], by[name][col])
+            cells.append(f"{fmt.format(m)} ({fmt.format(lo)} .. {fmt.format(hi)}, n={n})")
+        out.append((name, *cells))
+    return out
+
+
 def _met(ok) -> str:
     return "met" if bool(ok) else "**missed**"
 
@@ -109,6 +127,12 @@ def main() -> None:
                 print(f"\n### {period}, {prices}\n\n| goal | | figures |\n|---|---|---|")
                 for g, m, f in rows:
                     print(f"| {g} | {m} | {f} |")
+            pairs = layer_pairs(runs, period, prices)
+            if pairs:
+                print(f"\n### What each layer buys B3: B3 minus the ablation, paired by seed ({period}, {prices})\n\n"
+                      "| ablation | margin, EUR/head-d | hours at THI >= 72 | HVAC kWh/head-d |\n|---|---|---|---|")
+                for row in pairs:
+                    print("| " + " | ".join(row) + " |")
 
 
 if __name__ == "__main__":
