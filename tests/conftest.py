@@ -97,9 +97,13 @@ HEAVY_SESSION_FIXTURES = ("real_runs", "qazvin_W_heldout")
 def pytest_collection_modifyitems(config, items):
     """Under ``--dist loadgroup`` a test that uses a heavy session fixture, or a module-scoped
     fixture of its own module, runs on the worker its group goes to, so that fixture is built
-    once; every other test is handed to whichever worker is free. Without xdist: nothing to do."""
+    once; every other test is handed to whichever worker is free. The end-to-end tests (marked
+    slow) are handed out first, so that the short ones fill the workers' ends instead of one
+    worker finishing a long test alone (the longest-first rule; the order within each kind is
+    kept). Without xdist: nothing to do."""
     if not config.pluginmanager.hasplugin("xdist"):
         return
+    items.sort(key=lambda it: it.get_closest_marker("slow") is None)
     for item in items:
         info = getattr(item, "_fixtureinfo", None)
         if info is None:
