@@ -10,7 +10,7 @@ import pandas as pd
 
 from models.climate.factors import FACTOR_NAMES
 from models.control.forecast import make_forecast
-from models.engine.faults import Fault, parse_fault, sensor_drift
+from models.engine.faults import SENSOR_KINDS, Fault, parse_fault, sensor_drift
 from models.engine.plant import Plant
 from models.engine.sensor import SensorStage
 from models.engine.uncertainty import SENSOR_SIGMA, draw_mismatch, draw_sensor_bias, mismatched_spec
@@ -71,9 +71,10 @@ def twin_parts(spec, plant: Plant, uncertainty: str, estimator: str, fault: str 
         except ValueError as e:
             raise ValueError(f"--fault: {e}") from None
     factors = {} if seed is None else draw_mismatch(seed, _UNCERTAIN["plant_mismatch"])
+    in_plant = f if f is not None and f.kind not in SENSOR_KINDS else None
     plant = replace(plant, spec=mismatched_spec(spec, factors) if factors else plant.spec,
-                    herd_factor=factors.get("herd", 1.0), fault=f if f is not None and f.kind in ("fan", "damper", "pad") else None)
-    drift = (lambda k: sensor_drift(f, k, plant.dt_s)) if f is not None else None
+                    herd_factor=factors.get("herd", 1.0), fault=in_plant)
+    drift = (lambda k: sensor_drift(f, k, plant.dt_s)) if f is not None and in_plant is None else None
     sensor = None
     if seed is not None or drift is not None:
         sensor = SensorStage(noise=SENSOR_SIGMA if seed is not None else None,
