@@ -89,8 +89,9 @@ class ClosedLoop:
             obs = self.observation(k, x, W, u_prev, load, hour, H)
             out = step(obs, guidance, round(hour * per_hour), held)
             cmd, held = out.cmd, out.held
-            u, overridden = plant.applied(cmd.as_array(), k, hour, w, cmd.safety_break)
-            step.applied(cmd.as_array(), w, load)   # what the controller commanded: the plant's own stays its own
+            u_cmd = cmd.as_array()
+            u, overridden = plant.applied(u_cmd, k, hour, w, cmd.safety_break)
+            step.applied(u_cmd, w, load)   # what the controller commanded: the plant's own stays its own
             x_next, fl = plant.step_row(x, u, w, load)
             if recorder is not None:
                 rh, thi = self.recorded_rh_thi(obs, x)

@@ -176,9 +176,7 @@ class BarnEstimator:
         alarm = self.faults.update(y, S, Y_h, y0, u, self.z_[ukf.Z_B0:])
         if self.faults.g_[0] > self.faults.params.threshold:
             i = ukf.Z_F0
-            self.z_[i] *= self.faults.params.fan_factor
-            self.P_[i, :] = self.P_[:, i] = 0.0
-            self.P_[i, i] = self._P0[i, i]
+            self._restart(i, self.z_[i] * self.faults.params.fan_factor)
             self.faults.g_[0] = 0.0
         return alarm
 
@@ -187,10 +185,11 @@ class BarnEstimator:
         z, P = self.z_, self.P_
         f0, n = ukf.Z_F0, fac.N_F
         f, sd = z[f0:f0 + n].copy(), np.sqrt(np.maximum(np.diag(P)[f0:f0 + n], 0.0))
-        why = _refusal(f, sd, self.params.sd_floor)
-        if why:
-            self._restart(f0 + np.flatnonzero((f < fac.FACTOR_RANGE[0]) | (f > fac.FACTOR_RANGE[1])
-                                              | (sd < self.params.sd_floor)))
+        lo, hi = fac.FACTOR_RANGE
+        bad = (f < lo) | (f > hi) | (sd < self.params.sd_floor)
+        why = _refusal(f, sd, self.params.sd_floor) if bad.any() else ""
+        for i in f0 + np.flatnonzero(bad):
+            self._restart(i, 1.0)
         x = np.array([z[0], z[1], z[2] * 1e-3, z[3]])
         k = None
         if not why:
@@ -200,13 +199,13 @@ class BarnEstimator:
         return Estimate(x, f, sd, float(z[ukf.Z_QD] * 1000.0), z[ukf.Z_B0:].copy(), not why, why, nu, S,
                         fault, k)
 
-    def _restart(self, idx: np.ndarray) -> None:
-        """The factors ``idx`` (indices into z) back to nominal with their prior uncertainty."""
-        for i in idx:
-            self.P_[i, :] = 0.0
-            self.P_[:, i] = 0.0
-            self.P_[i, i] = self._P0[i, i]
-            self.z_[i] = 1.0
+    def _restart(self, i: int, value: float) -> None:
+        """Factor ``i`` (an index into z) restarted at ``value`` with its prior uncertainty and no
+        correlation (a refused estimate at nominal, a faulty fan bank at the degraded capacity)."""
+        self.P_[i, :] = 0.0
+        self.P_[:, i] = 0.0
+        self.P_[i, i] = self._P0[i, i]
+        self.z_[i] = value
 
     def take_alarms(self) -> tuple[int, str]:
         """(steps with an alarm, the first alarm) since the last call, and start counting again."""

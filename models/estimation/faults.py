@@ -99,7 +99,7 @@ class FaultDetector:
         The prior standard deviation of each sensor's offset (degC, %RH, ppm).
 
     Learned state: ``g_`` the CUSUM of each hypothesis, ``u_stuck_`` the damper position the
-    damper hypothesis holds, ``alarm_`` the current alarm ('' none), ``n_`` the readings seen,
+    damper hypothesis holds, ``n_`` the readings seen,
     ``fan_prev_`` the fan factor at the last daily check, ``daily_`` that check's alarm.
     """
 
@@ -110,7 +110,6 @@ class FaultDetector:
     def reset(self) -> None:
         self.g_ = np.zeros(len(HYPOTHESES))
         self.u_stuck_ = math.nan
-        self.alarm_ = ""
         self.n_ = 0
         self.fan_prev_ = math.nan
         self.daily_ = ""
@@ -137,8 +136,7 @@ class FaultDetector:
         alarms += [f"sensor {SENSORS[j]} offset {bias[j]:+.3g}" for j in range(len(SENSORS)) if off[j]]
         if self.daily_:
             alarms.append(self.daily_)
-        self.alarm_ = "; ".join(alarms)
-        return self.alarm_
+        return "; ".join(alarms)
 
     def daily(self, f_fan: float, q_dist_kw: float, q_dist_sd_kw: float, fan_sd: float = 0.0) -> str:
         """The once-a-day check of what the estimator has absorbed (''; or the suspect): a heat
@@ -160,12 +158,12 @@ class FaultDetector:
         return self.daily_
 
     def get_state(self) -> dict:
-        return {"fan_prev": self.fan_prev_, "daily": self.daily_, "g": self.g_.tolist(), "u_stuck": self.u_stuck_, "alarm": self.alarm_, "n": self.n_}
+        return {"g": self.g_.tolist(), "u_stuck": self.u_stuck_, "n": self.n_, "fan_prev": self.fan_prev_,
+                "daily": self.daily_}
 
     def set_state(self, state: dict) -> None:
         self.g_ = np.asarray(state.get("g", np.zeros(len(HYPOTHESES))), float)
         self.u_stuck_ = float(state.get("u_stuck", math.nan))
-        self.alarm_ = str(state.get("alarm", ""))
         self.fan_prev_ = float(state.get("fan_prev", math.nan))
         self.daily_ = str(state.get("daily", ""))
         self.n_ = int(state.get("n", 0))
