@@ -85,25 +85,41 @@ def check_time_ordered(steps: pd.DataFrame, days: pd.DataFrame,
     return ok, det
 
 
+def expected_load_w_head(days: pd.DataFrame) -> pd.Series:
+    """The herd heat (W/head) each day's climate should use, by day: the growth output of the day
+    before; an empty pen (``heads_present`` 0) none; a batch's first day after the episode's
+    (``heads_bought`` > 0) its entry load, CIGR (2002) heat at the load's weight and the entry
+    gain (models.episode.loop.entry_rec). A frame without the batch columns: the day before."""
+    from models.climate.herd_load import cigr_total_heat_w
+    from models.episode.loop import ENTRY_ADG_KG
+
+    d = days.set_index(days["day"].astype("int64")).sort_index()
+    out = d["hp_w_head"].shift(1)
+    if "heads_present" in d and "heads_bought" in d:
+        entry = (d["heads_bought"] > 0) & (d["heads_present"] > 0)
+        out = out.where(~entry, cigr_total_heat_w(d["bw_load_kg"].to_numpy(float), ENTRY_ADG_KG))
+        out = out.where(d["heads_present"] > 0, 0.0)
+    return out
+
+
 def check_herd_load_lag(steps: pd.DataFrame, days: pd.DataFrame) -> tuple[bool, dict]:
     """The herd heat production the climate used on day d (W/head) equals the growth output of
-    day d-1, for every day after the first (units: both W per head; source of the load)."""
+    day d-1, for every day after the first (units: both W per head; source of the load); an empty
+    pen's day none and a new batch's first day its entry load (expected_load_w_head)."""
     used = steps.groupby("day")["hp_load_w_head"].agg(["min", "max"])
     if (used["max"] - used["min"]).abs().max() > 0:
         varying = used.index[(used["max"] != used["min"])].tolist()[:10]
         return False, {"load_varies_within_day": varying}
-    out = days.set_index(days["day"].astype("int64"))["hp_w_head"]
-    prev = out.shift(1, fill_value=np.nan)
-    prev.index = out.index
-    d = used.index.intersection(out.index)
-    d = d[d > out.index.min()]
+    want = expected_load_w_head(days)
+    d = used.index.intersection(want.index)
+    d = d[d > want.index.min()]
     a = used.loc[d, "min"].to_numpy()
-    b = prev.reindex(d).to_numpy()
+    b = want.reindex(d).to_numpy()
     missing = d[~np.isfinite(b)]
     bad = ~np.isclose(a, b, rtol=RTOL, atol=0.0)
     ok = not bad.any()
     return ok, {"days_checked": len(d), "missing_previous_day": missing[:10].tolist(),
-                "mismatch": [{"day": int(x), "used_w_head": float(u), "growth_day_before_w_head": float(g)}
+                "mismatch": [{"day": int(x), "used_w_head": float(u), "expected_w_head": float(g)}
                              for x, u, g in zip(d[bad][:5], a[bad][:5], b[bad][:5])]}
 
 

@@ -182,3 +182,28 @@ def test_the_calves_are_bought_on_the_first_day_of_each_batch(episode):
     assert (days.loc[~first, "heads_bought"] == 0).all() and (days.loc[~first, "kg_bought"] == 0.0).all()
     # two batches bought and sold; the third would enter after the last day
     assert days["heads_bought"].sum() == days["heads_sold"].sum() == 2 * E2E_N
+
+
+def test_the_coupling_checks_pass_across_sales_cleaning_and_restock(episode):
+    """The herd load of a day is the herd of the day before, an empty pen none and a new batch's
+    first day its entry load: every coupling check of the single_episode asset holds across the
+    two sales, the cleaning gaps and the restock (the batch boundaries are in the frames)."""
+    from models.episode.checks import run_all
+
+    days, steps = episode
+    assert (days["heads_present"] == 0).any() and (days["heads_bought"].iloc[1:] > 0).any()
+    results = run_all(steps, days)
+    assert all(ok for ok, _ in results.values()), {k: d for k, (ok, d) in results.items() if not ok}
+
+
+def test_the_herd_load_check_still_finds_a_load_taken_from_the_wrong_day(episode):
+    """The load check of a batched episode fails when an occupied day's load is not the day
+    before's herd heat."""
+    from models.episode.checks import check_herd_load_lag
+
+    days, steps = episode
+    occupied = days.loc[(days["heads_present"] > 0) & (days["heads_bought"] == 0), "day"].iloc[2]
+    wrong = steps.copy()
+    wrong.loc[wrong["day"] == occupied, "hp_load_w_head"] *= 1.01
+    ok, det = check_herd_load_lag(wrong, days)
+    assert not ok and det["mismatch"][0]["day"] == occupied
