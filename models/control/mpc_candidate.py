@@ -192,11 +192,14 @@ def _fine(pred: Prediction, n: int) -> tuple[np.ndarray, ...]:
     return tuple(a[:, :n] if a.shape[1] > n else a for a in (pred.t_in_c, pred.co2_ppm, pred.rh_pct, pred.thi))
 
 
-def _model(obs: Observation):
+def _model(obs: Observation, predictor):
     """The estimator's calibrated model of the barn in the observation (models.estimation), or
-    None: the predictor's nominal barn."""
+    None: the predictor's nominal barn (also for a predictor that takes no calibration, the QLPV
+    surrogate: it plans from the estimated state on the barn it was identified on)."""
     est = obs.extra.get("estimate")
-    return est if est is not None and est.valid else None
+    if est is None or not est.valid or not getattr(predictor, "calibrates", True):
+        return None
+    return est
 
 
 def _horizon_weather(obs: Observation, H: int) -> np.ndarray:
@@ -326,7 +329,8 @@ class CandidateMPC(ControllerBase):
         W = _horizon_weather(obs, H)
         Ufull = (np.broadcast_to(U[:, None, :], (U.shape[0], H, N_U)) if lim is None
                  else np.minimum(U[:, None, :], lim[None]))
-        pred = self.predictor.rollout(np.asarray(obs.x, float), Ufull, W[:H], obs.load, model=_model(obs))
+        pred = self.predictor.rollout(np.asarray(obs.x, float), Ufull, W[:H], obs.load,
+                                      model=_model(obs, self.predictor))
         viol, carbon = self._gas_terms(obs, pred, W[:H], g)
         hours = (obs.hour_local + p.dt_s / 3600.0 * np.arange(H)) % 24.0
         need = self.safety.required_vent(obs)
@@ -387,7 +391,7 @@ class CandidateMPC(ControllerBase):
         g0 = gas_start(obs, self.predictor.spec)
         if g0 is None or pred.flow_m3h is None:
             return np.zeros(n), np.zeros(n)
-        model = _model(obs)
+        model = _model(obs, self.predictor)
         k = with_sources(spec_constants(self.predictor.spec) if model is None else model.constants, obs.load.gas)
         G, GE = gas_rollout(g0, pred.X, np.asarray(pred.flow_m3h, float), np.asarray(pred.w_sup, float),
                             W, k, obs.load.gas.vector, p.dt_s)
@@ -444,7 +448,7 @@ class CandidateMPC(ControllerBase):
         if c is None or c[0] is not p.weights or c[1] is not g or c[2] != p.use_bio:
             c = self._ew_cache = (p.weights, g, p.use_bio, effective_weights(p.weights, g, p.use_bio))
         spec = self.predictor.spec
-        model = _model(obs)
+        model = _model(obs, self.predictor)
         q = self._prm_cache
         if q is None or q[0] is not p or q[1] is not c[3] or q[2] is not g or q[3] != n_head:
             q = self._prm_cache = (p, c[3], g, n_head, dk.decision_params(p, g, c[3], REFERENCE_WEIGHTS, n_head, spec))

@@ -49,7 +49,9 @@ class ClimatePredictor:
     kind: 'mechanistic' (models.climate.simulator.rollout) or 'qlpv'
     (models.climate.qlpv.rollout, same signature). Also answers vent_need(observation): the
     ventilation fraction air quality needs (vent_need.py), used by the safety filter and the
-    conflict term.
+    conflict term. ``calibrates``: whether the rollout takes an estimator's calibrated barn (the
+    mechanistic model's kernel constants); the QLPV surrogate is identified on the nominal barn
+    and plans on it from the estimated state.
     """
 
     def __init__(self, spec, kind: str = "mechanistic", dt_s: float = 300.0,
@@ -63,6 +65,7 @@ class ClimatePredictor:
         self.co2_target_ppm, self.rh_target_pct, self.u_vent_min = co2_target_ppm, rh_target_pct, u_vent_min
         self.nh3_target_ppm = float(nh3_target_ppm)
         self._need_cache: tuple = (None, 0.0)
+        self.calibrates = kind == "mechanistic"
         if kind == "mechanistic":
             # the compiled rollout also returns RH and THI after each step (one loop)
             self._rollout = lambda x0, U, W, load, model=None: simulator.rollout(
@@ -81,7 +84,7 @@ class ClimatePredictor:
         if model is None:
             out = self._rollout(np.asarray(x0, float), U, np.asarray(W, float), load)
         else:
-            if self.kind != "mechanistic":
+            if not self.calibrates:
                 raise ValueError("a calibrated model needs the mechanistic predictor")
             out = self._rollout(np.asarray(x0, float), U, np.asarray(W, float), load, model)
         X, flows = out[0], out[1]

@@ -49,3 +49,27 @@ def test_vent_need_grows_when_co2_is_above_target(spec, load):
     assert 0.1 <= n_lo < 0.3
     # steady-state balance: 0.2 x (2920 - 420) / (2500 - 420) = 0.240
     assert np.isclose(n_hi, max(n_lo, 0.2 * 2500 / 2080), rtol=1e-6)
+
+
+def test_the_qlpv_predictor_plans_from_the_estimate_under_uncertainty(spec):
+    """B3 with the QLPV surrogate under the evaluation's uncertainty: the barn estimator runs (its
+    factors are recorded) and the MPC plans from the estimated state on the surrogate's own barn,
+    which takes no calibrated kernel constants (the mechanistic predictor does)."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+    from _episode_growth_standin import synthetic_weather
+
+    from models.episode import EpisodeConfig, run_episode
+    from models.episode.config import uncertainty_fields
+    from models.growth.barn_mode import DEFAULT_DIET_PROGRAM
+
+    cfg = EpisodeConfig(n_days=2, growth={"diet_program": DEFAULT_DIET_PROGRAM}, start_date="2016-07-10", scenario="B3", qlpv_predictor=True,
+                        n_vent_levels=3, n_heat_levels=2, n_cool_levels=2, horizon_steps=3,
+                        **uncertainty_fields("uncertain"))
+    assert cfg.use_estimator
+    res = run_episode(synthetic_weather(cfg.start_date, cfg.n_days), None, None, cfg)
+    assert len(res.days) == 2
+    assert np.isfinite(res.days["est_f_fan_capacity"]).all()
+    assert not ClimatePredictor(spec, "qlpv").calibrates and ClimatePredictor(spec).calibrates
