@@ -24,7 +24,7 @@ from assets.settings import (
     qlpv_barn_warning,
     run_config_hash,
 )
-from models.evaluation.runs import RunKey, run_scenario
+from models.evaluation.runs import RunKey, reference_for, reference_key, run_scenario
 from models.evaluation.study import study_table
 from models.weather import pipeline as wp
 from models.weather.site import Site
@@ -128,11 +128,14 @@ def scenario_run(context: dg.AssetExecutionContext, twin: TwinResource) -> dg.Ma
     ccll = pd.read_parquet(d / "ccll_daily.parquet")
     s = twin.settings()
     base = episode_config(s)
-    if (why := qlpv_barn_warning(s, run.config(base))) is not None:
+    cfg = run.config(base)
+    if (why := qlpv_barn_warning(s, cfg)) is not None:
         context.log.warning(why)
-    rec = run_scenario(w5, ccll, run, base, spec=barn_spec(s))
+    ref = segments.read_or_write_reference(studies_root(twin), reference_key(cfg), code_version(),
+                                           lambda: reference_for(cfg))
+    rec = run_scenario(w5, ccll, run, base, sarg_ref=ref, spec=barn_spec(s))
     row = {**rec.row, "seed": run.seed, "start_date": run.start, "run_days": run.days, "warmup_days": run.warmup,
-           "herd": run.herd, "config_hash": run_config_hash(s, run.config(base), d), "code_version": code_version(),
+           "herd": run.herd, "config_hash": run_config_hash(s, cfg, d), "code_version": code_version(),
            "barn_sha256": content_sha256(barn_path(s))}
     path = segments.write_run(studies_root(twin) / "runs", site, run.key, row, rec.days, rec.steps)
     context.log.info(f"{site} {run.key}: comfort {row['comfort_pct']:.1f} %, "

@@ -41,6 +41,24 @@ def write_run(root: Path, site: str, run: str, row: dict, days: pd.DataFrame, st
     return d
 
 
+def reference_path(root: Path, key: str, version: str) -> Path:
+    """The study's shared SARG reference of a reference key (models.evaluation.runs.reference_key)
+    under a code version."""
+    return Path(root) / "sarg" / f"{version}-{key}.parquet"
+
+
+def read_or_write_reference(root: Path, key: str, version: str, build) -> pd.DataFrame:
+    """The shared SARG reference of ``key``: read when a run of the study wrote it, else
+    ``build()`` and written (atomically: a run beside it reads a whole file or none)."""
+    path = reference_path(root, key, version)
+    if path.exists():
+        return pd.read_parquet(path)
+    ref = build()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    _atomic_parquet(ref.reset_index(drop=True), path)
+    return ref
+
+
 def is_complete(root: Path, site: str, run: str) -> bool:
     """True when the run's row segment exists."""
     return (run_dir(root, site, run) / "row.parquet").exists()

@@ -128,12 +128,11 @@ def build_controller(cfg: EpisodeConfig, spec):
     return CandidateMPC(pred, b1_params(params) if name == "b1" else params, safety=safety, name=name)
 
 
-def default_growth(cfg: EpisodeConfig):
-    """The episode's growth model: models.growth barn mode with ``cfg.growth`` (HerdConfig fields),
-    fattened in ``cfg.batches`` (or, without, one batch over the horizon: ``cfg.single_batch``),
-    entering at ``cfg.entry_bw_kg`` where set, herd-mean TNZ, ``cfg.n_head`` and seed."""
-    from models.guidance.growth_port import BarnGrowthAdapter
-
+def growth_args(cfg: EpisodeConfig) -> tuple[dict, int, int]:
+    """(HerdConfig fields, heads, seed) of the episode's growth model: ``cfg.growth`` fattened in
+    ``cfg.batches`` (or, without, one batch over the horizon: ``cfg.single_batch``), entering at
+    ``cfg.entry_bw_kg`` where set, herd-mean TNZ, ``cfg.n_head`` and seed. Everything the model
+    depends on, so also the key of a shared SARG reference."""
     if not cfg.growth:
         raise ValueError("EpisodeConfig.growth is empty: pass the herd config (the 'herd' mapping of "
                          "config/herd_default.yaml) or a growth model to run_episode(growth=...)")
@@ -148,7 +147,15 @@ def default_growth(cfg: EpisodeConfig):
     g["n_head"] = cfg.n_head
     need = int(g.get("entry_age_d", 1) or 1) + cfg.n_days + 10
     g["horizon_days"] = max(int(g.get("horizon_days", 1500) or 1500), need)
-    return BarnGrowthAdapter(g, n_head=cfg.n_head, seed=cfg.seed)
+    return g, cfg.n_head, cfg.seed
+
+
+def default_growth(cfg: EpisodeConfig):
+    """The episode's growth model: models.growth barn mode with growth_args(cfg)."""
+    from models.guidance.growth_port import BarnGrowthAdapter
+
+    g, n_head, seed = growth_args(cfg)
+    return BarnGrowthAdapter(g, n_head=n_head, seed=seed)
 
 
 def reference_growth(cfg: EpisodeConfig):

@@ -8,6 +8,8 @@ the runs can be executed anywhere and aggregated later.
 
 from __future__ import annotations
 
+import hashlib
+import json
 import re
 from dataclasses import dataclass
 
@@ -23,6 +25,7 @@ from models.episode.config import (
     parse_uncertainty,
     uncertainty_fields,
 )
+from models.episode.loop import growth_args
 from models.evaluation.scenarios import SCENARIOS, relative_cost, run_one, scenario_configs
 from models.evaluation.table import event_row, scenario_row
 from models.evaluation.windows import window_base_config
@@ -114,9 +117,31 @@ class RunKey:
         return scenario_configs(EpisodeConfig(**b.model_dump()), [self.scenario])[self.scenario]
 
 
+def reference_key(cfg: EpisodeConfig) -> str:
+    """The key of a run's SARG reference (sha256, 16 hex): the growth model's arguments
+    (models.episode.loop.growth_args) and the days; runs of a study that differ only in their
+    controller, prices, uncertainty or grid events share it."""
+    g, n_head, seed = growth_args(cfg)
+    text = json.dumps({"growth": g, "n_head": n_head, "seed": seed, "days": cfg.n_days}, sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+#: SARG references built in this process, by reference_key (a worker of a study keeps them)
+_REFERENCES: dict[str, pd.DataFrame] = {}
+_REFERENCES_MAX = 8
+
+
 def reference_for(cfg: EpisodeConfig) -> pd.DataFrame:
-    """The SARG reference of a run's herd over its days (thermoneutral growth of the same model)."""
-    return sarg_reference(reference_growth(cfg), cfg.n_days)
+    """The SARG reference of a run's herd over its days (thermoneutral growth of the same model),
+    built once per reference_key in this process (a copy is returned)."""
+    key = reference_key(cfg)
+    ref = _REFERENCES.get(key)
+    if ref is None:
+        ref = sarg_reference(reference_growth(cfg), cfg.n_days)
+        if len(_REFERENCES) >= _REFERENCES_MAX:
+            _REFERENCES.pop(next(iter(_REFERENCES)))
+        _REFERENCES[key] = ref
+    return ref.copy()
 
 
 @dataclass
