@@ -23,7 +23,8 @@ from numba import njit
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from models.climate.axes import N_U, U_NAMES
-from models.climate.psychrometrics import humidity_ratio, wet_bulb_fast
+from models.climate.kernel import humidity_ratio as humidity_ratio_one
+from models.climate.kernel import wet_bulb_fast as wet_bulb_fast_one
 
 KINDS = ("vfd_fans", "staged_fans", "damper", "modulating_burner", "pad_pump", "lights")
 #: a step counter's value for "long ago"
@@ -183,19 +184,16 @@ class ActuatorBank:
         if state.get("pos") is None:
             self.pos_ = None
             return
-        self.pos_ = np.asarray(state["pos"], float)
-        self.on_steps_ = np.asarray(state["on_steps"], np.int64)
-        self.off_steps_ = np.asarray(state["off_steps"], np.int64)
-        self.since_move_ = np.asarray(state["since_move"], np.int64)
+        self.pos_ = np.array(state["pos"], float)   # copies: the timers advance in place
+        self.on_steps_ = np.array(state["on_steps"], np.int64)
+        self.off_steps_ = np.array(state["off_steps"], np.int64)
+        self.since_move_ = np.array(state["since_move"], np.int64)
 
     def locked(self, w) -> np.ndarray:
         """(5,) bool: the actuators the outdoor air w (t_out_c, rh_out_pct, ..., pressure_hpa)
         locks out (below the lockout temperature or the wet-bulb depression)."""
-        t, rh, p_pa = float(w[0]), float(w[1]), float(w[4]) * 100.0
-        out = t < self.lock_t
-        if np.any(self.lock_dep > 0.0) and not out[self.lock_dep > 0.0].all():
-            dep = t - float(wet_bulb_fast(t, humidity_ratio(t, rh, p_pa), p_pa))
-            out = out | (dep < self.lock_dep)
+        out = np.empty(N_U, np.bool_)
+        _locked_into(float(w[0]), float(w[1]), float(w[4]) * 100.0, self.lock_t, self.lock_dep, out)
         return out
 
     def window(self, w, override: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -212,21 +210,11 @@ class ActuatorBank:
         return win
 
     def _window(self, w, override: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """:meth:`window` computed."""
-        pos = self.pos_
-        lo, hi = np.maximum(0.0, pos - self.ramp_down), np.minimum(1.0, pos + self.ramp_up)
-        on = pos > 0.0
-        hi = np.where(~on, np.maximum(hi, self.min_level), hi)   # a start goes to the lowest level
-        frozen = self.since_move_ < self.dwell
-        must_run = self.must_run()
-        must_rest = ~on & (self.off_steps_ < self.min_off)
-        if override:
-            lo, hi = np.zeros(N_U), np.ones(N_U)
-            frozen, must_run, must_rest = np.zeros(N_U, bool), np.zeros(N_U, bool), np.zeros(N_U, bool)
-        lo = np.where(must_run, np.maximum(lo, np.maximum(self.min_level, 1e-9)), lo)
-        lock = self.locked(w)
-        hi = np.where(must_rest | lock, 0.0, hi)
-        lo = np.where(lock, 0.0, lo)
+        """:meth:`window` computed (the compiled _window_into)."""
+        lo, hi, frozen = np.empty(N_U), np.empty(N_U), np.empty(N_U, np.bool_)
+        _window_into(self.pos_, self.ramp_down, self.ramp_up, self.min_level, self.since_move_, self.dwell,
+                     self.on_steps_, self.min_on, self.off_steps_, self.min_off, self.lock_t, self.lock_dep,
+                     float(w[0]), float(w[1]), float(w[4]) * 100.0, bool(override), lo, hi, frozen)
         return lo, hi, frozen
 
     def must_run(self, override: bool = False) -> np.ndarray:
@@ -268,14 +256,64 @@ class ActuatorBank:
 
     def advance(self, v) -> None:
         """Advance the timers by one step in which the actuators followed v (5,)."""
-        v = np.asarray(v, float)
-        moved = np.abs(v - self.pos_) > 1e-12
-        on = v > 0.0
-        self.since_move_ = np.where(moved, 1, np.minimum(self.since_move_ + 1, LONG_AGO))
-        self.on_steps_ = np.where(on, np.minimum(self.on_steps_ + 1, LONG_AGO), 0)
-        self.off_steps_ = np.where(on, 0, np.minimum(self.off_steps_ + 1, LONG_AGO))
-        self.pos_ = v.copy()
+        v = np.array(v, float)
+        _advance_timers(v, self.pos_, self.since_move_, self.on_steps_, self.off_steps_)
+        self.pos_ = v
         self._window_cache = None
+
+
+@njit(cache=True)
+def _locked_into(t, rh, p_pa, lock_t, lock_dep, out):
+    """ActuatorBank.locked: below the lockout temperature, or (for an actuator with a wet-bulb
+    depression limit, when one is not locked already) a smaller wet-bulb depression."""
+    need = False
+    for a in range(out.shape[0]):
+        out[a] = t < lock_t[a]
+        if lock_dep[a] > 0.0 and not out[a]:
+            need = True
+    if need:
+        dep = t - wet_bulb_fast_one(t, humidity_ratio_one(t, rh, p_pa), p_pa)
+        for a in range(out.shape[0]):
+            out[a] = out[a] or dep < lock_dep[a]
+
+
+@njit(cache=True)
+def _window_into(pos, ramp_down, ramp_up, min_level, since_move, dwell, on_steps, min_on, off_steps, min_off,
+                 lock_t, lock_dep, t, rh, p_pa, override, lo, hi, frozen):
+    """ActuatorBank.window element by element: the ramp window (a start to the lowest level at
+    least), the dwell, the minimum run (lo at the lowest level) and rest (hi 0), the lockouts;
+    an override lifts all but the lockouts."""
+    lock = np.empty(pos.shape[0], np.bool_)
+    _locked_into(t, rh, p_pa, lock_t, lock_dep, lock)
+    for a in range(pos.shape[0]):
+        on = pos[a] > 0.0
+        l, h = max(0.0, pos[a] - ramp_down[a]), min(1.0, pos[a] + ramp_up[a])
+        if not on:
+            h = max(h, min_level[a])
+        fz = since_move[a] < dwell[a]
+        must_run = on and on_steps[a] < min_on[a]
+        must_rest = (not on) and off_steps[a] < min_off[a]
+        if override:
+            l, h, fz, must_run, must_rest = 0.0, 1.0, False, False, False
+        if must_run:
+            l = max(l, max(min_level[a], 1e-9))
+        if must_rest or lock[a]:
+            h = 0.0
+        if lock[a]:
+            l = 0.0
+        lo[a], hi[a], frozen[a] = l, h, fz
+
+
+@njit(cache=True)
+def _advance_timers(v, pos, since_move, on_steps, off_steps):
+    """ActuatorBank.advance on the timers (in place): a move resets the dwell count, a running
+    actuator counts its run, a stopped one its rest (each capped at LONG_AGO)."""
+    for a in range(v.shape[0]):
+        since_move[a] = 1 if abs(v[a] - pos[a]) > 1e-12 else min(since_move[a] + 1, LONG_AGO)
+        if v[a] > 0.0:
+            on_steps[a], off_steps[a] = min(on_steps[a] + 1, LONG_AGO), 0
+        else:
+            on_steps[a], off_steps[a] = 0, min(off_steps[a] + 1, LONG_AGO)
 
 
 @njit(cache=True)

@@ -17,6 +17,7 @@ import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+from numba import njit
 
 from models.climate.gas_air import N_GAS, with_sources
 from models.climate.herd_load import herd_prefactor_w
@@ -539,15 +540,12 @@ def wear_eur(U: np.ndarray, u_prev: np.ndarray, last_dir: np.ndarray, eur_cycle,
     costs one cycle, a reversal of a modulating one half a cycle (a full up-and-down stroke is
     one). on_off (5,) bool: which actuators start and stop (ActuatorBank.on_off; default the
     heater and the pads)."""
-    du = np.asarray(U, float) - np.asarray(u_prev, float)
-    moved = np.abs(du) > deadband
-    rev = moved & (np.sign(du) * np.asarray(last_dir, float) < 0.0)
-    start = (np.asarray(u_prev, float) <= 0.0) & (np.asarray(U, float) > 0.0)
-    c = np.asarray(eur_cycle, float)
     if on_off is None:
         on_off = np.zeros(N_U, bool)
         on_off[[I_HEAT, I_COOL]] = True
-    return (np.where(on_off, start, 0.5 * rev) * c).sum(axis=1)
+    U = np.ascontiguousarray(U, float).reshape(-1, N_U)
+    return _wear_rows(U, np.asarray(u_prev, float), np.asarray(last_dir, float), np.asarray(eur_cycle, float),
+                      float(deadband), np.asarray(on_off, np.bool_), _HALF)
 
 
 def reversal_band(U: np.ndarray, u_prev: np.ndarray, last_dir: np.ndarray, since_move_steps: np.ndarray,
@@ -556,11 +554,39 @@ def reversal_band(U: np.ndarray, u_prev: np.ndarray, last_dir: np.ndarray, since
     (vent, heat, cool) whose move reverses its last one, fading as exp(-t / memory) with the
     steps since that last move, so that a quick back-and-forth is held off while the day's slow
     rise and fall is not."""
-    du = np.asarray(U, float) - np.asarray(u_prev, float)
-    rev = (np.abs(du) > deadband) & (np.sign(du) * np.asarray(last_dir, float) < 0.0)
     w = band_eur * np.exp(-np.asarray(since_move_steps, float) / max(memory_steps, 1e-9))
     w[[I_LIGHT, I_DAMPER]] = 0.0
-    return (rev * w).sum(axis=1)
+    U = np.ascontiguousarray(U, float).reshape(-1, N_U)
+    return _wear_rows(U, np.asarray(u_prev, float), np.asarray(last_dir, float), w, float(deadband),
+                      _NONE_ON_OFF, _ONE)
+
+
+#: the weights of a reversal: half a cycle of wear, a whole band
+_HALF, _ONE = np.full(N_U, 0.5), np.ones(N_U)
+_NONE_ON_OFF = np.zeros(N_U, np.bool_)
+
+
+@njit(cache=True)
+def _reverses(du, last_dir, deadband):
+    """A move beyond the deadband against the direction of the last one."""
+    return abs(du) > deadband and ((du > 0.0 and last_dir < 0.0) or (du < 0.0 and last_dir > 0.0))
+
+
+@njit(cache=True)
+def _wear_rows(U, u_prev, last_dir, c, deadband, on_off, rev_weight):
+    """Per row of U: sum over the actuators of c x (a start for an on/off one, rev_weight x a
+    reversal for the others), summed as ndarray.sum(axis=1) sums five terms."""
+    out = np.empty(U.shape[0])
+    for r in range(U.shape[0]):
+        res = 0.0
+        for a in range(U.shape[1]):
+            if on_off[a]:
+                v = 1.0 if (u_prev[a] <= 0.0 and U[r, a] > 0.0) else 0.0
+            else:
+                v = rev_weight[a] if _reverses(U[r, a] - u_prev[a], last_dir[a], deadband) else 0.0
+            res += v * c[a]
+        out[r] = res
+    return out
 
 
 def _heads(load) -> float:

@@ -165,6 +165,7 @@ class SafetyFilter:
         if self.actuators is not None:
             self.actuators.reset()
         self.alarm_: str | None = None
+        self._emergency_cache: tuple | None = None
 
     def event_alarm(self, thi: np.ndarray, co2_ppm: np.ndarray, limited: np.ndarray, dt_s: float) -> str | None:
         """The alarm text when a predicted trajectory (THI and CO2 after each step, (H,)) crosses
@@ -214,7 +215,17 @@ class SafetyFilter:
     def emergency(self, obs: Observation, g: Guidance) -> bool:
         """THI at or above thi_alarm, CO2 or the NH3 reading above its hard limit, or the barn below
         the herd's lower critical temperature (``g.tnz_low_c``), or an invalid input (the failsafe
-        command): the filter may break the actuators' limits."""
+        command): the filter may break the actuators' limits. Kept for the (frozen) observation
+        and guidance objects it was asked for (the MPC and the filter ask several times a step)."""
+        c = self._emergency_cache
+        if c is not None and c[0] is obs and c[1] is g:
+            return c[2]
+        v = self._emergency(obs, g)
+        self._emergency_cache = (obs, g, v)
+        return v
+
+    def _emergency(self, obs: Observation, g: Guidance) -> bool:
+        """:meth:`emergency` computed."""
         p = self.params
         if not _inputs_valid(obs):
             return True
