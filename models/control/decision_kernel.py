@@ -17,8 +17,8 @@ import math
 import numpy as np
 from numba import njit
 
-from models.climate.gas_air import N_GAS, N_GAS_FLOWS, gas_rollout_into, nh3_bound_ppm
-from models.climate.kernel import N_FLOWS, outdoor, rollout_into
+from models.climate.gas_air import N_GAS, N_GAS_FLOWS, gas_rollout_into
+from models.climate.kernel import N_FLOWS, rollout_into
 from models.control.bioeconomic import _growth_welfare_core
 from models.control.command import I_HEAT, I_VENT
 from models.control.cost import (
@@ -31,7 +31,7 @@ from models.control.cost import (
     _safety_core,
     _switching_core,
 )
-from models.control.gas_cost import carbon_eur, nh3_violation
+from models.control.gas_cost import carbon_eur, nh3_violation, rows_near_limit
 
 OBJECTIVE_CODES = {"paper": 0, "bioeconomic": 1, "climate": 2}
 #: columns of the term matrix the kernel returns (NaN where the objective has no such term)
@@ -257,7 +257,7 @@ def _gas_terms(objective, X, F, E, W, k, prm, g0, gk, hf):
     if gk.shape[0] == 0:
         return viol, carbon
     priced = objective != 0 and prm[P_CARBON] > 0.0
-    rows = _rows_near_limit(X, F, W, k, prm[P_NH3_HARD], g0, gk, hf) if not priced else np.arange(n)
+    rows = rows_near_limit(X, F[:, :, 20], W, k, prm[P_NH3_HARD], g0, gk, hf) if not priced else np.arange(n)
     m = rows.shape[0]
     if m == 0:   # no row's NH3 can reach the limit (gas_air.nh3_bound_ppm): every violation is 0
         return viol, carbon
@@ -273,28 +273,6 @@ def _gas_terms(objective, X, F, E, W, k, prm, g0, gk, hf):
     if priced:
         carbon = carbon_eur(E, GE, prm[P_CARBON], prm[P_GRID])
     return viol, carbon
-
-
-@njit(cache=True)
-def _rows_near_limit(X, F, W, k, limit_ppm, g0, gk, hf):
-    """The rows whose NH3 over the first hf steps may reach the limit (all others provably stay
-    below it: gas_air.nh3_bound_ppm), ascending."""
-    n = X.shape[0]
-    if g0[0] >= limit_ppm:
-        return np.arange(n)
-    env = np.empty(5)
-    rho_min, p_max = np.inf, 0.0
-    for h in range(hf):
-        outdoor(W[0, h], k, env, False)
-        rho_min, p_max = min(rho_min, env[2]), max(p_max, env[0])
-    keep = np.empty(n, np.int64)
-    m = 0
-    for c in range(n):
-        b = nh3_bound_ppm(g0, X[c, :hf, 0], X[c, :hf, 1], F[c, :hf, 20], rho_min, p_max, gk, limit_ppm)
-        if b >= limit_ppm * (1.0 - 1e-6):   # a margin on the bound's own round-off
-            keep[m] = c
-            m += 1
-    return keep[:m]
 
 
 @njit(cache=True)

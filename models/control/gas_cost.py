@@ -15,6 +15,7 @@ import numpy as np
 from numba import njit
 
 from models.climate import gas_air as ga
+from models.climate import kernel as kn
 from models.climate.constants import GAS_CO2_KG_PER_KWH
 from models.gas.constants import GWP100_CH4, GWP100_N2O, N2O_PER_N
 from models.gas.inventory import EF4_DRY
@@ -35,6 +36,30 @@ def nh3_violation(nh3, limit_ppm, hf):
             if d > 0.0:
                 out[c] += d / NH3_UNIT_PPM
     return out
+
+
+@njit(cache=True)
+def rows_near_limit(X, Q, W, k, limit_ppm, g0, gk, hf):
+    """The rows of a rollout whose NH3 over the first hf steps may reach the limit, ascending (all
+    others provably stay below it: gas_air.nh3_bound_ppm): X (N, H+1, 4) the climate rollout, Q
+    (N, H) its supply flow, m3/h, W (NW, H, 5) its weather (the first row's extremes), k the
+    kernel constants, g0 the gas start."""
+    n = X.shape[0]
+    if g0[0] >= limit_ppm:
+        return np.arange(n)
+    env = np.empty(5)
+    rho_min, p_max = np.inf, 0.0
+    for h in range(hf):
+        kn.outdoor(W[0, h], k, env, False)
+        rho_min, p_max = min(rho_min, env[2]), max(p_max, env[0])
+    keep = np.empty(n, np.int64)
+    m = 0
+    for c in range(n):
+        b = ga.nh3_bound_ppm(g0, X[c, :hf, 0], X[c, :hf, 1], Q[c, :hf], rho_min, p_max, gk, limit_ppm)
+        if b >= limit_ppm * (1.0 - 1e-6):   # a margin on the bound's own round-off
+            keep[m] = c
+            m += 1
+    return keep[:m]
 
 
 @njit(cache=True)

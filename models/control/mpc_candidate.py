@@ -50,7 +50,13 @@ from models.control.cost import (
     switching_cost,
     total_cost,
 )
-from models.control.gas_cost import carbon_eur, gas_rollout, gas_start, nh3_violation
+from models.control.gas_cost import (
+    carbon_eur,
+    gas_rollout,
+    gas_start,
+    nh3_violation,
+    rows_near_limit,
+)
 from models.control.predictor import ClimatePredictor, Prediction
 from models.control.prices import Prices
 from models.control.safety import SafetyFilter, SafetyParams
@@ -394,11 +400,18 @@ class CandidateMPC(ControllerBase):
             return np.zeros(n), np.zeros(n)
         model = _model(obs, self.predictor)
         k = with_sources(spec_constants(self.predictor.spec) if model is None else model.constants, obs.load.gas)
-        G, GE = gas_rollout(g0, pred.X, np.asarray(pred.flow_m3h, float), np.asarray(pred.w_sup, float),
-                            W, k, obs.load.gas.vector, p.dt_s)
-        viol = nh3_violation(G[:, 1:, 0], p.limits.nh3_hard_ppm - p.nh3_margin_ppm, p.horizon_steps)
         pr = g.prices or p.prices
-        if p.objective == "paper" or pr.carbon_eur_t_co2e <= 0.0:
+        priced = p.objective != "paper" and pr.carbon_eur_t_co2e > 0.0
+        limit = p.limits.nh3_hard_ppm - p.nh3_margin_ppm
+        flow, w_sup = np.asarray(pred.flow_m3h, float), np.asarray(pred.w_sup, float)
+        rows = np.arange(n) if priced else rows_near_limit(pred.X, flow, W[None], k, limit, g0, obs.load.gas.vector,
+                                                           min(p.horizon_steps, W.shape[0]))
+        viol = np.zeros(n)
+        if rows.size == 0:   # no row's NH3 can reach the limit (gas_air.nh3_bound_ppm)
+            return viol, np.zeros(n)
+        G, GE = gas_rollout(g0, pred.X[rows], flow[rows], w_sup[rows], W, k, obs.load.gas.vector, p.dt_s)
+        viol[rows] = nh3_violation(G[:, 1:, 0], limit, p.horizon_steps)
+        if not priced:
             return viol, np.zeros(n)
         return viol, carbon_eur(pred.energy_kwh, GE, pr.carbon_eur_t_co2e / 1000.0, pr.grid_kg_co2e_kwh)
 
