@@ -691,10 +691,11 @@ def heads_present(state: HerdState) -> int:
 
 
 def arrivals(state: HerdState) -> tuple[int, float]:
-    """(heads, kg live weight) of the animals bought for the next day: in the barn and not yet
-    fed (the herd at entry, a restocked pen or, ``continuous``, the slots restocked after a
-    slaughter or death)."""
-    new = state.cum_dmi_kg == 0.0
+    """(heads, kg live weight) of the animals bought for the next day: in the barn at the entry
+    age, i.e. before their first day in it (the herd at entry, a restocked pen or, ``continuous``,
+    the slots restocked after a slaughter or death). A calf entering at birth drinks milk for days
+    before it eats any dry matter: not eating yet does not make it bought again."""
+    new = np.asarray(state.s["age"]) == state.cfg.entry_age_d
     if state.in_barn is not None:
         new = new & state.in_barn
     return int(new.sum()), float(state.bw_kg[new].sum())

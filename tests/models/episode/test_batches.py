@@ -207,3 +207,35 @@ def test_the_herd_load_check_still_finds_a_load_taken_from_the_wrong_day(episode
     wrong.loc[wrong["day"] == occupied, "hp_load_w_head"] *= 1.01
     ok, det = check_herd_load_lag(wrong, days)
     assert not ok and det["mismatch"][0]["day"] == occupied
+
+
+def test_calves_entering_at_birth_are_bought_once_though_they_eat_no_dry_matter_for_days():
+    """A herd entering at birth without batches drinks milk for days before it eats dry matter:
+    the pen reports its purchase on day 1 only (heads and live weight at entry), never again."""
+    from models.guidance.growth_port import BarnGrowthAdapter, indoor_day
+
+    g = BarnGrowthAdapter(default_herd_config(n_head=N, tnz="off", entry_age_d=1, horizon_days=200), n_head=N)
+    state = g.init()
+    first = g.pen(state)
+    assert first["bought"] == N and first["kg_bought"] == pytest.approx(float(np.sum(state.bw_kg)), rel=1e-12)
+    dmi = []
+    for _ in range(20):
+        state, out = g.step_day(state, indoor_day(12.5, 65.0, 0.3))
+        dmi.append(out["dmi_total_kg"])
+        assert g.pen(state)["bought"] == 0 and g.pen(state)["kg_bought"] == 0.0
+    assert dmi[0] == 0.0                     # the case: days without dry matter after entry
+
+
+def test_the_coupling_checks_pass_for_calves_entering_at_birth_without_batches():
+    """The paper's herd (calves at birth, no batches, milk before dry matter): each day's load is
+    the day before's herd heat; no day after the first is an entry day."""
+    from models.episode.checks import run_all
+    from models.growth.barn_mode import DEFAULT_DIET_PROGRAM
+
+    cfg = EpisodeConfig(n_days=4, n_head=E2E_N, start_date=START, scenario="B3", n_vent_levels=3,
+                        n_heat_levels=2, n_cool_levels=1, horizon_steps=3, keep_steps=True, batches=None,
+                        growth={"diet_program": DEFAULT_DIET_PROGRAM, "entry_age_d": 1})
+    res = run_episode(synthetic_weather(START, cfg.n_days), None, None, cfg)
+    assert res.days["heads_bought"].tolist() == [E2E_N, 0, 0, 0]
+    results = run_all(res.steps, res.days)
+    assert all(ok for ok, _ in results.values()), {k: d for k, (ok, d) in results.items() if not ok}
