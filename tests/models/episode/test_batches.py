@@ -237,5 +237,9 @@ def test_the_coupling_checks_pass_for_calves_entering_at_birth_without_batches()
                         growth={"diet_program": DEFAULT_DIET_PROGRAM, "entry_age_d": 1})
     res = run_episode(synthetic_weather(START, cfg.n_days), None, None, cfg)
     assert res.days["heads_bought"].tolist() == [E2E_N, 0, 0, 0]
+    assert (res.days["dmi_kg"] == 0.0).all()                  # milk only: no ration, no rumen yet
+    for col in ("ch4_ppm", "nh3_ppm", "n2o_ppm"):              # the barn's air stays defined
+        assert np.isfinite(res.steps[col]).all(), col
+    assert (res.days["ch4_kg"] == 0.0).all() and np.isfinite(res.days["ch4_ppm_mean"]).all()
     results = run_all(res.steps, res.days)
     assert all(ok for ok, _ in results.values()), {k: d for k, (ok, d) in results.items() if not ok}
