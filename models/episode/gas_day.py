@@ -74,7 +74,7 @@ class EpisodeGas:
         bal = rv.n_balance(self.reservoirs_, floor)
         booked = self._booked
         nh3_n = f["nh3_floor_kg_n"] + f["nh3_pit_kg_n"]
-        ent = float(enteric_ch4_kg_d(used.ge_mj, used.de_pct)) if used.ge_mj > 0.0 else 0.0
+        ent = float(enteric_ch4_kg_d(used.ge_mj, used.de_pct)) if used.n_head > 0 else 0.0
         n2o_ind = nh3_n * EF4_DRY * N2O_PER_N
         return {"nh3_ppm_mean": float(np.mean(buf_gas["nh3_ppm"])), "nh3_ppm_max": float(np.max(buf_gas["nh3_ppm"])),
                 "ch4_ppm_mean": float(np.mean(buf_gas["ch4_ppm"])), "n2o_ppm_mean": float(np.mean(buf_gas["n2o_ppm"])),

@@ -61,9 +61,12 @@ def enteric_ch4_kg_d(ge_mj_d, de_pct):
 
 def volatile_solids_kg_d(ge_mj_d, de_pct):
     """Volatile solids excreted, kg dry matter/d (IPCC 2019 eq. 10.24:
-    (GE (1 - DE/100) + UE GE) (1 - ASH) / 18.45)."""
+    (GE (1 - DE/100) + UE GE) (1 - ASH) / 18.45); none without a ration (GE 0, where DE is
+    undefined: a calf on milk alone)."""
     ge = np.asarray(ge_mj_d, float)
-    return (ge * (1.0 - np.asarray(de_pct, float) / 100.0) + UE_FRAC * ge) * (1.0 - ASH_FRAC) / GE_VS_MJ_PER_KG
+    vs = (ge * (1.0 - np.asarray(de_pct, float) / 100.0) + UE_FRAC * ge) * (1.0 - ASH_FRAC) / GE_VS_MJ_PER_KG
+    out = np.where(ge > 0.0, vs, 0.0)
+    return out if out.ndim else float(out)
 
 
 def mcf_pit_pct(t_manure_c):

@@ -139,9 +139,8 @@ def day_drivers(res: Reservoirs, exc: Excretion, gas, spec, t_manure_c: float) -
     g[ga.GK_TAN_PIT] = res.pit_tan_kg_m3
     g[ga.GK_A_PIT] = gas.pit_area_frac * area if res.pit_water_m3 > 0 else 0.0
     g[ga.GK_V_PIT_FRAC] = gas.pit_air_speed_frac
-    fed = exc.ge_mj > 0.0   # a calf on milk alone eats no ration yet: no rumen CH4, no feed VS
-    ch4 = inv.enteric_ch4_kg_d(exc.ge_mj, exc.de_pct) if fed else 0.0
-    vs = inv.volatile_solids_kg_d(exc.ge_mj, exc.de_pct) if fed else 0.0
+    ch4 = inv.enteric_ch4_kg_d(exc.ge_mj, exc.de_pct) if exc.n_head > 0 else 0.0
+    vs = inv.volatile_solids_kg_d(exc.ge_mj, exc.de_pct) if exc.n_head > 0 else 0.0
     ch4 = ch4 + inv.manure_ch4_kg_d(vs, t_manure_c)
     g[ga.GK_CH4] = float(ch4) / _S_PER_D / M_CH4_KG_MOL
     g[ga.GK_N2O] = float(inv.direct_n2o_kg_d(exc.n_excreted_kg, gas.manure_system)) / _S_PER_D / M_N2O_KG_MOL

@@ -55,6 +55,11 @@ def test_volatile_solids_eq_10_24_hand_computed():
     assert inv.volatile_solids_kg_d(ge, de) == pytest.approx(expected, rel=1e-12)
     # 2.57 kg VS/head/d: the order of the IPCC defaults for other cattle (2-3 kg/head/d)
     assert 2.0 < expected < 3.0
+    # no ration (a calf on milk alone: GE 0, DE undefined): no volatile solids, no enteric CH4
+    assert inv.volatile_solids_kg_d(0.0, float("nan")) == 0.0
+    assert inv.enteric_ch4_kg_d(0.0, float("nan")) == 0.0
+    np.testing.assert_array_equal(inv.volatile_solids_kg_d(np.array([0.0, ge]), np.array([np.nan, de])),
+                                  [0.0, expected])
 
 
 @pytest.mark.parametrize(("t_c", "mcf"), [(10.0, 17.0), (19.0, 39.0), (28.0, 80.0), (5.0, 17.0), (35.0, 80.0)])
