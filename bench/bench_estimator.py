@@ -25,10 +25,11 @@ from models.control.factory import make_controller
 from models.engine.observe import observe
 from models.estimation import ukf
 from models.estimation.estimator import BarnEstimator, _initial_z, _noise, estimator_params
+from models.estimation.faults import FaultParams
 
 
-def _per_step_us(fn, n: int) -> float:
-    for _ in range(20):
+def _per_step_us(fn, n: int, warm: int = 20) -> float:
+    for _ in range(warm):
         fn()
     t = time.perf_counter()
     for _ in range(n):
@@ -74,7 +75,7 @@ def main() -> None:
 
     mpc = make_controller("mpc", spec)
     g = Guidance()
-    t_c = _per_step_us(compiled, n)
+    t_c = _per_step_us(compiled, n, FaultParams().warmup_steps + 20)   # past the CUSUM's warm-up
     t_f = _per_step_us(filterpy_step, max(200, n // 10))
     t_m = _per_step_us(lambda: mpc.decide(obs, g), max(200, n // 10))
     print(f"barn estimator (compiled UKF, fault CUSUM included): {t_c:8.1f} us/step")

@@ -164,7 +164,9 @@ if "gas" in type(episode_config(load_settings())).model_fields:
 if {bw!r}:
     fields["entry_bw_kg"] = float({bw!r})
 cfg = type(episode_config(load_settings()))(**fields)
-run_episode(w5, ccll, None, cfg.model_copy(update={{"n_days": 1}}))   # numba cache, imports
+# numba cache and imports: two days, so that the fault detector's CUSUM (after its one-day
+# warm-up) is compiled before the timed days (each tree's cache starts empty)
+run_episode(w5, ccll, None, cfg.model_copy(update={{"n_days": 2}}))
 steps, rows, marks = [], [], []
 def on_day(day, sdf, row, ck):
     marks.append(time.process_time())

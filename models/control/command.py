@@ -192,3 +192,15 @@ class Observation:
     extra: dict = field(default_factory=dict)
     u_max: np.ndarray | None = None
     nh3_ppm: float = float("nan")
+
+    def with_(self, **changes: Any) -> Observation:
+        """A copy with some fields replaced: dataclasses.replace without the frozen __init__ (which
+        sets each field through object.__setattr__, ~15 us a step); Observation has no
+        __post_init__ to skip."""
+        unknown = changes.keys() - self.__dict__.keys()
+        if unknown:
+            raise TypeError(f"Observation has no field(s) {sorted(unknown)}")
+        out = object.__new__(Observation)
+        out.__dict__.update(self.__dict__)
+        out.__dict__.update(changes)
+        return out

@@ -8,7 +8,6 @@ over each step: y_k = y_{k-1} + (1 - exp(-dt / tau)) (x_k - y_{k-1}).
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 
 import numpy as np
 
@@ -59,4 +58,4 @@ class SensorFilter:
         if math.isfinite(rh):
             xf[2] = float(psy.humidity_ratio(t, rh, float(np.asarray(obs.w)[4]) * 100.0))
             thi = float(psy.thi_nrc(t, rh))
-        return replace(obs, x=xf, t_in_c=t, rh_in_pct=rh, co2_ppm=co2, thi_in=thi)
+        return obs.with_(x=xf, t_in_c=t, rh_in_pct=rh, co2_ppm=co2, thi_in=thi)

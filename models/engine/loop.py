@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import replace
 
 import numpy as np
 
@@ -69,7 +68,7 @@ class ClosedLoop:
             obs = observe(k * self.plant.dt_s, x, w, Wf, u_prev, load, hour, u_max=u_max, nh3_ppm=nh3)
         else:
             obs = self.sensor(k, x, w, Wf, u_prev, load, hour, nh3)
-            obs = obs if u_max is None else replace(obs, u_max=u_max)
+            obs = obs if u_max is None else obs.with_(u_max=u_max)
         return obs
 
     def run(self, x: np.ndarray, u_prev: Command, W: np.ndarray, k0: int, loads: Sequence,

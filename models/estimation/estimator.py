@@ -12,9 +12,10 @@ nominal model is used, the parameter restarts from its prior, and the estimate s
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit
 
 from models.climate import factors as fac
 from models.climate import kernel as kn
@@ -146,7 +147,7 @@ class BarnEstimator:
             self.estimate_ = self._estimate(np.full(3, np.nan), np.full((3, 3), np.nan))
         est = self.estimate_
         extra = {k: v for k, v in obs.extra.items() if k != "true"}   # the plant's truth stays out
-        return replace(obs, x=est.x, extra=extra | {"estimate": est})
+        return obs.with_(x=est.x, extra=extra | {"estimate": est})
 
     def predict(self, u: np.ndarray, w: np.ndarray, load: HerdLoad) -> None:
         """The prior of the next step: the command u (5,) applied under the outdoor air w (5,)
@@ -158,11 +159,10 @@ class BarnEstimator:
         pref, cigr = float(herd_prefactor_w(load)), load.hp_total_w_per_head is None
         stuck = self.faults.u_stuck_ if math.isfinite(self.faults.u_stuck_) else float(u[3])
         k0 = with_sources(self._k0, load.gas)   # the manure's CO2 in the CO2 balance (gas layer)
-        self._hyp = (*hypothesis_readings(self.z_, u, stuck, w, k0, self._aux, pref, cigr, self.dt_s,
-                                          lo, hi, self.faults.params.fan_factor, float(w[4]) * 100.0), u)
-        self.z_, self.P_, self._Y = ukf.predict(self.z_, self.P_, self._Q, u, w, k0, self._aux, pref,
-                                                cigr, self.dt_s, lo, hi)
-        self.P_ = ukf.bound_covariance(self.P_, self._var_max)
+        Y_h, y0, self.z_, self.P_, self._Y = _prior(self.z_, self.P_, self._Q, self._var_max, u, stuck, w, k0,
+                                                    self._aux, pref, cigr, self.dt_s, lo, hi,
+                                                    self.faults.params.fan_factor, float(w[4]) * 100.0)
+        self._hyp = (Y_h, y0, u)
         self.prior_ = True
 
     def _detect(self, y: np.ndarray, S: np.ndarray) -> str:
@@ -184,19 +184,14 @@ class BarnEstimator:
 
     def _estimate(self, nu: np.ndarray, S: np.ndarray, alarm: str = "") -> Estimate:
         """The Estimate of the posterior; a refused factor restarts from its prior."""
-        z, P = self.z_, self.P_
-        f0, n = ukf.Z_F0, fac.N_F
-        f, sd = z[f0:f0 + n].copy(), np.sqrt(np.maximum(np.diag(P)[f0:f0 + n], 0.0))
+        z = self.z_
         lo, hi = fac.FACTOR_RANGE
-        bad = (f < lo) | (f > hi) | (sd < self.params.sd_floor)
-        why = _refusal(f, sd, self.params.sd_floor) if bad.any() else ""
-        for i in f0 + np.flatnonzero(bad):
-            self._restart(i, 1.0)
-        x = np.array([z[0], z[1], z[2] * 1e-3, z[3]])
-        k = None
-        if not why:
-            k = np.empty(kn.N_K)
-            fac.scale_into(self._k0, self._aux, f, z[ukf.Z_QD] * 1000.0, k)
+        f, sd, bad, x, k = _posterior(z, self.P_, self._k0, self._aux, lo, hi, self.params.sd_floor)
+        why = ""
+        if bad.any():
+            why, k = _refusal(f, sd, self.params.sd_floor), None
+            for i in ukf.Z_F0 + np.flatnonzero(bad):
+                self._restart(i, 1.0)
         fault = "; ".join(a for a in (alarm, f"estimate refused: {why}" if why else "") if a)
         return Estimate(x, f, sd, float(z[ukf.Z_QD] * 1000.0), z[ukf.Z_B0:].copy(), not why, why, nu, S,
                         fault, k)
@@ -232,6 +227,32 @@ class BarnEstimator:
         self.faults.set_state(state.get("faults", {}))
         self.alarms_ = list(state.get("alarms", [0, ""]))
         self.estimate_ = None
+
+
+@njit(cache=True)
+def _prior(z, P, Q, var_max, u, u_stuck, w, k0, aux, pref, cigr, dt, lo, hi, fan_factor, p_pa):
+    """The step's prior in one call: the readings each fault hypothesis predicts from the
+    posterior z (faults.hypothesis_readings), then the UKF prior (z, P bounded, sigma points)."""
+    Y_h, y0 = hypothesis_readings(z, u, u_stuck, w, k0, aux, pref, cigr, dt, lo, hi, fan_factor, p_pa)
+    zm, Pm, Y = ukf.predict(z, P, Q, u, w, k0, aux, pref, cigr, dt, lo, hi)
+    return Y_h, y0, zm, ukf.bound_covariance(Pm, var_max), Y
+
+
+@njit(cache=True)
+def _posterior(z, P, k0, aux, lo, hi, sd_floor):
+    """(factors, their sd, which are refused (outside lo..hi or sd below the floor), the climate
+    state (4,) in SI, the calibrated kernel constants (N_K,)) of the posterior z, P."""
+    n = fac.N_F
+    f, sd, bad = np.empty(n), np.empty(n), np.empty(n, np.bool_)
+    for j in range(n):
+        f[j] = z[ukf.Z_F0 + j]
+        v = P[ukf.Z_F0 + j, ukf.Z_F0 + j]
+        sd[j] = math.sqrt(0.0 if v < 0.0 else v)   # noqa: FURB136 - NaN stays NaN, as np.maximum
+        bad[j] = f[j] < lo or f[j] > hi or sd[j] < sd_floor
+    x = np.array([z[0], z[1], z[2] * 1e-3, z[3]])
+    k = np.empty(kn.N_K)
+    fac.scale_into(k0, aux, f, z[ukf.Z_QD] * 1000.0, k)
+    return f, sd, bad, x, k
 
 
 def estimator_params(**changes) -> EstimatorParams:

@@ -89,6 +89,15 @@ def log_likelihood_ratio(y, y_h, y0, S):
     return 0.5 * (b @ Si @ b - a @ Si @ a)
 
 
+@njit(cache=True)
+def cusum_step(g, active, y, Y_h, y0, S):
+    """Page's CUSUM of each hypothesis one reading on (g (len(HYPOTHESES),) in place): the
+    log-likelihood ratio of an active hypothesis added, the sum floored at 0."""
+    for i in range(g.shape[0]):
+        v = g[i] + (log_likelihood_ratio(y, Y_h[i], y0, S) if active[i] else 0.0)
+        g[i] = v if v > 0.0 else 0.0   # noqa: FURB136 - Python max(0.0, v) exactly, NaN to 0
+
+
 class FaultDetector:
     """CUSUM of each actuator hypothesis and the sensor offsets' range.
 
@@ -125,9 +134,7 @@ class FaultDetector:
             return ""
         active = np.array([u[0] > 0.05, abs(u[3] - self.u_stuck_) > p.min_du if math.isfinite(self.u_stuck_)
                            else False, u[2] > 0.05])
-        for i in range(len(HYPOTHESES)):
-            llr = log_likelihood_ratio(y, Y_h[i], y0, S) if active[i] else 0.0
-            self.g_[i] = max(0.0, self.g_[i] + llr)
+        cusum_step(self.g_, active, y, Y_h, y0, S)
         if self.g_[1] == 0.0 or not math.isfinite(self.u_stuck_):
             self.u_stuck_ = float(u[3])
         alarms = [f"{HYPOTHESES[i]} (CUSUM {self.g_[i]:.0f})" for i in range(len(HYPOTHESES))

@@ -111,13 +111,35 @@ def predict(z, P, Q, u, w, k0, aux, pref, cigr, dt, lo, hi):
         _propagate(chi[i], u, w, k0, aux, pref, cigr, dt, lo, hi, kbuf, env, xi, xo, fo, Y[i])
     zm = np.zeros(n)
     for i in range(m):
-        zm += wm[i] * Y[i]
+        for a in range(n):
+            zm[a] += wm[i] * Y[i, a]
     Pm = Q.copy()
+    d = np.empty(n)
     for i in range(m):
-        d = Y[i] - zm
-        Pm += wc[i] * np.outer(d, d)
-    Pm = 0.5 * (Pm + Pm.T)
-    return zm, Pm, _sigma_points(zm, Pm, c)
+        for a in range(n):
+            d[a] = Y[i, a] - zm[a]
+        _add_outer(Pm, wc[i], d, d)
+    return zm, _symmetric(Pm), _sigma_points(zm, Pm, c)
+
+
+@njit(cache=True)
+def _add_outer(A, w, a, b):
+    """A += w * outer(a, b) in place, element by element as numpy forms it."""
+    for i in range(a.shape[0]):
+        for j in range(b.shape[0]):
+            A[i, j] += w * (a[i] * b[j])
+
+
+@njit(cache=True)
+def _symmetric(A):
+    """0.5 * (A + A.T) in place (the symmetric part; each pair summed once, as numpy sums it)."""
+    n = A.shape[0]
+    for i in range(n):
+        A[i, i] = 0.5 * (A[i, i] + A[i, i])
+        for j in range(i + 1, n):
+            v = 0.5 * (A[i, j] + A[j, i])
+            A[i, j], A[j, i] = v, v
+    return A
 
 
 @njit(cache=True)
@@ -152,13 +174,18 @@ def correct(z, P, Y, y, R, p_pa):
             H[i, a] = hy[keep[a]]
     ym = np.zeros(q)
     for i in range(m):
-        ym += wm[i] * H[i]
+        for a in range(q):
+            ym[a] += wm[i] * H[i, a]
     S = np.zeros((q, q))
     C = np.zeros((n, q))
+    dy, dz = np.empty(q), np.empty(n)
     for i in range(m):
-        dy = H[i] - ym
-        S += wc[i] * np.outer(dy, dy)
-        C += wc[i] * np.outer(Y[i] - z, dy)
+        for a in range(q):
+            dy[a] = H[i, a] - ym[a]
+        for a in range(n):
+            dz[a] = Y[i, a] - z[a]
+        _add_outer(S, wc[i], dy, dy)
+        _add_outer(C, wc[i], dz, dy)
     for a in range(q):
         for b in range(q):
             S[a, b] += R[keep[a], keep[b]]
@@ -171,7 +198,7 @@ def correct(z, P, Y, y, R, p_pa):
             S_full[keep[a], keep[b]] = S[a, b]
     z1 = z + K @ v
     P1 = P - K @ S @ K.T
-    return z1, 0.5 * (P1 + P1.T), nu, S_full
+    return z1, _symmetric(P1), nu, S_full
 
 
 @njit(cache=True)
