@@ -24,8 +24,10 @@ Cases, each in a fresh subprocess per tree (its peak RSS its own):
   windows     (--windows DATE:BW:UNCERTAINTY,..) B3 episodes of --window-days days from DATE with
               the herd entering at BW kg (empty: the configured entry) under the uncertainty preset
               ('uncertain': the evaluation's persistence-climatology forecast, plant mismatch and
-              sensor noise; 'none'), both trees interleaved: CPU steps/s and CPU s per day after an
-              untimed warm-up episode, timed over days 2..N (the set-up and the first day left
+              sensor noise; 'none'), both trees interleaved after an untimed pass of every window
+              (each tree's numba cache starts empty: functions first called on a later day would
+              compile inside the timed days): CPU steps/s and CPU s per day after an
+              untimed warm-up day, timed over days 2..N (the set-up and the first day left
               out), and whether the two trees' steps and days frames are equal bit
               for bit (a hash of every value's bytes, floats as their bit patterns)
   gas         (--gas DATE:BW:UNCERTAINTY,..) B3 windows of the current tree with the gas layer off
@@ -164,9 +166,7 @@ if "gas" in type(episode_config(load_settings())).model_fields:
 if {bw!r}:
     fields["entry_bw_kg"] = float({bw!r})
 cfg = type(episode_config(load_settings()))(**fields)
-# numba cache and imports: two days, so that the fault detector's CUSUM (after its one-day
-# warm-up) is compiled before the timed days (each tree's cache starts empty)
-run_episode(w5, ccll, None, cfg.model_copy(update={{"n_days": 2}}))
+run_episode(w5, ccll, None, cfg.model_copy(update={{"n_days": 1}}))   # imports (the numba cache: _windows)
 steps, rows, marks = [], [], []
 def on_day(day, sdf, row, ck):
     marks.append(time.process_time())
@@ -334,11 +334,13 @@ def _windows(trees: dict, tmp: str, spec: str, days: int, repeats: int) -> None:
     """The windows case (module docstring): CPU steps/s of both trees and their records' equality."""
     wins = [tuple(w.split(":")) for w in spec.split(",") if w]
     res = {(k, w): [] for k in trees for w in wins}
-    for _ in range(repeats):
+    for rep in range(repeats + 1):   # the first pass untimed: it fills each tree's numba cache
         for w in wins:
             for k, tree in trees.items():
-                res[k, w].append(_py(WINDOW.format(tree=str(tree), tmp=tmp, days=days, date=w[0], bw=w[1],
-                                                   unc=w[2], gas=True), tree))
+                r = _py(WINDOW.format(tree=str(tree), tmp=tmp, days=days, date=w[0], bw=w[1], unc=w[2], gas=True),
+                        tree)
+                if rep > 0 or "error" in r:
+                    res[k, w].append(r)
     print(f"\nB3 windows of {days} days (median of {repeats} interleaved runs): CPU steps/s (CPU s per day)")
     print(f"{'window':32s} {'baseline':>16s} {'current':>16s} {'ratio':>6s} {'records':>8s} {'load':>5s}")
     for w in wins:
