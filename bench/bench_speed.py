@@ -341,8 +341,10 @@ def _windows(trees: dict, tmp: str, spec: str, days: int, repeats: int) -> None:
                         tree)
                 if rep > 0 or "error" in r:
                     res[k, w].append(r)
-    print(f"\nB3 windows of {days} days (median of {repeats} interleaved runs): CPU steps/s (CPU s per day)")
-    print(f"{'window':32s} {'baseline':>16s} {'current':>16s} {'ratio':>6s} {'records':>8s} {'load':>5s}")
+    print(f"\nB3 windows of {days} days (median of {repeats} interleaved runs): CPU steps/s (CPU s per day); ratio: "
+          "the median of the back-to-back pairs' ratios, and their range (the machine's speed varies by "
+          "+-20 % from run to run)")
+    print(f"{'window':32s} {'baseline':>16s} {'current':>16s} {'ratio':>6s} {'range':>9s} {'records':>8s} {'load':>5s}")
     for w in wins:
         rs = {k: res[k, w] for k in trees}
         errs = [r["error"] for v in rs.values() for r in v if "error" in r]
@@ -351,8 +353,9 @@ def _windows(trees: dict, tmp: str, spec: str, days: int, repeats: int) -> None:
             continue
         sps = {k: _med(v, "steps_per_cpu_s") for k, v in rs.items()}
         same = len({r["hash"] for v in rs.values() for r in v}) == 1
+        pairs = sorted(c["steps_per_cpu_s"] / b["steps_per_cpu_s"] for b, c in zip(rs["baseline"], rs["current"]))
         print(f"{':'.join(w):32s} " + " ".join(f"{sps[k]:7.0f} ({_med(rs[k], 'cpu_s_per_day'):5.3f} s)" for k in trees)
-              + f" {sps['current'] / sps['baseline']:5.2f}x {'equal' if same else 'DIFFER':>8s}"
+              + f" {statistics.median(pairs):5.2f}x {pairs[0]:5.2f}-{pairs[-1]:4.2f} {'equal' if same else 'DIFFER':>8s}"
               f" {statistics.mean(r['load'] for v in rs.values() for r in v):5.1f}")
 
 

@@ -156,7 +156,7 @@ class ActuatorBank:
         """Start at position u0, every timer long ago; None: the position is not known yet
         (:meth:`started` is False until :meth:`reset` gives one)."""
         self.breaks_ = 0
-        self._window_cache = None
+        self._window_cache = self._must_run_cache = None
         if u0 is None:
             self.pos_ = None
             return
@@ -180,7 +180,7 @@ class ActuatorBank:
 
     def set_state(self, state: dict) -> None:
         self.breaks_ = int(state.get("breaks", 0))
-        self._window_cache = None
+        self._window_cache = self._must_run_cache = None
         if state.get("pos") is None:
             self.pos_ = None
             return
@@ -222,7 +222,10 @@ class ActuatorBank:
         override)."""
         if override:
             return np.zeros(N_U, bool)
-        return (self.pos_ > 0.0) & (self.on_steps_ < self.min_on)
+        if self._must_run_cache is None:   # kept until the state changes (asked several times a step)
+            self._must_run_cache = (self.pos_ > 0.0) & (self.on_steps_ < self.min_on)
+            self._must_run_cache.setflags(write=False)
+        return self._must_run_cache
 
     def project(self, U, w, override: bool = False) -> np.ndarray:
         """The commands (..., 5) the actuators would follow for commands U next step (no state
@@ -259,7 +262,7 @@ class ActuatorBank:
         v = np.array(v, float)
         _advance_timers(v, self.pos_, self.since_move_, self.on_steps_, self.off_steps_)
         self.pos_ = v
-        self._window_cache = None
+        self._window_cache = self._must_run_cache = None
 
 
 @njit(cache=True)

@@ -141,13 +141,19 @@ def _same(a, b):
     return True
 
 
+#: the flows of the rollout a Prediction carries (kernel.N_FLOWS order: the water drawn, the
+#: ventilation and the supply air's humidity ratio), in this order
+PREDICTED_FLOWS = (6, 20, 23)
+
+
 @njit(cache=True)
 def decide_kernel(objective, x0, U, u_prev, W, k, pref, cigr, prm, last_dir, acts, air_nodes, grid_adg, grid_dmi,
                   grid_ax, umax, g0, gk):
     """Roll the candidates U (N, 5), each held over the horizon, from x0 (4,) under W (1, H, 5) and
     score them against the previous command u_prev (5,): J (N,) (inf where a hard limit breaks
     while another candidate keeps them all) and the term matrix T (N, len(TERM_NAMES)). Returns
-    (chosen index, X, F, RH, THI, E, AIR, J, T): the rollout (kernel.rollout_into), E (N, H, 4)
+    (chosen index, X, F, RH, THI, E, AIR, J, T): the rollout (kernel.rollout_into) with F (N, H,
+    len(PREDICTED_FLOWS)) only the flows a Prediction carries, E (N, H, 4)
     the energy by kind (predictor.flows_energy_kwh), AIR (N, H) the air speed at the animals.
     prm: decision_params(); grid_ax: (t0, dt, rh0, drh) of the growth-response grids; umax (H, 5)
     caps each held candidate per step (mpc_candidate.planned_limits), or (0, 5): no cap. g0
@@ -173,13 +179,17 @@ def decide_kernel(objective, x0, U, u_prev, W, k, pref, cigr, prm, last_dir, act
         Uu[r] = U[first[r]]
     Xu, Fu, RHu, THIu, Eu, AIRu, Ju, Tu = _decide_rows(objective, x0, Uu, u_prev, W, k, pref, cigr, prm, last_dir,
                                                        acts, air_nodes, grid_adg, grid_dmi, grid_ax, umax, g0, gk)
-    X, F = np.empty((n,) + Xu.shape[1:]), np.empty((n,) + Fu.shape[1:])
+    horizon = Fu.shape[1]
+    X, F = np.empty((n,) + Xu.shape[1:]), np.empty((n, horizon, len(PREDICTED_FLOWS)))
     RH, THI, E, AIR = np.empty((n,) + RHu.shape[1:]), np.empty((n,) + THIu.shape[1:]), np.empty((n,) + Eu.shape[1:]), \
         np.empty((n,) + AIRu.shape[1:])
     J, T = np.empty(n), np.empty((n, Tu.shape[1]))
     for c in range(n):
         r = where[c]
-        X[c], F[c], RH[c], THI[c], E[c], AIR[c], T[c] = Xu[r], Fu[r], RHu[r], THIu[r], Eu[r], AIRu[r], Tu[r]
+        X[c], RH[c], THI[c], E[c], AIR[c], T[c] = Xu[r], RHu[r], THIu[r], Eu[r], AIRu[r], Tu[r]
+        for h in range(horizon):
+            for i in range(len(PREDICTED_FLOWS)):
+                F[c, h, i] = Fu[r, h, PREDICTED_FLOWS[i]]
         J[c] = Ju[r]
     return first_argmin(J), X, F, RH, THI, E, AIR, J, T
 

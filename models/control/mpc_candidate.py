@@ -488,8 +488,8 @@ class CandidateMPC(ControllerBase):
             _NO_GAS_STATE if g0 is None else g0, gk)
         terms = {name: T[:, i] for name, i in dk.OBJECTIVE_TERMS[code]}
         gas = load.gas is not None   # the gas layer's inputs only where it runs (as the array path)
-        pred = Prediction(X[:, 1:, 0], RH, THI, X[:, 1:, 3], E, X, F[:, :, 6], AIR,
-                          F[:, :, 20] if gas else None, F[:, :, 23] if gas else None)
+        pred = Prediction(X[:, 1:, 0], RH, THI, X[:, 1:, 3], E, X, F[:, :, 0], AIR,   # F: dk.PREDICTED_FLOWS
+                          F[:, :, 1] if gas else None, F[:, :, 2] if gas else None)
         terms.update(hard=T[:, dk.T_HARD], J=J, need=need, prediction=pred)
         return J, terms
 
@@ -568,7 +568,7 @@ def reversal_band(U: np.ndarray, u_prev: np.ndarray, last_dir: np.ndarray, since
     steps since that last move, so that a quick back-and-forth is held off while the day's slow
     rise and fall is not."""
     w = band_eur * np.exp(-np.asarray(since_move_steps, float) / max(memory_steps, 1e-9))
-    w[[I_LIGHT, I_DAMPER]] = 0.0
+    w[I_LIGHT] = w[I_DAMPER] = 0.0
     U = np.ascontiguousarray(U, float).reshape(-1, N_U)
     return _wear_rows(U, np.asarray(u_prev, float), np.asarray(last_dir, float), w, float(deadband),
                       _NONE_ON_OFF, _ONE)
