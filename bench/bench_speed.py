@@ -17,7 +17,7 @@ Cases, each in a fresh subprocess per tree (its peak RSS its own):
   late        (--late D1,D2,..) windows late in the default 1000-day episode (the single_episode
               config): the current tree runs the episode once to the last D, keeping the
               checkpoint of each D (untimed); then both trees resume from the same checkpoints
-              and run --late-window days (7: one tuner proposal per window, the tuner's share
+              (after an untimed pass that fills each tree's numba cache) and run --late-window days (7: one tuner proposal per window, the tuner's share
               of a day grows with its history); steps/s (wall and CPU) over days 2..N of each
               window (the set-up and the first day, printed apart, left out), extrapolated to
               1000 days from the periods' mean
@@ -167,12 +167,20 @@ if {bw!r}:
     fields["entry_bw_kg"] = float({bw!r})
 cfg = type(episode_config(load_settings()))(**fields)
 run_episode(w5, ccll, None, cfg.model_copy(update={{"n_days": 1}}))   # imports (the numba cache: _windows)
+def cal():   # the machine's speed now: CPU s of a fixed pure-Python loop
+    t = time.process_time()
+    s = 0
+    for i in range(3_000_000):
+        s += i * i
+    return time.process_time() - t
 steps, rows, marks = [], [], []
 def on_day(day, sdf, row, ck):
     marks.append(time.process_time())
     steps.append(sdf)
     rows.append(row)
+cal0 = cal()
 run_episode(w5, ccll, None, cfg, on_day=on_day)
+cal1 = cal()
 cpu = marks[-1] - marks[0]   # days 2..N: the episode's set-up and first day left out
 h = hashlib.sha256()
 for df in (pd.concat(steps, ignore_index=True), pd.DataFrame(rows)):
@@ -181,7 +189,7 @@ for df in (pd.concat(steps, ignore_index=True), pd.DataFrame(rows)):
         h.update(col.encode())
         h.update(v.tobytes() if v.dtype.kind in "fiub" else repr(v.tolist()).encode())
 print(json.dumps({{"steps_per_cpu_s": ({days} - 1) * cfg.steps_per_day / cpu, "cpu_s_per_day": cpu / ({days} - 1),
-                  "load": os.getloadavg()[0], "hash": h.hexdigest()}}))
+                  "load": os.getloadavg()[0], "hash": h.hexdigest(), "cal_s": 0.5 * (cal0 + cal1)}}))
 """
 
 #: cProfile cumulative-time buckets of one decision (function name suffixes, first match wins)
@@ -302,10 +310,12 @@ def _late(trees: dict, tmp: str, days: list[int], window: int, repeats: int) -> 
         return
     cks = json.loads(Path(tmp, "late_checkpoints.json").read_text())
     res = {(k, d): [] for k in trees for d in days}
-    for _ in range(repeats):
+    for rep in range(repeats + 1):   # the first pass untimed: it fills each tree's numba cache
         for d in days:
             for k, tree in trees.items():
-                res[k, d].append(_py(LATE.format(tree=str(tree), tmp=tmp, day=d, window=window), tree))
+                r = _py(LATE.format(tree=str(tree), tmp=tmp, day=d, window=window), tree)
+                if rep > 0 or "error" in r:
+                    res[k, d].append(r)
     print(f"\nlate windows of the default episode ({info}): days D+1..D+{window} resumed from the "
           f"current tree's checkpoint at D, median of {repeats} interleaved runs; steps/s wall (CPU)")
     print(f"{'from day':>8s} {'date':>10s} {'BW kg':>6s} {'baseline':>15s} {'current':>15s} {'CPU ratio':>9s} "
@@ -343,8 +353,10 @@ def _windows(trees: dict, tmp: str, spec: str, days: int, repeats: int) -> None:
                     res[k, w].append(r)
     print(f"\nB3 windows of {days} days (median of {repeats} interleaved runs): CPU steps/s (CPU s per day); ratio: "
           "the median of the back-to-back pairs' ratios, and their range (the machine's speed varies by "
-          "+-20 % from run to run)")
-    print(f"{'window':32s} {'baseline':>16s} {'current':>16s} {'ratio':>6s} {'range':>9s} {'records':>8s} {'load':>5s}")
+          "+-20 % from run to run); per cal: the same with each run's steps per CPU second times the CPU "
+          "time of a fixed Python loop timed around it in the same process")
+    print(f"{'window':32s} {'baseline':>16s} {'current':>16s} {'ratio':>6s} {'range':>9s} {'per cal':>7s} "
+          f"{'range':>9s} {'records':>8s} {'load':>5s}")
     for w in wins:
         rs = {k: res[k, w] for k in trees}
         errs = [r["error"] for v in rs.values() for r in v if "error" in r]
@@ -354,8 +366,11 @@ def _windows(trees: dict, tmp: str, spec: str, days: int, repeats: int) -> None:
         sps = {k: _med(v, "steps_per_cpu_s") for k, v in rs.items()}
         same = len({r["hash"] for v in rs.values() for r in v}) == 1
         pairs = sorted(c["steps_per_cpu_s"] / b["steps_per_cpu_s"] for b, c in zip(rs["baseline"], rs["current"]))
+        norm = sorted(c["steps_per_cpu_s"] * c["cal_s"] / (b["steps_per_cpu_s"] * b["cal_s"])
+                      for b, c in zip(rs["baseline"], rs["current"]))
         print(f"{':'.join(w):32s} " + " ".join(f"{sps[k]:7.0f} ({_med(rs[k], 'cpu_s_per_day'):5.3f} s)" for k in trees)
-              + f" {statistics.median(pairs):5.2f}x {pairs[0]:5.2f}-{pairs[-1]:4.2f} {'equal' if same else 'DIFFER':>8s}"
+              + f" {statistics.median(pairs):5.2f}x {pairs[0]:5.2f}-{pairs[-1]:4.2f}"
+              f" {statistics.median(norm):5.2f}x {norm[0]:5.2f}-{norm[-1]:4.2f} {'equal' if same else 'DIFFER':>8s}"
               f" {statistics.mean(r['load'] for v in rs.values() for r in v):5.1f}")
 
 
