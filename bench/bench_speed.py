@@ -4,9 +4,9 @@ both alike), printed as ratios.
 
 Cases, each in a fresh subprocess per tree (its peak RSS its own):
   episode     a B3 episode (default MPC: 46 candidates x H 12, bio-economic objective) of N days
-              after one untimed warm-up day; steps/s over the days after the first S (the calves
-              enter at ~42 kg, below the growth-response table, for a few days), extrapolated
-              to 1000 days
+              after an untimed pass of each tree (its numba cache) and one untimed warm-up day;
+              steps/s over the days after the first S (the calves enter at ~42 kg, below the
+              growth-response table, for a few days), extrapolated to 1000 days
   loop        the default MPC in the closed loop on real Qazvin summer and winter steps
               (tests/models/control/data): CPU (process) time per step, the least load-sensitive
   breakdown   one day of that episode under cProfile: ms per decision in candidates, rollout and
@@ -431,9 +431,11 @@ def main() -> None:
         print("inputs:", _py(PREP.format(tree=str(REPO), tmp=tmp), REPO) or "ok")
         if "episode" not in skip:
             res = {k: [] for k in trees}
-            for _ in range(a.repeats):
+            for rep in range(a.repeats + 1):   # the first pass untimed: it fills each tree's numba cache
                 for k, tree in trees.items():
-                    res[k].append(_py(EPISODE.format(tree=str(tree), tmp=tmp, days=a.days, skip=a.skip_days), tree))
+                    r = _py(EPISODE.format(tree=str(tree), tmp=tmp, days=a.days, skip=a.skip_days), tree)
+                    if rep > 0 or "error" in r:
+                        res[k].append(r)
             print(f"\nB3 episode, {a.days} days x {a.repeats} interleaved runs (median; steps/s over days "
                   f"{a.skip_days + 1}..{a.days}, decide ms over all days, BW at day {a.skip_days}):")
             print(f"{'tree':10s} {'steps/s':>9s} {'wall s':>8s} {'1000 d s':>9s} {'decide ms':>10s} {'RSS MB':>7s} "
