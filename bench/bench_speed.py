@@ -301,6 +301,20 @@ def _buckets(prof: dict) -> dict[str, float]:
     return out
 
 
+def _interleaved(trees: dict, items: list, repeats: int, run) -> dict:
+    """{(tree name, item): results} of run(tree, item) for every item and tree, interleaved, over
+    repeats + 1 passes: the first untimed (it fills each tree's numba cache, which starts empty
+    for a revision tree), kept only for its errors."""
+    res = {(k, i): [] for k in trees for i in items}
+    for rep in range(repeats + 1):
+        for i in items:
+            for k, tree in trees.items():
+                r = run(tree, i)
+                if rep > 0 or "error" in r:
+                    res[k, i].append(r)
+    return res
+
+
 def _late(trees: dict, tmp: str, days: list[int], window: int, repeats: int) -> None:
     """The late-episode case (module docstring): steps/s by period, both trees, and whether their
     day records of each window are equal (a hash of every value)."""
@@ -309,13 +323,8 @@ def _late(trees: dict, tmp: str, days: list[int], window: int, repeats: int) -> 
         print(f"\nlate windows: checkpoint run ERROR {info['error']}")
         return
     cks = json.loads(Path(tmp, "late_checkpoints.json").read_text())
-    res = {(k, d): [] for k in trees for d in days}
-    for rep in range(repeats + 1):   # the first pass untimed: it fills each tree's numba cache
-        for d in days:
-            for k, tree in trees.items():
-                r = _py(LATE.format(tree=str(tree), tmp=tmp, day=d, window=window), tree)
-                if rep > 0 or "error" in r:
-                    res[k, d].append(r)
+    res = _interleaved(trees, days, repeats,
+                       lambda tree, d: _py(LATE.format(tree=str(tree), tmp=tmp, day=d, window=window), tree))
     print(f"\nlate windows of the default episode ({info}): days D+1..D+{window} resumed from the "
           f"current tree's checkpoint at D, median of {repeats} interleaved runs; steps/s wall (CPU)")
     print(f"{'from day':>8s} {'date':>10s} {'BW kg':>6s} {'baseline':>15s} {'current':>15s} {'CPU ratio':>9s} "
@@ -343,14 +352,8 @@ def _late(trees: dict, tmp: str, days: list[int], window: int, repeats: int) -> 
 def _windows(trees: dict, tmp: str, spec: str, days: int, repeats: int) -> None:
     """The windows case (module docstring): CPU steps/s of both trees and their records' equality."""
     wins = [tuple(w.split(":")) for w in spec.split(",") if w]
-    res = {(k, w): [] for k in trees for w in wins}
-    for rep in range(repeats + 1):   # the first pass untimed: it fills each tree's numba cache
-        for w in wins:
-            for k, tree in trees.items():
-                r = _py(WINDOW.format(tree=str(tree), tmp=tmp, days=days, date=w[0], bw=w[1], unc=w[2], gas=True),
-                        tree)
-                if rep > 0 or "error" in r:
-                    res[k, w].append(r)
+    res = _interleaved(trees, wins, repeats, lambda tree, w: _py(
+        WINDOW.format(tree=str(tree), tmp=tmp, days=days, date=w[0], bw=w[1], unc=w[2], gas=True), tree))
     print(f"\nB3 windows of {days} days (median of {repeats} interleaved runs): CPU steps/s (CPU s per day); ratio: "
           "the median of the back-to-back pairs' ratios, and their range (the machine's speed varies by "
           "+-20 % from run to run); per cal: the same with each run's steps per CPU second times the CPU "
@@ -430,12 +433,9 @@ def main() -> None:
                  "current": revision_tree(a.current_rev, tmp, "current") if a.current_rev else REPO}
         print("inputs:", _py(PREP.format(tree=str(REPO), tmp=tmp), REPO) or "ok")
         if "episode" not in skip:
-            res = {k: [] for k in trees}
-            for rep in range(a.repeats + 1):   # the first pass untimed: it fills each tree's numba cache
-                for k, tree in trees.items():
-                    r = _py(EPISODE.format(tree=str(tree), tmp=tmp, days=a.days, skip=a.skip_days), tree)
-                    if rep > 0 or "error" in r:
-                        res[k].append(r)
+            runs = _interleaved(trees, [None], a.repeats, lambda tree, _: _py(
+                EPISODE.format(tree=str(tree), tmp=tmp, days=a.days, skip=a.skip_days), tree))
+            res = {k: v for (k, _), v in runs.items()}
             print(f"\nB3 episode, {a.days} days x {a.repeats} interleaved runs (median; steps/s over days "
                   f"{a.skip_days + 1}..{a.days}, decide ms over all days, BW at day {a.skip_days}):")
             print(f"{'tree':10s} {'steps/s':>9s} {'wall s':>8s} {'1000 d s':>9s} {'decide ms':>10s} {'RSS MB':>7s} "

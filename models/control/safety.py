@@ -228,15 +228,15 @@ class SafetyFilter:
     def _emergency(self, obs: Observation, g: Guidance) -> bool:
         """:meth:`emergency` computed."""
         p = self.params
-        if not self._inputs_valid(obs):
+        if not self._valid_inputs(obs):
             return True
         t_in = obs.t_in_c if math.isfinite(obs.t_in_c) else float(np.asarray(obs.x)[0])
         co2 = obs.co2_ppm if math.isfinite(obs.co2_ppm) else float(np.asarray(obs.x)[3])
         return bool(obs.thi_in >= p.thi_alarm or co2 > p.co2_hard_ppm or t_in < g.tnz_low_c
                     or obs.nh3_ppm > p.nh3_hard_ppm)
 
-    def _inputs_valid(self, obs: Observation) -> bool:
-        """_inputs_valid(obs), kept for the (frozen) observation object it was asked for."""
+    def _valid_inputs(self, obs: Observation) -> bool:
+        """The module's _inputs_valid(obs), kept for the (frozen) observation object it was asked for."""
         c = self._valid_cache
         if c is None or c[0] is not obs:
             c = self._valid_cache = (obs, _inputs_valid(obs))
@@ -289,7 +289,7 @@ class SafetyFilter:
         value take _checked_array itself."""
         u = [cmd.u_vent, cmd.u_heat, cmd.u_cool, cmd.u_damper, cmd.u_light]
         if not (0.0 <= u[0] <= 1.0 and 0.0 <= u[1] <= 1.0 and 0.0 <= u[2] <= 1.0 and 0.0 <= u[3] <= 1.0
-                and 0.0 <= u[4] <= 1.0) or not self._inputs_valid(obs):
+                and 0.0 <= u[4] <= 1.0) or not self._valid_inputs(obs):
             return self._checked_array(cmd, obs, g)
         return self._interlocks(cmd, u, list(cmd.interventions), obs, g)
 

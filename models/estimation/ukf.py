@@ -109,10 +109,7 @@ def predict(z, P, Q, u, w, k0, aux, pref, cigr, dt, lo, hi):
     Y = np.empty((m, n))
     for i in range(m):
         _propagate(chi[i], u, w, k0, aux, pref, cigr, dt, lo, hi, kbuf, env, xi, xo, fo, Y[i])
-    zm = np.zeros(n)
-    for i in range(m):
-        for a in range(n):
-            zm[a] += wm[i] * Y[i, a]
+    zm = _weighted_mean(wm, Y)
     Pm = Q.copy()
     d = np.empty(n)
     for i in range(m):
@@ -120,6 +117,16 @@ def predict(z, P, Q, u, w, k0, aux, pref, cigr, dt, lo, hi):
             d[a] = Y[i, a] - zm[a]
         _add_outer(Pm, wc[i], d, d)
     return zm, _symmetric(Pm), _sigma_points(zm, Pm, c)
+
+
+@njit(cache=True)
+def _weighted_mean(w, Y):
+    """sum_i w[i] Y[i] over the rows of Y, added row by row as numpy's += would."""
+    out = np.zeros(Y.shape[1])
+    for i in range(Y.shape[0]):
+        for a in range(Y.shape[1]):
+            out[a] += w[i] * Y[i, a]
+    return out
 
 
 @njit(cache=True)
@@ -132,10 +139,10 @@ def _add_outer(A, w, a, b):
 
 @njit(cache=True)
 def _symmetric(A):
-    """0.5 * (A + A.T) in place (the symmetric part; each pair summed once, as numpy sums it)."""
+    """0.5 * (A + A.T) in place (the symmetric part; each pair summed once, as numpy sums it; the
+    diagonal is its own: 0.5 * (a + a) == a exactly)."""
     n = A.shape[0]
     for i in range(n):
-        A[i, i] = 0.5 * (A[i, i] + A[i, i])
         for j in range(i + 1, n):
             v = 0.5 * (A[i, j] + A[j, i])
             A[i, j], A[j, i] = v, v
@@ -172,10 +179,7 @@ def correct(z, P, Y, y, R, p_pa):
         hy = measure(Y[i], p_pa)
         for a in range(q):
             H[i, a] = hy[keep[a]]
-    ym = np.zeros(q)
-    for i in range(m):
-        for a in range(q):
-            ym[a] += wm[i] * H[i, a]
+    ym = _weighted_mean(wm, H)
     S = np.zeros((q, q))
     C = np.zeros((n, q))
     dy, dz = np.empty(q), np.empty(n)
